@@ -1,0 +1,1 @@
+"""tourguide.dialog.commands."""

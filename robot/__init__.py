@@ -1,0 +1,1 @@
+"""Message types, the RobotBody interface, map files and real bodies (log replay)."""

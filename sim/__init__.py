@@ -1,0 +1,1 @@
+"""The simulator body: worlds, kinematics, lidars, people and the guide, scenarios, metrics."""
