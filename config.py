@@ -30,7 +30,7 @@ def _type_name(value: Any) -> str:
     return type(value).__name__
 
 
-def _merge(base: dict, override: dict, source: str, prefix: str = "") -> None:
+def merge_config(base: dict, override: dict, source: str, prefix: str = "") -> None:
     for key, value in override.items():
         dotted = f"{prefix}{key}"
         if key not in base:
@@ -40,7 +40,7 @@ def _merge(base: dict, override: dict, source: str, prefix: str = "") -> None:
         if isinstance(current, dict):
             if not isinstance(value, dict):
                 raise ConfigError(f"{source}: '{dotted}' must be a table, got {_type_name(value)}")
-            _merge(current, value, source, dotted + ".")
+            merge_config(current, value, source, dotted + ".")
             continue
         if isinstance(current, bool) != isinstance(value, bool):
             raise ConfigError(
@@ -72,7 +72,7 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
         user = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: {exc}") from exc
-    _merge(config, user, str(path))
+    merge_config(config, user, str(path))
     return config
 
 
@@ -93,5 +93,5 @@ def apply_overrides(config: dict[str, Any], overrides: list[str]) -> dict[str, A
         for part in parts[:-1]:
             node = node.setdefault(part, {})
         node[parts[-1]] = value
-        _merge(config, nested, f"--set {item}")
+        merge_config(config, nested, f"--set {item}")
     return config

@@ -237,5 +237,5 @@ def tourguide_robot_said(text: str, time: float) -> None:
 
 
 @hookspec
-def tourguide_event(event: Event) -> None:
+def tourguide_event_raised(event: Event) -> None:
     """Any event the dialog manager handled (tags recorded, guide lost ...). Broadcast."""
