@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..config import ConfigError, merge_config, default_config
+from ..config import ConfigError, default_config, merge_config
 from ..robot.body import TextBody
 from ..robot.mapio import OccupancyGrid
 from ..robot.messages import Pose2D, Tag, Utterance
@@ -306,7 +306,7 @@ class TranscriptRunner:
             expected = [str(e) for e in _as_list(turn[key])]
             got = result.robot
             if len(expected) != len(got) or not all(
-                _matches(e, a, regex) for e, a in zip(expected, got)
+                _matches(e, a, regex) for e, a in zip(expected, got, strict=True)
             ):
                 result.failures.append(f"{key}: expected {expected}, the chair said {got}")
         if "state" in turn and s.dialog.state != turn["state"]:
@@ -327,7 +327,7 @@ class TranscriptRunner:
             if len(want) != len(have):
                 result.failures.append(f"tags: expected {len(want)}, got {[t.label for t in have]}")
             else:
-                for w, h in zip(want, have):
+                for w, h in zip(want, have, strict=True):
                     for k, v in w.items():
                         if getattr(h, k, None) != v:
                             result.failures.append(

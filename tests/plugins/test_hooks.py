@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from tourguide.config import default_config
 from tourguide.dialog.session import Session
 from tourguide.plugins import hookimpl
