@@ -22,6 +22,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "transcript": ("transcript", "run scripted dialog transcripts and check the replies"),
     "parse": ("parse", "parse text with the grammars: one JSON object per input"),
     "plugins": ("plugins", "list the loaded plug-ins and the hooks each implements"),
+    "track": ("track", "track people offline in a ROS bag or CARMEN log; write t,id,x,y rows"),
 }
 
 

@@ -34,7 +34,10 @@ AUTOLOAD_ENV = "TOURGUIDE_DISABLE_PLUGIN_AUTOLOAD"
 hookimpl = pluggy.HookimplMarker(PROJECT_NAME)
 
 #: The default plug-ins, in registration order: name → "module:factory".
-DEFAULT_PLUGINS: dict[str, str] = {}
+DEFAULT_PLUGINS: dict[str, str] = {
+    "tourguide.tracking": "tourguide.plugins.tracking:make_plugin",
+    "tourguide.following": "tourguide.plugins.following:make_plugin",
+}
 
 
 class PluginError(RuntimeError):

@@ -1,0 +1,330 @@
+"""Socially acceptable following of the guide (thesis §5.2.1; seed 001 §IV), with safety.
+
+All geometry is in the **robot frame** (x forward, y left, axle origin); obstacle points are
+the returns of every scan (front and rear, through each scan's mount) with the guide's legs
+removed by the tracker (``TrackingResult.scans_without_guide``).
+
+Per control cycle:
+
+1. *Scan timeout*: no scan for ``scan_timeout_s`` (0.2 s) → stop, SCAN_TIMEOUT.
+2. *Footprint check*: an obstacle point within ``footprint_margin`` of the footprint
+   rectangle → stop, COLLISION_STOP ("stop and say so").
+3. *Zones* around the guide at distance d: personal (d < 1.0 m) no motion at all;
+   intermediate (1.0–2.0 m) rotate in place to face the guide (only when no obstacle lies within
+   the footprint radius + margin, and beyond a 10° dead band); followable (> 2.0 m) follow.
+4. *Buckets* of 2.5° over the full 360° (the two lidars see all around): for each bucket the
+   collision-free distance D_CF along its ray, up to D_L = 2 m, with obstacles expanded by
+   ``expansion`` (the footprint radius by default, §5.2.1); the goal P_G lies D_L along the
+   guide's bearing; score = D_CF / (1 + D_G²) with D_G = |P_CF − P_G|; scores are averaged over
+   5 buckets on each side (circular); buckets more than 90° from the guide's bearing are never
+   chosen (safety: "never drive more than 90° away from the guide"); the best average is the
+   target heading θ_B.
+5. *Velocities*: RV = clamp(−π/4, θ_B, π/4) / (π/2) · RV_max (thesis Eq. 5.6 = seed 001 Eq. 2).
+   TV follows seed 001 Eqs. 3–6: TV = R_SO · R_DO · R_AD · TV_max with
+   R_AD = max(0, 1 − |θ_GR| / θ_BIAS) (θ_GR the guide's bearing, θ_BIAS = 100°),
+   R_DO = min(D_DO / D_L, 1) (D_DO the averaged D_CF at θ_B), R_SO = min(D_SO / 0.6, 1)
+   (D_SO the closest side gap). We chose seed 001's form because the thesis' Eq. 5.9 writes
+   ``max(·, 1.0)`` (always ≥ 1, so it could never slow the chair: a typo for min) and its
+   Eq. 5.13 drops R_AD although Eq. 5.11 defines it and the text says TV "should be high only
+   if the robot is facing towards the tour guide". One addition makes the 2 m standoff a
+   stand-off rather than a hard stop: R_GAP = clamp((d − standoff) / standoff_ramp, 0, 1).
+6. *Turn in place* when |θ_B| > 80°: TV = 0 when the radius check is clear; otherwise the chair
+   drives along θ_B (still within 90° of the guide) as the thesis says.
+7. *People*: pause while a tracked person (not the guide) stands in the rectangle of the
+   chair's width along θ_B reaching ``person_box_length`` (1 m) beyond the chair's front.
+8. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
+   bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT. Each event is
+   raised once when its condition begins (and again only after it has cleared).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..robot.body import Footprint
+from ..robot.messages import (
+    ControlOutput,
+    Event,
+    EventKind,
+    LaserScan,
+    SensorFrame,
+    TrackingResult,
+    VelocityCommand,
+    wrap_angle,
+)
+from . import hookimpl
+from .tracking.tracker import scan_points
+
+__all__ = ["FollowingParams", "Follower", "FollowingPlugin", "make_plugin", "bucket_scores"]
+
+
+@dataclass(frozen=True)
+class FollowingParams:
+    """The ``[following]`` section (m, s, rad unless the name says deg)."""
+
+    personal_zone: float = 1.0
+    intermediate_zone: float = 2.0
+    standoff: float = 2.0
+    standoff_ramp: float = 0.5
+    lookahead: float = 2.0
+    bucket_deg: float = 2.5
+    smoothing_buckets: int = 5
+    expansion: str = "half_width"
+    max_trans_vel: float = 1.2
+    max_rot_vel: float = 1.2
+    turn_in_place_deg: float = 80.0
+    max_away_deg: float = 90.0
+    bias_deg: float = 100.0
+    side_gap_ref: float = 0.6
+    face_deadband_deg: float = 10.0
+    footprint_margin: float = 0.05
+    radius_margin: float = 0.05
+    person_box_length: float = 1.0
+    too_far: float = 5.0
+    scan_timeout_s: float = 0.2
+
+    @staticmethod
+    def from_config(config: dict[str, Any] | None) -> FollowingParams:
+        section = dict((config or {}).get("following", {}))
+        known = set(FollowingParams.__dataclass_fields__)
+        unknown = set(section) - known
+        if unknown:
+            raise ValueError(f"[following]: unknown keys {sorted(unknown)}")
+        if "scan_timeout_s" not in section and config and "loop" in config:
+            section["scan_timeout_s"] = float(config["loop"].get("scan_timeout_s", 0.2))
+        params = FollowingParams(**section)
+        if params.expansion not in ("radius", "half_width"):
+            raise ValueError(
+                f"[following] expansion: {params.expansion!r} is not 'radius' or 'half_width'"
+            )
+        if params.bucket_deg <= 0 or 360.0 % params.bucket_deg > 1e-9:
+            raise ValueError("[following] bucket_deg: must divide 360")
+        return params
+
+
+def bucket_scores(
+    points: np.ndarray,
+    goal: np.ndarray,
+    angles: np.ndarray,
+    expand: float,
+    lookahead: float,
+    smoothing: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-bucket collision-free distance D_CF (m), score D_CF / (1 + D_G²) and its circular
+    moving average over ``smoothing`` buckets on each side.
+
+    ``points`` are obstacles (N×2, robot frame), ``goal`` the goal point P_G (2,), ``angles``
+    the bucket headings (B,), ``expand`` the obstacle expansion radius (m)."""
+    u = np.column_stack([np.cos(angles), np.sin(angles)])  # B×2
+    dcf = np.full(len(angles), lookahead)
+    if len(points):
+        near = points[np.hypot(points[:, 0], points[:, 1]) <= lookahead + expand]
+        if len(near):
+            along = u @ near.T  # B×N
+            perp = u[:, 0:1] * near[None, :, 1] - u[:, 1:2] * near[None, :, 0]
+            inside = expand**2 - perp**2
+            hit = (inside > 0) & (along + np.sqrt(np.maximum(inside, 0)) > 0)
+            enter = np.where(hit, along - np.sqrt(np.maximum(inside, 0)), np.inf)
+            dcf = np.clip(enter.min(axis=1), 0.0, lookahead)
+    pcf = u * dcf[:, None]
+    dg = np.hypot(pcf[:, 0] - goal[0], pcf[:, 1] - goal[1])
+    score = dcf / (1.0 + dg**2)
+    k = int(smoothing)
+    if k > 0:
+        padded = np.concatenate([score[-k:], score, score[:k]])
+        kernel = np.ones(2 * k + 1) / (2 * k + 1)
+        avg = np.convolve(padded, kernel, mode="valid")
+    else:
+        avg = score.copy()
+    return dcf, score, avg
+
+
+class Follower:
+    """The following controller (no pluggy; the plug-in wraps it)."""
+
+    def __init__(self, params: FollowingParams, footprint: Footprint | None = None) -> None:
+        self.p = params
+        self.footprint = footprint or Footprint()
+        n = int(round(360.0 / params.bucket_deg))
+        self.angles = np.radians(-180.0 + params.bucket_deg * np.arange(n))
+        self.last_scan_time: float | None = None
+        self._active: set[EventKind] = set()
+        self.last_debug: dict[str, float] = {}
+
+    # ---------------------------------------------------------------- helpers
+    @property
+    def expand(self) -> float:
+        if self.p.expansion == "half_width":
+            return self.footprint.width / 2 + self.p.radius_margin
+        return self.footprint.radius
+
+    def _raise(self, kind: EventKind, cond: bool, time: float, msg: str, out: list) -> None:
+        """Edge-triggered events: raise once when ``cond`` becomes true."""
+        if cond and kind not in self._active:
+            self._active.add(kind)
+            out.append(Event(time, kind, msg))
+        elif not cond:
+            self._active.discard(kind)
+
+    def footprint_hit(self, points: np.ndarray) -> bool:
+        """Any obstacle point within footprint_margin of the footprint rectangle."""
+        if len(points) == 0:
+            return False
+        fp, m = self.footprint, self.p.footprint_margin
+        front = fp.center_x + fp.length / 2 + m
+        back = fp.center_x - fp.length / 2 - m
+        half = fp.width / 2 + m
+        inside = (points[:, 0] <= front) & (points[:, 0] >= back) & (np.abs(points[:, 1]) <= half)
+        return bool(inside.any())
+
+    def radius_hit(self, points: np.ndarray) -> bool:
+        """Any obstacle point within the footprint radius + radius_margin (turn-in-place check)."""
+        if len(points) == 0:
+            return False
+        r = self.footprint.radius + self.p.radius_margin
+        return bool((np.hypot(points[:, 0], points[:, 1]) <= r).any())
+
+    def side_gap(self, points: np.ndarray) -> float:
+        """Closest lateral gap (m) between the chair's sides and points alongside it (from
+        its back to half a metre ahead of its front)."""
+        fp = self.footprint
+        front = fp.center_x + fp.length / 2 + 0.5
+        back = fp.center_x - fp.length / 2
+        side = points[(points[:, 0] >= back) & (points[:, 0] <= front)] if len(points) else points
+        if len(side) == 0:
+            return math.inf
+        return float(max(0.0, (np.abs(side[:, 1]) - fp.width / 2).min()))
+
+    def person_in_path(self, tracking: TrackingResult, heading: float) -> bool:
+        fp = self.footprint
+        c, s = math.cos(heading), math.sin(heading)
+        for person in tracking.people:
+            if person.is_guide or (tracking.guide is not None and person.id == tracking.guide.id):
+                continue
+            along = c * person.x + s * person.y
+            lateral = -s * person.x + c * person.y
+            reach = fp.center_x + fp.length / 2 + self.p.person_box_length
+            if 0.0 <= along <= reach and abs(lateral) <= fp.width / 2:
+                return True
+        return False
+
+    # ---------------------------------------------------------------- control
+    def command(self, frame: SensorFrame, tracking: TrackingResult) -> ControlOutput:
+        p = self.p
+        t = frame.time
+        events: list[Event] = []
+        if frame.scans:
+            self.last_scan_time = t
+        elif self.last_scan_time is None:
+            self.last_scan_time = t
+        stale = t - self.last_scan_time > p.scan_timeout_s
+        self._raise(
+            EventKind.SCAN_TIMEOUT, stale, t, "I stopped: no laser scan for a moment", events
+        )
+        if stale:
+            return ControlOutput(VelocityCommand.stop("scan timeout"), tuple(events))
+
+        scans: tuple[LaserScan, ...] = tracking.scans_without_guide or tuple(frame.scans)
+        points = scan_points(scans)[0]
+
+        hit = self.footprint_hit(points)
+        self._raise(
+            EventKind.COLLISION_STOP, hit, t, "I stopped: something is too close to me", events
+        )
+        if hit:
+            return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
+
+        guide = tracking.guide
+        if guide is None:
+            return ControlOutput(VelocityCommand.stop("no guide"), tuple(events))
+        d = guide.distance
+        bearing = guide.bearing
+        self._raise(EventKind.GUIDE_TOO_FAR, d > p.too_far, t, "Please slow down", events)
+
+        if d < p.personal_zone:
+            return ControlOutput(VelocityCommand.stop("personal zone"), tuple(events))
+        if d < p.intermediate_zone:
+            if abs(bearing) < math.radians(p.face_deadband_deg):
+                return ControlOutput(VelocityCommand.stop("facing guide"), tuple(events))
+            if self.radius_hit(points):
+                return ControlOutput(VelocityCommand.stop("no room to turn"), tuple(events))
+            return ControlOutput(VelocityCommand(0.0, self._rv(bearing), "rotate"), tuple(events))
+
+        goal = p.lookahead * np.array([math.cos(bearing), math.sin(bearing)])
+        dcf, _score, avg = bucket_scores(
+            points, goal, self.angles, self.expand, p.lookahead, p.smoothing_buckets
+        )
+        away = np.abs(np.vectorize(wrap_angle)(self.angles - bearing)) > math.radians(
+            p.max_away_deg
+        )
+        k = p.smoothing_buckets
+        dcf_avg = (
+            np.convolve(
+                np.concatenate([dcf[-k:], dcf, dcf[:k]]),
+                np.ones(2 * k + 1) / (2 * k + 1),
+                mode="valid",
+            )
+            if k
+            else dcf
+        )
+        avg = np.where(away, -np.inf, avg)
+        best = int(np.argmax(avg))
+        no_path = not np.isfinite(avg[best]) or dcf_avg[best] <= 0.05
+        self._raise(EventKind.NO_PATH, no_path, t, "I cannot find a way to follow you", events)
+        if no_path:
+            return ControlOutput(VelocityCommand.stop("no path"), tuple(events))
+        heading = float(self.angles[best])
+        if self.person_in_path(tracking, heading):
+            return ControlOutput(VelocityCommand.stop("person in path"), tuple(events))
+
+        rv = self._rv(heading)
+        r_ad = max(0.0, 1.0 - abs(bearing) / math.radians(p.bias_deg))
+        r_do = min(float(dcf_avg[best]) / p.lookahead, 1.0)
+        r_so = min(self.side_gap(points) / p.side_gap_ref, 1.0)
+        r_gap = min(max((d - p.standoff) / p.standoff_ramp, 0.0), 1.0)
+        tv = r_so * r_do * r_ad * r_gap * p.max_trans_vel
+        self.last_debug = {
+            "heading": heading,
+            "r_ad": r_ad,
+            "r_do": r_do,
+            "r_so": r_so,
+            "r_gap": r_gap,
+        }
+        if abs(heading) > math.radians(p.turn_in_place_deg):
+            if not self.radius_hit(points):
+                return ControlOutput(VelocityCommand(0.0, rv, "turn in place"), tuple(events))
+            return ControlOutput(VelocityCommand(tv, rv, "follow (no room to turn)"), tuple(events))
+        return ControlOutput(VelocityCommand(tv, rv, "follow"), tuple(events))
+
+    def _rv(self, angle: float) -> float:
+        q = math.pi / 4
+        return min(max(angle, -q), q) / (math.pi / 2) * self.p.max_rot_vel
+
+
+class FollowingPlugin:
+    """The default ``tourguide.following`` plug-in."""
+
+    def __init__(self, config: dict[str, Any]) -> None:
+        self.params = FollowingParams.from_config(config)
+        self.follower = Follower(self.params)
+
+    @hookimpl
+    def tourguide_session_start(self, config, clock, rng, body) -> None:
+        self.params = FollowingParams.from_config(config)
+        footprint = getattr(body, "footprint", None) if body is not None else None
+        self.follower = Follower(self.params, footprint)
+
+    @hookimpl
+    def tourguide_following_command(
+        self, frame: SensorFrame, tracking: TrackingResult
+    ) -> ControlOutput:
+        return self.follower.command(frame, tracking)
+
+
+def make_plugin(config: dict[str, Any]) -> FollowingPlugin:
+    """Factory named in DEFAULT_PLUGINS."""
+    return FollowingPlugin(config)

@@ -1,0 +1,676 @@
+"""Person tracking from the chair's lidars (thesis §5.1; seed 001 §IV).
+
+Pipeline per frame (all in the **robot frame**: x forward, y left, origin at the axle):
+
+1. *Leg observations* (§5.1.2): every scan's valid returns go to the robot frame through the
+   scan's ``mount``; consecutive points (in beam order, never across two scans) are clustered
+   while within ``cluster_distance`` (0.1 m); a cluster whose extent (first to last point) lies
+   in [``leg_min_size``, ``leg_max_size``] (0.05–0.6 m) is a leg observation at its centroid.
+   Two observations closer than ``merge_distance`` that are each other's nearest neighbour are
+   merged into one at their midpoint (conservative: mutual nearest only, small distance).
+2. *Prediction* (§5.1.4): all filters' particles live in one array; each frame they are carried
+   into the new robot frame with the odometry change and get Brownian noise of
+   ``motion_sigma`` (0.05 m) per 25 ms cycle (scaled by sqrt(dt / 0.025) at other rates).
+   Method ``cv`` keeps a velocity per particle (constant-velocity model, see below).
+3. *Association* (§5.1.5): estimates (particle means) and observations are paired nearest first
+   within ``association_gate`` (0.4 m), each observation used once.
+4. *Weighting and resampling* (§5.1.6–5.1.7): only filters with an observation are weighted
+   with a Gaussian of ``observation_sigma`` (0.05 m) and resampled (systematic resampling,
+   vectorized over all filters).
+5. *Initiation* (§5.1.3): an unassociated observation within ``init_max_range`` (3 m) starts a
+   filter when it moved since the previous scan (nearest previous observation, odometry
+   compensated, between ``init_min_move`` and ``init_max_move``), no static structure (points of
+   non-leg segments of the previous scan) lies within ``init_structure_radius`` of it, and no
+   estimate lies within ``init_person_radius``.
+6. *Management* (§5.1.9): a filter ends after ``lost_timeout_s`` (1 s, 40 scans) without an
+   observation, and a non-guide filter ends when it leaves ``track_radius`` (3 m); the guide's
+   filter lives up to ``guide_max_range``. When the guide's filter ends a GUIDE_LOST event
+   goes to the dialog.
+7. *Guide* (§5.1.8): ``lock_guide`` picks the closest estimate inside the front region
+   (|bearing| <= ``lock_half_angle``, distance <= ``lock_max_distance``). When no filter is there
+   (a guide standing still never made a leg move) and ``lock_from_observation`` is set, a filter
+   is started on the closest leg observation inside the region.
+8. *Guide removal* (§5.1.10): the beams of the two leg segments closest to the guide (within
+   ``removal_radius``) get range ``range_max`` (no return) in the scans handed to SLAM.
+
+Methods (``[tracking] method``):
+
+- ``thesis``: the baseline above, exactly as the thesis describes it.
+- ``cv``: the same observations with a constant-velocity particle filter (state x, y, vx, vy;
+  acceleration noise ``cv_accel_sigma``), optimal (Hungarian) association against the
+  predicted means, both legs of a person fused into one measurement (the second leg within
+  ``cv_pair_distance`` of the first one joins it, as in Leigh et al. 2015's joint leg
+  tracking), and track confirmation: a new track is reported only after ``cv_confirm_hits``
+  associated frames in which it moved ``cv_confirm_move`` in total; unconfirmed tracks end after
+  ``cv_tentative_timeout_s`` without an observation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from ...robot.messages import (
+    Event,
+    EventKind,
+    LaserScan,
+    Odometry,
+    PersonEstimate,
+    Pose2D,
+    SensorFrame,
+    TrackingResult,
+)
+from .. import hookimpl
+
+__all__ = [
+    "TrackingParams",
+    "LegObservations",
+    "scan_points",
+    "extract_legs",
+    "merge_legs",
+    "PeopleTracker",
+    "TrackingPlugin",
+    "make_plugin",
+    "METHODS",
+]
+
+METHODS = ("thesis", "cv")
+_NOMINAL_DT = 0.025  # the thesis' scan period (40 Hz); motion noise is stated per cycle
+
+
+@dataclass(frozen=True)
+class TrackingParams:
+    """The ``[tracking]`` section of the configuration (units: m, s, rad)."""
+
+    method: str = "thesis"
+    particles: int = 100
+    cluster_distance: float = 0.1
+    leg_min_size: float = 0.05
+    leg_max_size: float = 0.6
+    merge_distance: float = 0.25
+    motion_sigma: float = 0.05
+    observation_sigma: float = 0.05
+    association_gate: float = 0.4
+    init_max_range: float = 3.0
+    init_min_move: float = 0.03
+    init_max_move: float = 0.5
+    init_structure_radius: float = 0.2
+    init_person_radius: float = 0.6
+    lost_timeout_s: float = 1.0
+    track_radius: float = 3.0
+    guide_max_range: float = 8.0
+    lock_half_angle: float = math.radians(35.0)
+    lock_max_distance: float = 3.0
+    lock_from_observation: bool = True
+    removal_radius: float = 0.5
+    cv_accel_sigma: float = 2.0
+    cv_position_sigma: float = 0.02
+    cv_max_speed: float = 2.5
+    cv_pair_distance: float = 0.45
+    cv_confirm_hits: int = 4
+    cv_confirm_move: float = 0.15
+    cv_tentative_timeout_s: float = 0.3
+
+    @staticmethod
+    def from_config(config: dict[str, Any] | None) -> TrackingParams:
+        """Parameters from the merged configuration's ``[tracking]`` section."""
+        section = dict((config or {}).get("tracking", {}))
+        if "lock_half_angle_deg" in section:
+            section["lock_half_angle"] = math.radians(float(section.pop("lock_half_angle_deg")))
+        known = set(TrackingParams.__dataclass_fields__)
+        unknown = set(section) - known
+        if unknown:
+            raise ValueError(f"[tracking]: unknown keys {sorted(unknown)}")
+        params = TrackingParams(**section)
+        if params.method not in METHODS:
+            raise ValueError(
+                f"[tracking] method: {params.method!r} is not one of {', '.join(METHODS)}"
+            )
+        if params.particles < 1:
+            raise ValueError("[tracking] particles: must be at least 1")
+        return params
+
+
+# --------------------------------------------------------------------------- observations
+
+
+@dataclass(frozen=True)
+class LegObservations:
+    """Segments and leg observations of one frame (robot frame, m).
+
+    ``points`` (N×2) are all valid returns in beam order, ``scan_index``/``beam_index`` (N,)
+    say where each came from, ``segment`` (N,) its cluster id; ``legs`` (M×2) are the leg
+    observation centres, ``leg_segment`` (M,) their cluster ids; ``structure`` (K×2) are the
+    points of clusters too large to be legs (static structure for the initiation check).
+    """
+
+    points: np.ndarray
+    scan_index: np.ndarray
+    beam_index: np.ndarray
+    segment: np.ndarray
+    legs: np.ndarray
+    leg_segment: np.ndarray
+    structure: np.ndarray
+
+
+def scan_points(scans: tuple[LaserScan, ...] | list[LaserScan]) -> tuple[np.ndarray, ...]:
+    """All valid returns of ``scans`` in the robot frame: (points N×2, scan index, beam index).
+
+    Non-finite ranges and ranges outside [range_min, range_max) are dropped; a scan whose
+    ranges are not a 1-D array is skipped.
+    """
+    pts, sidx, bidx = [], [], []
+    for i, scan in enumerate(scans):
+        r = np.asarray(scan.ranges, dtype=float)
+        if r.ndim != 1 or r.size == 0:
+            continue
+        with np.errstate(invalid="ignore"):
+            valid = np.isfinite(r) & (r >= scan.range_min) & (r < scan.range_max)
+        beams = np.flatnonzero(valid)
+        a = scan.angle_min + scan.angle_increment * beams
+        rv = r[beams]
+        local = np.column_stack([rv * np.cos(a), rv * np.sin(a)])
+        pts.append(scan.mount.transform_points(local))
+        sidx.append(np.full(beams.size, i, dtype=np.int32))
+        bidx.append(beams.astype(np.int32))
+    if not pts:
+        empty = np.zeros((0, 2))
+        return empty, np.zeros(0, np.int32), np.zeros(0, np.int32)
+    return np.concatenate(pts), np.concatenate(sidx), np.concatenate(bidx)
+
+
+def extract_legs(
+    points: np.ndarray,
+    scan_index: np.ndarray,
+    beam_index: np.ndarray,
+    cluster_distance: float = 0.1,
+    min_size: float = 0.05,
+    max_size: float = 0.6,
+) -> LegObservations:
+    """Cluster consecutive points and keep leg-sized clusters (thesis §5.1.2), vectorized.
+
+    A new cluster starts where consecutive points are more than ``cluster_distance`` apart or
+    belong to different scans. A cluster's size is the distance between its first and last
+    point; leg observations are clusters with min_size <= size <= max_size, at the centroid.
+    """
+    n = len(points)
+    if n == 0:
+        z = np.zeros((0, 2))
+        zi = np.zeros(0, np.int64)
+        return LegObservations(points, scan_index, beam_index, zi, z, zi, z)
+    gaps = np.hypot(*(np.diff(points, axis=0).T)) > cluster_distance
+    gaps |= np.diff(scan_index) != 0
+    starts = np.concatenate([[0], np.flatnonzero(gaps) + 1])
+    ends = np.concatenate([starts[1:], [n]])  # exclusive
+    segment = np.repeat(np.arange(len(starts)), ends - starts)
+    size = np.hypot(*(points[ends - 1] - points[starts]).T)
+    counts = ends - starts
+    sums = np.add.reduceat(points, starts, axis=0)
+    centres = sums / counts[:, None]
+    is_leg = (size >= min_size) & (size <= max_size)
+    is_structure = size > max_size
+    return LegObservations(
+        points=points,
+        scan_index=scan_index,
+        beam_index=beam_index,
+        segment=segment,
+        legs=centres[is_leg],
+        leg_segment=np.flatnonzero(is_leg),
+        structure=points[is_structure[segment]],
+    )
+
+
+def merge_legs(legs: np.ndarray, merge_distance: float) -> np.ndarray:
+    """Merge pairs of leg observations that are mutual nearest neighbours within
+    ``merge_distance`` (m) into their midpoint; others pass unchanged. Returns M'×2."""
+    m = len(legs)
+    if m < 2 or merge_distance <= 0:
+        return legs.copy()
+    d = np.hypot(legs[:, None, 0] - legs[None, :, 0], legs[:, None, 1] - legs[None, :, 1])
+    np.fill_diagonal(d, np.inf)
+    nn = np.argmin(d, axis=1)
+    idx = np.arange(m)
+    mutual = (nn[nn] == idx) & (d[idx, nn] <= merge_distance)
+    first = mutual & (idx < nn)
+    merged = 0.5 * (legs[first] + legs[nn[first]])
+    keep = ~mutual
+    return np.concatenate([legs[keep], merged])
+
+
+def _pairwise(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    if len(a) == 0 or len(b) == 0:
+        return np.zeros((len(a), len(b)))
+    return np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+
+
+def _greedy_pairs(d: np.ndarray, gate: float) -> list[tuple[int, int]]:
+    """Nearest-first one-to-one pairs (row, col) with distance <= gate."""
+    if d.size == 0:
+        return []
+    order = np.argsort(d, axis=None)
+    rows, cols = np.unravel_index(order, d.shape)
+    used_r, used_c, pairs = set(), set(), []
+    for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
+        if d[r, c] > gate:
+            break
+        if r in used_r or c in used_c:
+            continue
+        used_r.add(r)
+        used_c.add(c)
+        pairs.append((r, c))
+    return pairs
+
+
+def _hungarian_pairs(d: np.ndarray, gate: float) -> list[tuple[int, int]]:
+    """Minimum-total-distance one-to-one pairs with distance <= gate."""
+    if d.size == 0:
+        return []
+    cost = np.where(d <= gate, d, 1e6)
+    rows, cols = linear_sum_assignment(cost)
+    return [(r, c) for r, c in zip(rows.tolist(), cols.tolist(), strict=True) if d[r, c] <= gate]
+
+
+def _systematic_resample(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Indices (F×P) of systematic resampling of each row of ``weights`` (F×P, unnormalized),
+    vectorized over rows."""
+    f, p = weights.shape
+    w = weights / weights.sum(axis=1, keepdims=True)
+    cum = np.cumsum(w, axis=1)
+    cum[:, -1] = 1.0
+    offsets = np.arange(f)[:, None]
+    positions = (rng.random((f, 1)) + np.arange(p)[None, :]) / p + offsets
+    idx = np.searchsorted((cum + offsets).ravel(), positions.ravel(), side="left")
+    idx = np.minimum(idx, (offsets + 1).ravel().repeat(p) * p - 1)
+    return idx.reshape(f, p) - offsets * p
+
+
+# --------------------------------------------------------------------------- tracker
+
+
+@dataclass
+class _Track:
+    id: int
+    last_seen: float
+    created: float
+    hits: int = 1
+    moved: float = 0.0
+    confirmed: bool = True
+    origin: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    last_mean: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+
+class PeopleTracker:
+    """Multi-person particle-filter tracker (no pluggy; the plug-in wraps it).
+
+    ``update(time, odom_pose, scans)`` runs one frame and returns the TrackingResult;
+    ``lock_guide(time)`` selects the guide. Particles of all filters are one array
+    (F × P × D, D = 2 for ``thesis``, 4 for ``cv``).
+    """
+
+    def __init__(self, params: TrackingParams, rng: np.random.Generator | None = None) -> None:
+        self.p = params
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.dim = 4 if params.method == "cv" else 2
+        self.particles = np.zeros((0, params.particles, self.dim))
+        self.tracks: list[_Track] = []
+        self.next_id = 1
+        self.guide_id: int | None = None
+        self.prev_pose: Pose2D | None = None
+        self.prev_time: float | None = None
+        self.prev_legs = np.zeros((0, 2))
+        self.prev_structure = np.zeros((0, 2))
+        self.last_obs: LegObservations | None = None
+        self.last_result: TrackingResult | None = None
+
+    # ----------------------------------------------------------------- helpers
+    def means(self) -> np.ndarray:
+        """Current estimates (F×2, robot frame)."""
+        if len(self.tracks) == 0:
+            return np.zeros((0, 2))
+        return self.particles[:, :, :2].mean(axis=1)
+
+    def _new_track(self, pos: np.ndarray, time: float, confirmed: bool) -> _Track:
+        p = self.p
+        noise = self.rng.normal(0.0, p.observation_sigma, (p.particles, 2))
+        block = np.zeros((1, p.particles, self.dim))
+        block[0, :, :2] = pos + noise
+        if self.dim == 4:
+            block[0, :, 2:] = self.rng.normal(0.0, 0.5, (p.particles, 2))
+        self.particles = np.concatenate([self.particles, block])
+        track = _Track(self.next_id, time, time, confirmed=confirmed, origin=pos.copy())
+        track.last_mean = pos.copy()
+        self.next_id += 1
+        self.tracks.append(track)
+        return track
+
+    def _remove(self, keep: np.ndarray) -> None:
+        self.particles = self.particles[keep]
+        self.tracks = [t for t, k in zip(self.tracks, keep, strict=True) if k]
+
+    def _predict(self, delta: Pose2D, dt: float) -> None:
+        if len(self.tracks) == 0:
+            return
+        p = self.p
+        f, n, _ = self.particles.shape
+        flat = self.particles.reshape(-1, self.dim)
+        c, s = math.cos(delta.theta), math.sin(delta.theta)
+        rot = np.array([[c, -s], [s, c]])
+        scale = math.sqrt(max(dt, 1e-3) / _NOMINAL_DT)
+        if self.dim == 4:
+            flat[:, :2] += flat[:, 2:] * dt
+            flat[:, 2:] += self.rng.normal(
+                0.0, p.cv_accel_sigma * math.sqrt(max(dt, 1e-3)), (f * n, 2)
+            )
+            speed = np.hypot(flat[:, 2], flat[:, 3])
+            too_fast = speed > p.cv_max_speed
+            flat[too_fast, 2:] *= (p.cv_max_speed / speed[too_fast])[:, None]
+            flat[:, :2] += self.rng.normal(0.0, p.cv_position_sigma * scale, (f * n, 2))
+            # velocities are relative to the ground: rotate into the new frame
+            flat[:, 2:] = flat[:, 2:] @ rot
+        else:
+            flat[:, :2] += self.rng.normal(0.0, p.motion_sigma * scale, (f * n, 2))
+        # positions: previous robot frame -> current robot frame
+        flat[:, :2] = (flat[:, :2] - np.array([delta.x, delta.y])) @ rot
+        self.particles = flat.reshape(f, n, self.dim)
+
+    def _measurements(self, legs: np.ndarray) -> np.ndarray:
+        if self.p.method == "cv":
+            return legs  # legs are fused per track in _associate_cv
+        return merge_legs(legs, self.p.merge_distance)
+
+    def _associate_cv(
+        self, means: np.ndarray, legs: np.ndarray
+    ) -> tuple[dict[int, np.ndarray], np.ndarray]:
+        """Hungarian association of leg observations to tracks; the second leg of a person
+        (an unused observation within cv_pair_distance of the first and within the gate)
+        joins the measurement. Returns {track index: measurement} and the unused mask."""
+        p = self.p
+        d = _pairwise(means, legs)
+        pairs = _hungarian_pairs(d, p.association_gate)
+        used = np.zeros(len(legs), bool)
+        for _, c in pairs:
+            used[c] = True
+        meas: dict[int, np.ndarray] = {}
+        for r, c in sorted(pairs, key=lambda rc: d[rc[0], rc[1]]):
+            z = legs[c]
+            cand = np.flatnonzero(~used)
+            if cand.size:
+                dl = np.hypot(*(legs[cand] - z).T)
+                dm = d[r, cand]
+                ok = (dl <= p.cv_pair_distance) & (dm <= p.association_gate)
+                if ok.any():
+                    j = cand[np.argmin(np.where(ok, dl, np.inf))]
+                    used[j] = True
+                    z = 0.5 * (z + legs[j])
+            meas[r] = z
+        return meas, ~used
+
+    # ----------------------------------------------------------------- main update
+    def update(
+        self, time: float, odom_pose: Pose2D | None, scans: tuple[LaserScan, ...]
+    ) -> TrackingResult:
+        """Run one frame: ``odom_pose`` is the chair's odometry pose (None: not moving),
+        ``scans`` the frame's scans. Returns people and the guide in the robot frame."""
+        p = self.p
+        events: list[Event] = []
+        delta = Pose2D()
+        if odom_pose is not None and self.prev_pose is not None:
+            delta = self.prev_pose.between(odom_pose)
+        dt = _NOMINAL_DT if self.prev_time is None else max(0.0, time - self.prev_time)
+        self.prev_pose = odom_pose if odom_pose is not None else self.prev_pose
+        self.prev_time = time
+
+        self._predict(delta, dt)
+        pts, sidx, bidx = scan_points(scans)
+        obs = extract_legs(pts, sidx, bidx, p.cluster_distance, p.leg_min_size, p.leg_max_size)
+        have_scan = len(scans) > 0
+
+        means = self.means()
+        if p.method == "cv":
+            meas, unused = self._associate_cv(means, obs.legs)
+            candidates = obs.legs[unused]
+        else:
+            zs = self._measurements(obs.legs)
+            pairs = _greedy_pairs(_pairwise(means, zs), p.association_gate)
+            meas = {r: zs[c] for r, c in pairs}
+            unused = np.ones(len(zs), bool)
+            for _, c in pairs:
+                unused[c] = False
+            candidates = zs[unused]
+
+        # weight and resample only the filters with an observation
+        if meas:
+            rows = np.array(sorted(meas))
+            z = np.array([meas[r] for r in rows])
+            sub = self.particles[rows]
+            d2 = ((sub[:, :, :2] - z[:, None, :]) ** 2).sum(axis=2)
+            logw = -0.5 * d2 / p.observation_sigma**2
+            w = np.exp(logw - logw.max(axis=1, keepdims=True))
+            idx = _systematic_resample(w, self.rng)
+            self.particles[rows] = np.take_along_axis(sub, idx[:, :, None], axis=1)
+            for r in rows.tolist():
+                t = self.tracks[r]
+                t.last_seen = time
+                t.hits += 1
+
+        # summarize, velocities, termination
+        means = self.means()
+        keep = np.ones(len(self.tracks), bool)
+        for i, t in enumerate(self.tracks):
+            m = means[i]
+            if self.dim == 4:
+                t.velocity = self.particles[i, :, 2:].mean(axis=0)
+            elif dt > 0:
+                prev = delta.inverse_transform_points(t.last_mean[None, :])[0]
+                t.velocity = 0.8 * t.velocity + 0.2 * (m - prev) / dt
+            t.moved = max(
+                t.moved,
+                float(np.hypot(*(m - delta.inverse_transform_points(t.origin[None, :])[0]))),
+            )
+            t.origin = delta.inverse_transform_points(t.origin[None, :])[0]
+            t.last_mean = m.copy()
+            if p.method == "cv" and not t.confirmed:
+                if t.hits >= p.cv_confirm_hits and t.moved >= p.cv_confirm_move:
+                    t.confirmed = True
+                elif time - t.last_seen > p.cv_tentative_timeout_s:
+                    keep[i] = False
+                    continue
+            unseen = time - t.last_seen
+            dist = float(np.hypot(*m))
+            is_guide = t.id == self.guide_id
+            limit = p.guide_max_range if is_guide else p.track_radius
+            if unseen > p.lost_timeout_s or dist > limit:
+                keep[i] = False
+                if is_guide:
+                    reason = "not seen for 1 s" if unseen > p.lost_timeout_s else "out of range"
+                    events.append(
+                        Event(
+                            time,
+                            EventKind.GUIDE_LOST,
+                            f"I lost sight of you ({reason})",
+                            {"id": t.id, "x": float(m[0]), "y": float(m[1])},
+                        )
+                    )
+                    self.guide_id = None
+        if not keep.all():
+            self._remove(keep)
+
+        # initiation (§5.1.3) on observations no filter took
+        if have_scan and len(candidates):
+            self._initiate(candidates, delta, time)
+
+        self.prev_legs = obs.legs
+        self.prev_structure = obs.structure
+        self.last_obs = obs
+        result = self._result(time, scans, obs, events)
+        self.last_result = result
+        return result
+
+    def _initiate(self, candidates: np.ndarray, delta: Pose2D, time: float) -> None:
+        p = self.p
+        rng_ok = np.hypot(candidates[:, 0], candidates[:, 1]) <= p.init_max_range
+        cand = candidates[rng_ok]
+        if len(cand) == 0:
+            return
+        prev_legs = (
+            delta.inverse_transform_points(self.prev_legs)
+            if len(self.prev_legs)
+            else np.zeros((0, 2))
+        )
+        if len(prev_legs) == 0:
+            return
+        dmin = _pairwise(cand, prev_legs).min(axis=1)
+        moved = (dmin > p.init_min_move) & (dmin <= p.init_max_move)
+        cand = cand[moved]
+        if len(cand) == 0:
+            return
+        if len(self.prev_structure):
+            structure = delta.inverse_transform_points(self.prev_structure)
+            near_structure = (_pairwise(cand, structure) <= p.init_structure_radius).any(axis=1)
+            cand = cand[~near_structure]
+        for z in cand:
+            means = self.means()
+            if len(means) and np.hypot(*(means - z).T).min() <= p.init_person_radius:
+                continue
+            self._new_track(z, time, confirmed=self.p.method != "cv")
+
+    def _result(
+        self, time: float, scans: tuple[LaserScan, ...], obs: LegObservations, events: list[Event]
+    ) -> TrackingResult:
+        means = self.means()
+        people = []
+        guide = None
+        for i, t in enumerate(self.tracks):
+            if not t.confirmed and t.id != self.guide_id:
+                continue
+            sig = float(np.sqrt(self.particles[i, :, :2].var(axis=0).sum()))
+            est = PersonEstimate(
+                id=t.id,
+                time=time,
+                x=float(means[i, 0]),
+                y=float(means[i, 1]),
+                vx=float(t.velocity[0]),
+                vy=float(t.velocity[1]),
+                sigma=sig,
+                is_guide=t.id == self.guide_id,
+            )
+            people.append(est)
+            if est.is_guide:
+                guide = est
+        return TrackingResult(
+            time=time,
+            people=tuple(people),
+            guide=guide,
+            scans_without_guide=self.remove_guide(scans, obs, guide),
+            events=tuple(events),
+        )
+
+    def remove_guide(
+        self, scans: tuple[LaserScan, ...], obs: LegObservations, guide: PersonEstimate | None
+    ) -> tuple[LaserScan, ...]:
+        """The scans with the beams of the (up to) two leg segments nearest the guide set to
+        ``range_max`` (no return), §5.1.10. Scans are returned unchanged without a guide."""
+        if guide is None or len(obs.legs) == 0:
+            return tuple(scans)
+        d = np.hypot(obs.legs[:, 0] - guide.x, obs.legs[:, 1] - guide.y)
+        order = np.argsort(d)[:2]
+        order = order[d[order] <= self.p.removal_radius]
+        if order.size == 0:
+            return tuple(scans)
+        segs = obs.leg_segment[order]
+        mask = np.isin(obs.segment, segs)
+        out = list(scans)
+        for si in np.unique(obs.scan_index[mask]).tolist():
+            beams = obs.beam_index[mask & (obs.scan_index == si)]
+            scan = scans[si]
+            ranges = np.array(scan.ranges, dtype=float, copy=True)
+            ranges[beams] = scan.range_max
+            out[si] = scan.with_ranges(ranges)
+        return tuple(out)
+
+    # ----------------------------------------------------------------- guide
+    def lock_guide(self, time: float) -> PersonEstimate | None:
+        """Lock the closest estimate in front of the chair as the guide (§5.1.8); None when
+        nobody stands there."""
+        p = self.p
+        means = self.means()
+        best = None
+        if len(means):
+            dist = np.hypot(means[:, 0], means[:, 1])
+            bearing = np.abs(np.arctan2(means[:, 1], means[:, 0]))
+            ok = (bearing <= p.lock_half_angle) & (dist <= p.lock_max_distance)
+            if ok.any():
+                best = int(np.argmin(np.where(ok, dist, np.inf)))
+        if best is None and p.lock_from_observation and self.last_obs is not None:
+            legs = merge_legs(self.last_obs.legs, p.cv_pair_distance)
+            if len(legs):
+                dist = np.hypot(legs[:, 0], legs[:, 1])
+                bearing = np.abs(np.arctan2(legs[:, 1], legs[:, 0]))
+                ok = (bearing <= p.lock_half_angle) & (dist <= p.lock_max_distance)
+                if ok.any():
+                    z = legs[int(np.argmin(np.where(ok, dist, np.inf)))]
+                    self._new_track(z, time, confirmed=True)
+                    best = len(self.tracks) - 1
+        if best is None:
+            return None
+        t = self.tracks[best]
+        t.confirmed = True
+        t.last_seen = max(t.last_seen, time)
+        self.guide_id = t.id
+        m = self.means()[best]
+        return PersonEstimate(
+            t.id,
+            time,
+            float(m[0]),
+            float(m[1]),
+            float(t.velocity[0]),
+            float(t.velocity[1]),
+            is_guide=True,
+        )
+
+    def guide(self) -> PersonEstimate | None:
+        if self.last_result is None or self.guide_id is None:
+            return None
+        return self.last_result.guide
+
+
+# --------------------------------------------------------------------------- plug-in
+
+
+class TrackingPlugin:
+    """The default ``tourguide.tracking`` plug-in: a PeopleTracker per session."""
+
+    def __init__(self, config: dict[str, Any]) -> None:
+        self.params = TrackingParams.from_config(config)
+        seed = int((config or {}).get("loop", {}).get("seed", 0))
+        self.tracker = PeopleTracker(self.params, np.random.default_rng(seed))
+        self.last_ms: float = 0.0
+
+    @hookimpl
+    def tourguide_session_start(self, config, clock, rng, body) -> None:
+        self.params = TrackingParams.from_config(config)
+        self.tracker = PeopleTracker(self.params, rng)
+
+    @hookimpl
+    def tourguide_tracking_update(self, frame: SensorFrame) -> TrackingResult:
+        odom: Odometry | None = frame.odometry
+        pose = odom.pose if odom is not None else None
+        return self.tracker.update(frame.time, pose, tuple(frame.scans))
+
+    @hookimpl
+    def tourguide_tracking_lock_guide(self, time: float) -> PersonEstimate | None:
+        return self.tracker.lock_guide(time)
+
+    @hookimpl
+    def tourguide_tracking_guide(self) -> PersonEstimate | None:
+        return self.tracker.guide()
+
+
+def make_plugin(config: dict[str, Any]) -> TrackingPlugin:
+    """Factory named in DEFAULT_PLUGINS."""
+    return TrackingPlugin(config)
