@@ -118,8 +118,9 @@ def load_map(path: str | Path) -> OccupancyGrid:
     if not isinstance(meta, dict):
         raise MapFormatError(f"{path}: expected a mapping of map_server fields")
     image_name = _require(meta, "image", path)
+    raw_resolution = _require(meta, "resolution", path)
     try:
-        resolution = float(_require(meta, "resolution", path))
+        resolution = float(raw_resolution)
     except (TypeError, ValueError) as exc:
         raise MapFormatError(f"{path}: field 'resolution' must be a number") from exc
     if not resolution > 0:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from tourguide.dialog.transcript import TranscriptError, load_transcript, run_transcript
 
 TRANSCRIPTS = sorted((Path(__file__).parents[1] / "transcripts").glob("*.yaml"))
@@ -23,6 +24,7 @@ def test_transcript(path: Path, tmp_path: Path):
 
 def test_transcripts_cover_every_intent():
     import yaml
+
     from tourguide.grammars import load_grammar
 
     seen = set()

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from tourguide.config import default_config
 from tourguide.dialog.session import Session
 from tourguide.plugins import hookimpl
