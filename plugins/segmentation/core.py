@@ -1,0 +1,341 @@
+"""The segmentation algorithm: skeleton, co-visibility graph, distances, spectral clustering.
+
+Thesis §6.2.2 and seed 001 §V, on a working grid coarser than the map (``cell_m``):
+
+1. free space → coarse grid (a coarse cell is free only when every map cell in it is free,
+   so one-pixel walls survive); Euclidean distance transform = clearance (m);
+2. skeleton = ridge of the clearance (a local maximum along one of four directions) where the
+   clearance is at least ``min_clearance_m``; sampled by keeping the highest-clearance ridge
+   cell in every ``spacing_m`` square;
+3. co-visibility graph: points within ``visibility_range_m`` whose straight segment stays in
+   free space (line sampling at half a cell, vectorized);
+4. distances: "basic" (Brunskill et al.) = Euclidean; "semantic" = the thesis rule — a pair
+   where neither point sees a tagged place is linked with the mean of spatial and semantic
+   distance; when either sees one, the pair is linked only when both see a common place, with
+   (4·spatial + semantic)/5. Semantic distance = ``semantic_scale_m`` × (1 − Jaccard index of
+   the sets of visible places);
+5. similarity exp(−d²/2σ²); per connected component of the graph, the top eigenvectors of the
+   normalized affinity D^-1/2 W D^-1/2 (scipy ``eigsh``) and k-means on the row-normalized
+   embedding (Ng, Jordan & Weiss); the number of clusters is chosen by the eigengap, never below
+   the number of places tagged in the component.
+
+Everything here works in coarse *cell* coordinates (row, col as floats); callers convert.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage, sparse
+from scipy.sparse import csgraph
+from scipy.sparse.linalg import ArpackNoConvergence, eigsh
+from scipy.spatial import cKDTree
+from sklearn.cluster import KMeans
+
+__all__ = [
+    "SegmentationParams",
+    "coarse_free",
+    "skeleton_points",
+    "segments_clear",
+    "covisibility_pairs",
+    "landmark_visibility",
+    "pair_distances",
+    "spectral_labels",
+]
+
+
+@dataclass(frozen=True)
+class SegmentationParams:
+    """Parameters of the algorithm (the ``[segmentation]`` section of defaults.toml)."""
+
+    cell_m: float = 0.1
+    min_clearance_m: float = 0.25
+    spacing_m: float = 0.6
+    visibility_range_m: float = 8.0
+    landmark_range_m: float = 12.0
+    sigma_m: float = 2.0
+    semantic_scale_m: float = 6.0
+    max_regions: int = 80
+    strict_links: bool = False
+    absorb_fraction: float = 0.6
+    min_eigengap: float = 0.02
+    kmeans_init: int = 4
+    snap_radius_m: float = 1.5
+    duplicate_merge_m: float = 15.0
+    min_component_m2: float = 0.5
+
+    @staticmethod
+    def from_config(section: dict) -> SegmentationParams:
+        known = SegmentationParams.__dataclass_fields__
+        kwargs = {}
+        for key, value in section.items():
+            if key in known:
+                kwargs[key] = type(getattr(SegmentationParams(), key))(value)
+        return SegmentationParams(**kwargs)
+
+
+# --------------------------------------------------------------------------- grids
+
+
+def coarse_free(free: np.ndarray, factor: int) -> np.ndarray:
+    """Coarse free mask: a coarse cell is free iff all ``factor``×``factor`` map cells are free.
+
+    The map is padded (with not-free) to a multiple of ``factor``; row 0 stays at the bottom.
+    """
+    if factor <= 1:
+        return free.copy()
+    h, w = free.shape
+    hp, wp = -(-h // factor) * factor, -(-w // factor) * factor
+    padded = np.zeros((hp, wp), dtype=bool)
+    padded[:h, :w] = free
+    blocks = padded.reshape(hp // factor, factor, wp // factor, factor)
+    return blocks.all(axis=(1, 3))
+
+
+def skeleton_points(
+    free: np.ndarray, cell_m: float, min_clearance_m: float, spacing_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Sampled skeleton of the free mask: (N×2 int cells (row, col), clearance (m) per point)
+    and the clearance image (m) as the second element of a tuple ``(points, clearance)``.
+
+    Returns ``(points, clearance_image)``; the clearance of point i is
+    ``clearance_image[points[i, 0], points[i, 1]]``.
+    """
+    dt = ndimage.distance_transform_edt(free) * cell_m
+    h, w = dt.shape
+    pad = np.pad(dt, 1, mode="constant")
+    centre = pad[1:-1, 1:-1]
+    ridge = np.zeros_like(free)
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = pad[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+        b = pad[1 - dr : 1 - dr + h, 1 - dc : 1 - dc + w]
+        # a strict maximum on one side and no smaller on the other keeps plateaus one wide
+        ridge |= (centre > a) & (centre >= b)
+    ridge &= free & (dt >= min_clearance_m)
+    rows, cols = np.nonzero(ridge)
+    if rows.size == 0:
+        return np.zeros((0, 2), dtype=int), dt
+    k = max(1, int(round(spacing_m / cell_m)))
+    block = (rows // k) * (w // k + 1) + cols // k
+    # the highest-clearance ridge cell of each block
+    order = np.lexsort((-dt[rows, cols], block))
+    block_sorted = block[order]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = block_sorted[1:] != block_sorted[:-1]
+    keep = order[first]
+    pts = np.column_stack([rows[keep], cols[keep]])
+    return pts, dt
+
+
+def segments_clear(
+    free: np.ndarray, a: np.ndarray, b: np.ndarray, chunk: int = 2_000_000
+) -> np.ndarray:
+    """For each segment a[i] → b[i] (float cell coordinates, row/col), True when every sample
+    along it (every half cell, both ends included) lies on a free cell."""
+    a = np.asarray(a, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1, 2)
+    n = a.shape[0]
+    out = np.ones(n, dtype=bool)
+    if n == 0:
+        return out
+    h, w = free.shape
+    flat = free.ravel()
+    length = np.hypot(*(b - a).T)
+    steps = np.maximum(1, np.ceil(length * 2.0).astype(np.int64))
+    start = 0
+    while start < n:
+        # pick as many segments as fit in the sample budget
+        csum = np.cumsum(steps[start:] + 1)
+        stop = start + max(1, int(np.searchsorted(csum, chunk, side="right")))
+        stop = min(stop, n)
+        s = steps[start:stop]
+        counts = s + 1
+        seg = np.repeat(np.arange(start, stop), counts)
+        offsets = np.cumsum(counts) - counts
+        t = (np.arange(counts.sum()) - np.repeat(offsets, counts)) / np.repeat(s, counts)
+        p = a[seg] + (b[seg] - a[seg]) * t[:, None]
+        r = np.clip(np.rint(p[:, 0]).astype(np.int64), 0, h - 1)
+        c = np.clip(np.rint(p[:, 1]).astype(np.int64), 0, w - 1)
+        blocked = ~flat[r * w + c]
+        hits = np.bincount(seg - start, weights=blocked, minlength=stop - start)
+        out[start:stop] = hits == 0
+        start = stop
+    return out
+
+
+def covisibility_pairs(
+    free: np.ndarray, pts: np.ndarray, range_cells: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (i < j) of points within ``range_cells`` that see each other: (P×2 ints, lengths
+    in cells)."""
+    if len(pts) < 2:
+        return np.zeros((0, 2), dtype=int), np.zeros(0)
+    tree = cKDTree(pts)
+    pairs = tree.query_pairs(range_cells, output_type="ndarray")
+    if pairs.size == 0:
+        return np.zeros((0, 2), dtype=int), np.zeros(0)
+    ok = segments_clear(free, pts[pairs[:, 0]], pts[pairs[:, 1]])
+    pairs = pairs[ok]
+    length = np.hypot(*(pts[pairs[:, 0]] - pts[pairs[:, 1]]).T)
+    return pairs, length
+
+
+def landmark_visibility(
+    free: np.ndarray, pts: np.ndarray, places: list[np.ndarray], range_cells: float
+) -> np.ndarray:
+    """N×P boolean: point i sees place p (any of p's tag cells, within range, clear line)."""
+    vis = np.zeros((len(pts), len(places)), dtype=bool)
+    if len(pts) == 0:
+        return vis
+    tree = cKDTree(pts)
+    for p, cells in enumerate(places):
+        for cell in np.asarray(cells, dtype=float).reshape(-1, 2):
+            idx = np.asarray(tree.query_ball_point(cell, range_cells), dtype=int)
+            if idx.size == 0:
+                continue
+            ok = segments_clear(free, pts[idx], np.repeat(cell[None], idx.size, axis=0))
+            vis[idx[ok], p] = True
+    return vis
+
+
+def pair_distances(
+    pairs: np.ndarray,
+    length_m: np.ndarray,
+    vis: np.ndarray | None,
+    semantic_scale_m: float,
+    strict: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Combined distance (m) of each co-visible pair and which pairs stay linked.
+
+    With ``vis`` None (basic method) the distance is Euclidean and every pair is linked.
+    Otherwise the thesis rule of the module docstring applies.
+    """
+    if vis is None or vis.shape[1] == 0:
+        return length_m, np.ones(len(pairs), dtype=bool)
+    vi, vj = vis[pairs[:, 0]], vis[pairs[:, 1]]
+    inter = (vi & vj).sum(axis=1)
+    union = (vi | vj).sum(axis=1)
+    both_empty = union == 0
+    jacc = np.where(both_empty, 1.0, inter / np.maximum(union, 1))
+    d_sem = semantic_scale_m * (1.0 - jacc)
+    dist = np.where(both_empty, 0.5 * (length_m + d_sem), (4.0 * length_m + d_sem) / 5.0)
+    linked = both_empty | (inter > 0) if strict else np.ones(len(pairs), dtype=bool)
+    return dist, linked
+
+
+def _choose_k(eigvals: np.ndarray, kmin: int, kmax: int, min_gap: float) -> int:
+    """Eigengap rule on eigenvalues of the normalized affinity sorted in descending order:
+    k in [kmin, kmax] maximizing λ_k − λ_{k+1}; below ``min_gap`` everywhere → kmin."""
+    kmax = min(kmax, len(eigvals) - 1)
+    if kmax <= kmin:
+        return max(1, min(kmin, len(eigvals)))
+    gaps = eigvals[kmin - 1 : kmax] - eigvals[kmin : kmax + 1]
+    best = int(np.argmax(gaps))
+    if gaps[best] < min_gap:
+        return kmin
+    return kmin + best
+
+
+def spectral_labels(
+    n: int,
+    pairs: np.ndarray,
+    weights: np.ndarray,
+    kmin_per_component: np.ndarray | None,
+    max_regions: int,
+    min_gap: float,
+    rng: np.random.Generator,
+    n_init: int = 4,
+) -> np.ndarray:
+    """Cluster ``n`` points linked by ``pairs`` with similarity ``weights``.
+
+    Each connected component of the graph is clustered on its own (its eigenvectors would
+    otherwise only separate components). ``kmin_per_component`` maps each point to the minimum
+    number of clusters of its component (the tagged places in it); returns labels 0..K-1.
+    """
+    labels = -np.ones(n, dtype=int)
+    if n == 0:
+        return labels
+    w = sparse.coo_matrix((weights, (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
+    w = w + w.T
+    ncomp, comp = csgraph.connected_components(w, directed=False)
+    next_label = 0
+    for c in range(ncomp):
+        idx = np.flatnonzero(comp == c)
+        kmin = 1 if kmin_per_component is None else int(max(1, kmin_per_component[idx].max()))
+        m = idx.size
+        if m <= 2 or (m <= kmin):
+            k = min(kmin, m)
+            sub = np.arange(m) % k if k > 1 else np.zeros(m, dtype=int)
+            labels[idx] = next_label + sub
+            next_label += k
+            continue
+        ws = w[idx][:, idx]
+        deg = np.asarray(ws.sum(axis=1)).ravel()
+        dinv = sparse.diags(1.0 / np.sqrt(np.maximum(deg, 1e-12)))
+        a = dinv @ ws @ dinv
+        # at most one region per ~4 points; at least kmin
+        kcap = int(min(max_regions, max(kmin, m // 4), m - 1))
+        nev = min(m - 1, kcap + 1)
+        if nev < 2:
+            k = 1
+            vecs = np.ones((m, 1))
+        else:
+            if m <= 600:
+                vals, vecs = np.linalg.eigh(a.toarray())
+                vals, vecs = vals[::-1][:nev], vecs[:, ::-1][:, :nev]
+            else:
+                v0 = rng.standard_normal(m)
+                try:
+                    vals, vecs = eigsh(a, k=nev, which="LA", v0=v0, tol=1e-6, maxiter=5000)
+                except ArpackNoConvergence as exc:  # keep what converged
+                    vals, vecs = exc.eigenvalues, exc.eigenvectors
+                order = np.argsort(vals)[::-1]
+                vals, vecs = vals[order], vecs[:, order]
+            k = _choose_k(vals, kmin, min(kcap, len(vals) - 1), min_gap)
+        if k <= 1:
+            labels[idx] = next_label
+            next_label += 1
+            continue
+        emb = vecs[:, :k]
+        emb = emb / np.maximum(np.linalg.norm(emb, axis=1, keepdims=True), 1e-12)
+        km = KMeans(n_clusters=k, n_init=n_init, random_state=int(rng.integers(0, 2**31 - 1)))
+        sub = km.fit_predict(emb)
+        labels[idx] = next_label + sub
+        next_label += k
+    return labels
+
+
+def split_disconnected(labels: np.ndarray, pairs: np.ndarray, linked: np.ndarray) -> np.ndarray:
+    """Split every cluster into the connected components of its own subgraph; relabel 0..K-1."""
+    n = labels.size
+    same = linked & (labels[pairs[:, 0]] == labels[pairs[:, 1]])
+    p = pairs[same]
+    g = sparse.coo_matrix((np.ones(len(p)), (p[:, 0], p[:, 1])), shape=(n, n))
+    _, comp = csgraph.connected_components(g, directed=False)
+    _, relabel = np.unique(comp, return_inverse=True)
+    return relabel
+
+
+def graph_distance_from(
+    n: int, pairs: np.ndarray, length: np.ndarray, sources: list[np.ndarray], members: np.ndarray
+) -> np.ndarray:
+    """Shortest-path length (cells) over the co-visibility graph restricted to ``members`` from
+    each source set; returns S×len(members) (inf when unreachable)."""
+    pos = -np.ones(n, dtype=int)
+    pos[members] = np.arange(members.size)
+    keep = (pos[pairs[:, 0]] >= 0) & (pos[pairs[:, 1]] >= 0)
+    p, ln = pairs[keep], length[keep]
+    g = sparse.coo_matrix(
+        (np.maximum(ln, 1e-6), (pos[p[:, 0]], pos[p[:, 1]])), shape=(members.size,) * 2
+    ).tocsr()
+    out = np.full((len(sources), members.size), math.inf)
+    for s, src in enumerate(sources):
+        local = pos[np.asarray(src, dtype=int)]
+        local = local[local >= 0]
+        if local.size == 0:
+            continue
+        d = csgraph.dijkstra(g, directed=False, indices=local, min_only=True)
+        out[s] = d
+    return out

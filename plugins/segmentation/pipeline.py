@@ -1,0 +1,430 @@
+"""``segment(grid, tags, method)``: an occupancy grid and tags to a SemanticMap.
+
+The steps (docs/segmentation.md has the full description):
+
+1. validate; coarse working grid; drop free components smaller than ``min_component_m2``;
+2. place tags (kind "place", position not "near") → places: a label tagged several times is
+   one place (§6.2.1) unless its tags lie more than ``duplicate_merge_m`` apart (single
+   linkage), in which case each group is its own place with the same label (and a note);
+   a tag in a wall or unknown cell snaps to the nearest free cell within ``snap_radius_m``
+   (and a note says so); a tag outside the map, or with no free cell near, is an error;
+3. skeleton points, co-visibility graph, distances, similarity, spectral clustering
+   (``core``); clusters are split into connected pieces;
+4. (semantic) tags to clusters by their closest visible skeleton point; the clusters of one
+   place are merged; a cluster holding several places is split by graph distance to each
+   place's tags;
+5. every free cell takes the cluster of its closest visible skeleton point (nearest point
+   along free space when none is visible); back to map resolution;
+6. regions (type, centroid, area, goal), the adjacency graph with its doorways, labels,
+   tags and objects (objects and "near" tags go to the region they lie in).
+
+The "basic" method (Brunskill et al.) skips the semantic distance and steps 4's merge/split:
+tags only name the regions they fall in.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.cluster.hierarchy import fcluster, linkage
+from scipy.spatial import cKDTree
+
+from ...robot.mapio import OccupancyGrid
+from ...robot.messages import Tag
+from ...robot.semantic_map import SemanticMap
+from . import core
+from .core import SegmentationParams
+from .regions import build_regions
+
+__all__ = ["SegmentationError", "segment", "METHODS", "Place"]
+
+METHODS = ("semantic", "basic")
+
+
+class SegmentationError(ValueError):
+    """The map or the tags cannot be segmented (message says which tag or why)."""
+
+
+@dataclass
+class Place:
+    """A place the segmentation must respect: its label and the tags (and their coarse
+    cells) that name it."""
+
+    label: str
+    tags: list[Tag]
+    cells: np.ndarray  # K×2 coarse cells (row, col)
+
+
+def _snap_cells(
+    grid: OccupancyGrid, free: np.ndarray, tags: list[Tag], snap_radius_m: float, notes: list[str]
+) -> np.ndarray:
+    """Map-resolution cells of the tags, snapped to free space (see the module docstring)."""
+    if not tags:
+        return np.zeros((0, 2), dtype=int)
+    for t in tags:
+        if t.pose is None:
+            raise SegmentationError(f"tag {t.label!r} has no pose (it was never located)")
+        if not (math.isfinite(t.pose.x) and math.isfinite(t.pose.y)):
+            raise SegmentationError(f"tag {t.label!r} has a non-finite pose {t.pose}")
+    xy = np.array([[t.pose.x, t.pose.y] for t in tags])
+    cells = grid.world_to_cell(xy)
+    inside = grid.in_bounds(cells)
+    if not inside.all():
+        bad = tags[int(np.flatnonzero(~inside)[0])]
+        xmin, xmax, ymin, ymax = grid.extent
+        raise SegmentationError(
+            f"tag {bad.label!r} at ({bad.pose.x:.2f}, {bad.pose.y:.2f}) is outside the map "
+            f"(x {xmin:.2f}..{xmax:.2f}, y {ymin:.2f}..{ymax:.2f})"
+        )
+    not_free = ~free[cells[:, 0], cells[:, 1]]
+    if not_free.any():
+        dist, (ir, ic) = ndimage.distance_transform_edt(~free, return_indices=True)
+        for i in np.flatnonzero(not_free):
+            r, c = cells[i]
+            d = dist[r, c] * grid.resolution
+            t = tags[i]
+            if d > snap_radius_m:
+                raise SegmentationError(
+                    f"tag {t.label!r} at ({t.pose.x:.2f}, {t.pose.y:.2f}) is in a wall or "
+                    f"unknown space with no free cell within {snap_radius_m} m"
+                )
+            cells[i] = (ir[r, c], ic[r, c])
+            x, y = grid.cell_to_world(cells[i : i + 1])[0]
+            notes.append(
+                f"tag {t.label!r} at ({t.pose.x:.2f}, {t.pose.y:.2f}) was not on free space; "
+                f"snapped {d:.2f} m to ({x:.2f}, {y:.2f})"
+            )
+    return cells
+
+
+def _group_places(
+    tags: list[Tag], coarse_cells: np.ndarray, cell_m: float, merge_m: float, notes: list[str]
+) -> list[Place]:
+    by_label: dict[str, list[int]] = {}
+    for i, t in enumerate(tags):
+        by_label.setdefault(t.label.strip().lower(), []).append(i)
+    places = []
+    for idx in by_label.values():
+        label = tags[idx[0]].label.strip()
+        pts = coarse_cells[idx].astype(float) * cell_m
+        if len(idx) > 1:
+            groups = fcluster(linkage(pts, method="single"), t=merge_m, criterion="distance")
+        else:
+            groups = np.ones(1, dtype=int)
+        ng = int(groups.max())
+        if ng > 1:
+            notes.append(
+                f"label {label!r} was tagged at {ng} places more than {merge_m} m apart; "
+                f"kept as {ng} regions with the same label"
+            )
+        for g in range(1, ng + 1):
+            members = [idx[k] for k in np.flatnonzero(groups == g)]
+            places.append(Place(label, [tags[m] for m in members], coarse_cells[members]))
+    return places
+
+
+def _closest_visible(
+    free: np.ndarray, pts: np.ndarray, tree: cKDTree, cells: np.ndarray, k: int = 8
+) -> np.ndarray:
+    """Index of the closest skeleton point visible from each cell (the nearest one when none
+    of the ``k`` nearest is visible)."""
+    n = len(pts)
+    k = min(k, n)
+    _, nn = tree.query(cells.astype(float), k=k)
+    nn = nn.reshape(len(cells), k)
+    out = nn[:, 0].copy()
+    todo = np.ones(len(cells), dtype=bool)
+    for j in range(k):
+        idx = np.flatnonzero(todo)
+        if idx.size == 0:
+            break
+        ok = core.segments_clear(free, cells[idx].astype(float), pts[nn[idx, j]].astype(float))
+        out[idx[ok]] = nn[idx[ok], j]
+        todo[idx[ok]] = False
+    return out, todo
+
+
+def _propagate(labels: np.ndarray, free: np.ndarray, steps: int) -> np.ndarray:
+    """Grow labels into unlabelled free cells through 4-neighbours (``steps`` times)."""
+    lab = labels.copy()
+    for _ in range(steps):
+        hole = free & (lab == 0)
+        if not hole.any():
+            break
+        grown = np.zeros_like(lab)
+        grown[1:, :] = np.maximum(grown[1:, :], lab[:-1, :])
+        grown[:-1, :] = np.maximum(grown[:-1, :], lab[1:, :])
+        grown[:, 1:] = np.maximum(grown[:, 1:], lab[:, :-1])
+        grown[:, :-1] = np.maximum(grown[:, :-1], lab[:, 1:])
+        lab[hole] = grown[hole]
+    return lab
+
+
+def segment(
+    grid: OccupancyGrid,
+    tags: list[Tag],
+    method: str = "semantic",
+    floor: str = "1",
+    params: SegmentationParams | None = None,
+    rng: np.random.Generator | None = None,
+) -> SemanticMap:
+    """Segment ``grid`` into regions using the ``tags`` (map frame); see the module docstring.
+
+    Raises SegmentationError for a map with no free space, an unknown method, or tags that
+    cannot be placed. Deterministic for a given ``rng`` (default: seed 0).
+    """
+    if method not in METHODS:
+        raise SegmentationError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
+    p = params or SegmentationParams()
+    rng = rng if rng is not None else np.random.default_rng(0)
+    notes: list[str] = []
+    free = grid.free()
+    if not free.any():
+        raise SegmentationError("the map has no free cells: nothing to segment")
+    res = grid.resolution
+    factor = max(1, int(round(p.cell_m / res)))
+    cell_m = factor * res
+    cfree = core.coarse_free(free, factor)
+    comp, ncomp = ndimage.label(cfree)
+    if ncomp:
+        sizes = np.bincount(comp.ravel())
+        small = sizes * cell_m * cell_m < p.min_component_m2
+        small[0] = False
+        cfree &= ~small[comp]
+    if not cfree.any():
+        raise SegmentationError(
+            f"the map has no free area of at least {p.min_component_m2} m² at the working "
+            f"cell size {cell_m:.2f} m: nothing to segment"
+        )
+    comp, ncomp = ndimage.label(cfree)
+
+    # ---- tags
+    place_tags, other_tags = [], []
+    for t in tags:
+        if t.kind not in ("place", "object"):
+            raise SegmentationError(
+                f"tag {t.label!r}: kind must be place or object, not {t.kind!r}"
+            )
+        (place_tags if t.kind == "place" and t.position != "near" else other_tags).append(t)
+    fine_place = _snap_cells(grid, free, place_tags, p.snap_radius_m, notes)
+    fine_other = _snap_cells(grid, free, other_tags, p.snap_radius_m, notes)
+    coarse_place = fine_place // factor
+    if len(coarse_place):
+        off = ~cfree[coarse_place[:, 0], coarse_place[:, 1]]
+        if off.any():  # a free map cell whose coarse cell is not free: nearest coarse free cell
+            _, (ir, ic) = ndimage.distance_transform_edt(~cfree, return_indices=True)
+            r, c = coarse_place[off, 0], coarse_place[off, 1]
+            coarse_place[off] = np.column_stack([ir[r, c], ic[r, c]])
+    places = _group_places(place_tags, coarse_place, cell_m, p.duplicate_merge_m, notes)
+
+    # ---- skeleton (every free component gets at least its most open cell)
+    pts, dt_coarse = core.skeleton_points(cfree, cell_m, p.min_clearance_m, p.spacing_m)
+    have = np.zeros(ncomp + 1, dtype=bool)
+    have[comp[pts[:, 0], pts[:, 1]]] = True
+    missing = np.flatnonzero(~have[1:]) + 1
+    if missing.size:
+        best = ndimage.maximum_position(dt_coarse, comp, missing)
+        pts = np.vstack([pts, np.array(best, dtype=int).reshape(-1, 2)])
+    n = len(pts)
+    tree = cKDTree(pts)
+
+    pairs, length = core.covisibility_pairs(cfree, pts, p.visibility_range_m / cell_m)
+    length_m = length * cell_m
+    semantic = method == "semantic" and len(places) > 0
+    vis = None
+    if semantic:
+        vis = core.landmark_visibility(
+            cfree, pts, [pl.cells for pl in places], p.landmark_range_m / cell_m
+        )
+    dist, linked = core.pair_distances(pairs, length_m, vis, p.semantic_scale_m, p.strict_links)
+    pairs_l, dist_l = pairs[linked], dist[linked]
+    weights = np.exp(-(dist_l**2) / (2.0 * p.sigma_m**2))
+
+    # tags → closest visible skeleton point
+    tag_point: list[np.ndarray] = []
+    for pl in places:
+        idx, _ = _closest_visible(cfree, pts, tree, pl.cells)
+        tag_point.append(idx)
+
+    kmin = None
+    if semantic:
+        # the minimum number of clusters of a graph component = the places inside it
+        from scipy import sparse
+        from scipy.sparse import csgraph
+
+        g = sparse.coo_matrix((np.ones(len(pairs_l)), (pairs_l[:, 0], pairs_l[:, 1])), (n, n))
+        _, gcomp = csgraph.connected_components(g, directed=False)
+        count = np.zeros(gcomp.max() + 1, dtype=int)
+        for idx in tag_point:
+            for c in set(gcomp[idx].tolist()):
+                count[c] += 1
+        kmin = count[gcomp]
+
+    labels_pt = core.spectral_labels(
+        n, pairs_l, weights, kmin, p.max_regions, p.min_eigengap, rng, p.kmeans_init
+    )
+    labels_pt = core.split_disconnected(labels_pt, pairs_l, np.ones(len(pairs_l), dtype=bool))
+
+    if semantic:
+        labels_pt = _merge_and_split(
+            labels_pt, tag_point, n, pairs_l, length_m[linked], vis, p.absorb_fraction
+        )
+
+    # ---- every coarse free cell → closest visible skeleton point
+    cells = np.argwhere(cfree)
+    nearest, blind = _closest_visible(cfree, pts, tree, cells)
+    coarse_lab = np.zeros(cfree.shape, dtype=np.int32)
+    coarse_lab[cells[:, 0], cells[:, 1]] = labels_pt[nearest] + 1
+    if blind.any():  # no skeleton point in sight: take the label grown along free space
+        coarse_lab[cells[blind, 0], cells[blind, 1]] = 0
+        grown = _propagate(coarse_lab, cfree, 10_000)
+        coarse_lab[cells[blind, 0], cells[blind, 1]] = grown[cells[blind, 0], cells[blind, 1]]
+
+    # ---- back to map resolution
+    h, w = grid.shape
+    fine = np.repeat(np.repeat(coarse_lab, factor, axis=0), factor, axis=1)[:h, :w]
+    fine = np.where(free, fine, 0)
+    kept_comp = np.repeat(np.repeat(cfree, factor, axis=0), factor, axis=1)[:h, :w]
+    fine = _propagate(fine, free, 4 * factor + 4)
+    # free cells of dropped (tiny) components stay 0 unless grown into from a kept one
+    del kept_comp
+    ids, inverse = np.unique(fine, return_inverse=True)
+    # relabel 1..K in order of first appearance, 0 stays 0
+    new = np.arange(len(ids)) if ids[0] == 0 else np.arange(1, len(ids) + 1)
+    fine = new[inverse].reshape(fine.shape).astype(np.int32)
+    pt_region = fine[
+        np.clip(pts[:, 0] * factor + factor // 2, 0, h - 1),
+        np.clip(pts[:, 1] * factor + factor // 2, 0, w - 1),
+    ]
+
+    clearance = ndimage.distance_transform_edt(free) * res
+    sk_clear: dict[int, np.ndarray] = {}
+    pt_clear = dt_coarse[pts[:, 0], pts[:, 1]]
+    for rid in np.unique(pt_region):
+        if rid > 0:
+            sk_clear[int(rid)] = pt_clear[pt_region == rid]
+    regions, boundaries = build_regions(fine, grid, clearance, sk_clear)
+    smap = SemanticMap(grid, fine, regions, floor, boundaries, notes)
+    _attach_tags(smap, places, fine_place, place_tags, other_tags, fine_other, method)
+    return smap
+
+
+def _merge_and_split(
+    labels: np.ndarray,
+    tag_point: list[np.ndarray],
+    n: int,
+    pairs: np.ndarray,
+    length_m: np.ndarray,
+    vis: np.ndarray,
+    absorb_fraction: float,
+) -> np.ndarray:
+    """§6.2.2: one place's clusters merge; untagged clusters that (for at least
+    ``absorb_fraction`` of their points) see one place and touch its cluster join it; a
+    cluster with several places is split by graph distance to each place's tags."""
+    labels = labels.copy()
+    parent = list(range(int(labels.max()) + 1))
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for idx in tag_point:
+        cl = sorted(set(labels[idx].tolist()))
+        for c in cl[1:]:
+            parent[find(c)] = find(cl[0])
+    labels = np.array([find(int(c)) for c in labels])
+    if absorb_fraction <= 1.0 and vis.shape[1]:
+        tagged = {int(c) for idx in tag_point for c in labels[idx]}
+        touch = labels[pairs[:, 0]] != labels[pairs[:, 1]]
+        a, b = labels[pairs[touch, 0]], labels[pairs[touch, 1]]
+        adj = set(zip(a.tolist(), b.tolist(), strict=True)) | set(
+            zip(b.tolist(), a.tolist(), strict=True)
+        )
+        for c in np.unique(labels).tolist():
+            if c in tagged:
+                continue
+            members = labels == c
+            share = vis[members].mean(axis=0)
+            k = int(np.argmax(share))
+            target = int(labels[tag_point[k][0]])
+            if share[k] >= absorb_fraction and (c, target) in adj:
+                labels[members] = target
+    owner: dict[int, list[int]] = {}
+    for k, idx in enumerate(tag_point):
+        for c in set(labels[idx].tolist()):
+            owner.setdefault(c, []).append(k)
+    next_label = int(labels.max()) + 1
+    for c, ks in owner.items():
+        if len(ks) < 2:
+            continue
+        members = np.flatnonzero(labels == c)
+        d = core.graph_distance_from(n, pairs, length_m, [tag_point[k] for k in ks], members)
+        nearest = np.argmin(d, axis=0)
+        unreachable = ~np.isfinite(d.min(axis=0))
+        if unreachable.any():
+            nearest[unreachable] = 0
+        for j, _k in enumerate(ks):
+            if j == 0:
+                continue
+            labels[members[nearest == j]] = next_label
+            next_label += 1
+    _, labels = np.unique(labels, return_inverse=True)
+    return labels
+
+
+def _attach_tags(
+    smap: SemanticMap,
+    places: list[Place],
+    fine_place: np.ndarray,
+    place_tags: list[Tag],
+    other_tags: list[Tag],
+    fine_other: np.ndarray,
+    method: str,
+) -> None:
+    """Name regions after the places in them; attach objects and "near" tags."""
+    by_id = {r.id: r for r in smap.regions}
+    lab = smap.labels
+    tag_row = {id(t): i for i, t in enumerate(place_tags)}
+
+    def region_of(cell: np.ndarray) -> int:
+        rid = int(lab[cell[0], cell[1]])
+        if rid:
+            return rid
+        # a snapped tag on a free cell the segmentation dropped: nearest labelled cell
+        rr, cc = np.nonzero(lab)
+        if rr.size == 0:
+            return 0
+        k = int(np.argmin((rr - cell[0]) ** 2 + (cc - cell[1]) ** 2))
+        return int(lab[rr[k], cc[k]])
+
+    for pl in places:
+        counts: dict[int, int] = {}
+        for t in pl.tags:
+            rid = region_of(fine_place[tag_row[id(t)]])
+            if rid:
+                by_id[rid].tags.append(t)
+                counts[rid] = counts.get(rid, 0) + 1
+        if not counts:
+            continue
+        for rid in counts:
+            r = by_id[rid]
+            if not r.label:
+                r.label = pl.label
+            elif r.label.lower() != pl.label.lower():
+                smap.notes.append(
+                    f"region {rid} holds the places {r.label!r} and {pl.label!r} "
+                    f"({method} method); it is named {r.label!r}"
+                )
+    for t, cell in zip(other_tags, fine_other, strict=True):
+        rid = region_of(cell)
+        if not rid:
+            continue
+        if t.kind == "object":
+            by_id[rid].objects.append(t)
+        else:
+            by_id[rid].tags.append(t)
