@@ -504,7 +504,8 @@ class PeopleTracker:
         if have_scan and len(candidates):
             self._initiate(candidates, delta, time)
 
-        self.prev_legs = obs.legs
+        # compare like with like next frame: merged observations (thesis) or raw legs (cv)
+        self.prev_legs = obs.legs if p.method == "cv" else zs
         self.prev_structure = obs.structure
         self.last_obs = obs
         result = self._result(time, scans, obs, events)

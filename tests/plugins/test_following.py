@@ -1,0 +1,222 @@
+"""Unit tests of the follower: bucket scores, zones, velocities and each safety stop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tourguide.plugins.following import Follower, FollowingParams, bucket_scores
+from tourguide.robot.body import Footprint
+from tourguide.robot.messages import (
+    EventKind,
+    LaserScan,
+    Odometry,
+    PersonEstimate,
+    Pose2D,
+    SensorFrame,
+    TrackingResult,
+)
+
+
+def scan_of_points(points, time=0.0) -> LaserScan:
+    """A 360° scan (1440 beams) whose returns are the given robot-frame points."""
+    n = 1440
+    inc = 2 * math.pi / n
+    r = np.full(n, 30.0)
+    for x, y in np.asarray(points, float).reshape(-1, 2):
+        i = int(round((math.atan2(y, x) + math.pi) / inc)) % n
+        r[i] = min(r[i], math.hypot(x, y))
+    return LaserScan(time, r, -math.pi, inc, 0.02, 30.0, Pose2D(), "front")
+
+
+def wall(p1, p2, step=0.02):
+    p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
+    k = max(2, int(np.linalg.norm(p2 - p1) / step))
+    return p1 + (p2 - p1) * np.linspace(0, 1, k)[:, None]
+
+
+def guide_at(distance, bearing_deg, t=0.0, pid=1):
+    b = math.radians(bearing_deg)
+    return PersonEstimate(pid, t, distance * math.cos(b), distance * math.sin(b), is_guide=True)
+
+
+def step(f: Follower, guide, points=(), people=(), t=0.0, scans=True):
+    scan = scan_of_points(points, t) if len(points) else scan_of_points(np.zeros((0, 2)), t)
+    frame = SensorFrame(t, Odometry(t, Pose2D()), (scan,) if scans else ())
+    all_people = tuple(people) + ((guide,) if guide else ())
+    tr = TrackingResult(t, all_people, guide, (scan,) if scans else ())
+    return f.command(frame, tr)
+
+
+@pytest.fixture
+def follower():
+    return Follower(FollowingParams(), Footprint())
+
+
+# --------------------------------------------------------------------------- buckets
+
+
+def test_free_space_bucket_points_at_goal():
+    angles = np.radians(np.arange(-180, 180, 2.5))
+    goal = 2.0 * np.array([math.cos(0.5), math.sin(0.5)])
+    dcf, score, avg = bucket_scores(np.zeros((0, 2)), goal, angles, 0.4, 2.0, 5)
+    assert np.all(dcf == 2.0)
+    best = angles[np.argmax(avg)]
+    assert abs(best - 0.5) <= math.radians(2.5)
+    i = np.argmax(score)
+    assert score[i] == pytest.approx(
+        2.0
+        / (1 + np.hypot(*(2 * np.array([math.cos(angles[i]), math.sin(angles[i])]) - goal)) ** 2)
+    )
+
+
+def test_collision_free_distance_with_expansion():
+    angles = np.array([0.0, math.pi / 2])
+    pts = np.array([[1.5, 0.0]])
+    dcf, _, _ = bucket_scores(pts, np.array([2.0, 0.0]), angles, 0.4, 2.0, 0)
+    assert dcf[0] == pytest.approx(1.1)
+    assert dcf[1] == pytest.approx(2.0)
+    # a point beside the ray within the expansion radius blocks it earlier
+    dcf, _, _ = bucket_scores(np.array([[1.5, 0.3]]), np.array([2.0, 0.0]), angles[:1], 0.4, 2.0, 0)
+    assert dcf[0] == pytest.approx(1.5 - math.sqrt(0.4**2 - 0.3**2))
+
+
+def test_moving_average_is_circular_over_five_each_side():
+    angles = np.radians(np.arange(-180, 180, 2.5))
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-3, 3, (40, 2))
+    _, score, avg = bucket_scores(pts, np.array([2.0, 0.0]), angles, 0.4, 2.0, 5)
+    n = len(angles)
+    for i in (0, 3, n // 2, n - 1):
+        window = [score[(i + k) % n] for k in range(-5, 6)]
+        assert avg[i] == pytest.approx(np.mean(window))
+
+
+def test_wall_ahead_turns_heading_to_the_opening():
+    f = Follower(FollowingParams(), Footprint())
+    # wall straight ahead from y=-2 to y=0.5; the guide is beyond it, the opening is left
+    pts = wall((1.6, -2.0), (1.6, 0.5))
+    out = step(f, guide_at(3.5, 0.0), pts)
+    assert f.last_debug["heading"] > math.radians(10)
+    assert out.command.w > 0
+
+
+# --------------------------------------------------------------------------- zones
+
+
+def test_personal_zone_no_motion(follower):
+    out = step(follower, guide_at(0.8, 40))
+    assert out.command.is_stop and out.command.reason == "personal zone"
+
+
+def test_intermediate_zone_rotates_in_place(follower):
+    out = step(follower, guide_at(1.5, 30))
+    assert out.command.v == 0.0
+    expected = math.radians(30) / (math.pi / 2) * FollowingParams().max_rot_vel
+    assert out.command.w == pytest.approx(expected)
+    out = step(follower, guide_at(1.5, 5))
+    assert out.command.is_stop  # within the dead band: already facing the guide
+
+
+def test_intermediate_zone_radius_check_blocks_rotation(follower):
+    # an obstacle beside the chair within the footprint radius, outside the footprint
+    out = step(follower, guide_at(1.5, 60), [(0.0, 0.7)])
+    assert out.command.is_stop and out.command.reason == "no room to turn"
+
+
+def test_followable_zone_drives_toward_guide(follower):
+    out = step(follower, guide_at(3.5, 0))
+    assert out.command.v == pytest.approx(FollowingParams().max_trans_vel)
+    assert abs(out.command.w) < 0.05
+    near = step(follower, guide_at(2.2, 0)).command.v
+    assert 0 < near < out.command.v  # slower close to the 2 m standoff
+
+
+def test_rotational_velocity_clamp(follower):
+    p = FollowingParams()
+    out = step(follower, guide_at(3.5, 20))
+    heading = follower.last_debug["heading"]
+    assert abs(heading - math.radians(20)) <= math.radians(2.5)
+    assert out.command.w == pytest.approx(heading / (math.pi / 2) * p.max_rot_vel)
+    out = step(follower, guide_at(3.5, 70))
+    assert out.command.w == pytest.approx((math.pi / 4) / (math.pi / 2) * p.max_rot_vel)
+
+
+def test_turn_in_place_when_guide_behind(follower):
+    out = step(follower, guide_at(3.0, 150))
+    assert out.command.v == 0.0 and out.command.w > 0
+    assert out.command.reason == "turn in place"
+
+
+def test_never_more_than_90_degrees_from_guide():
+    f = Follower(FollowingParams(), Footprint())
+    # open space only to the right; the guide is to the left, behind a wall
+    pts = np.concatenate([wall((-2, 1.0), (2.5, 1.0)), wall((2.0, -0.8), (2.0, 1.0))])
+    step(f, guide_at(3.0, 60), pts)
+    assert abs(f.last_debug["heading"] - math.radians(60)) <= math.radians(90)
+
+
+# --------------------------------------------------------------------------- safety
+
+
+def test_footprint_check_stops_and_says_so_once(follower):
+    out = step(follower, guide_at(3.0, 0), [(0.82, 0.0)])
+    assert out.command.is_stop
+    assert [e.kind for e in out.events] == [EventKind.COLLISION_STOP]
+    again = step(follower, guide_at(3.0, 0), [(0.82, 0.0)], t=0.025)
+    assert again.command.is_stop and not again.events
+    clear = step(follower, guide_at(3.0, 0), t=0.05)
+    assert clear.command.v > 0
+    back = step(follower, guide_at(3.0, 0), [(0.5, 0.3)], t=0.075)
+    assert [e.kind for e in back.events] == [EventKind.COLLISION_STOP]
+
+
+def test_person_in_path_pauses(follower):
+    other = PersonEstimate(5, 0.0, 1.2, 0.1)
+    out = step(follower, guide_at(3.5, 0), people=[other])
+    assert out.command.is_stop and out.command.reason == "person in path"
+    aside = PersonEstimate(5, 0.0, 1.2, 1.5)
+    assert step(follower, guide_at(3.5, 0), people=[aside]).command.v > 0
+
+
+def test_guide_too_far_event(follower):
+    out = step(follower, guide_at(5.5, 0))
+    assert EventKind.GUIDE_TOO_FAR in [e.kind for e in out.events]
+    assert out.command.v > 0  # keeps following
+    assert not step(follower, guide_at(5.6, 0), t=0.025).events
+
+
+def test_no_path_event():
+    f = Follower(FollowingParams(expansion="radius"), Footprint())
+    box = np.concatenate(
+        [
+            wall((0.9, -0.9), (0.9, 0.9)),
+            wall((-0.9, 0.9), (0.9, 0.9)),
+            wall((-0.9, -0.9), (0.9, -0.9)),
+        ]
+    )
+    out = step(f, guide_at(3.0, 0), box)
+    assert out.command.is_stop
+    assert [e.kind for e in out.events] == [EventKind.NO_PATH]
+
+
+def test_scan_timeout_stops(follower):
+    assert step(follower, guide_at(3.0, 0), t=0.0).command.v > 0
+    assert step(follower, guide_at(3.0, 0), t=0.1, scans=False).command.v > 0
+    out = step(follower, guide_at(3.0, 0), t=0.25, scans=False)
+    assert out.command.is_stop and out.command.reason == "scan timeout"
+    assert [e.kind for e in out.events] == [EventKind.SCAN_TIMEOUT]
+    assert step(follower, guide_at(3.0, 0), t=0.3).command.v > 0
+
+
+def test_no_guide_stops(follower):
+    assert step(follower, None).command.is_stop
+
+
+def test_bad_config_is_clear():
+    with pytest.raises(ValueError, match="expansion"):
+        FollowingParams.from_config({"following": {"expansion": "huge"}})
+    with pytest.raises(ValueError, match="unknown"):
+        FollowingParams.from_config({"following": {"speed": 1.0}})
