@@ -54,7 +54,6 @@ from ..robot.messages import (
     SensorFrame,
     TrackingResult,
     VelocityCommand,
-    wrap_angle,
 )
 from . import hookimpl
 from .tracking.tracker import scan_points
@@ -123,6 +122,13 @@ def bucket_scores(
     dcf = np.full(len(angles), lookahead)
     if len(points):
         near = points[np.hypot(points[:, 0], points[:, 1]) <= lookahead + expand]
+        if len(near) > 64:
+            # thin to one point per 5 cm cell (its centre); the expansion grows by the cell's
+            # half diagonal so the thinned obstacles never shrink
+            cell = 0.05
+            keys = np.unique(np.floor(near / cell).astype(np.int64), axis=0)
+            near = (keys + 0.5) * cell
+            expand = expand + cell * math.sqrt(0.5)
         if len(near):
             along = u @ near.T  # B×N
             perp = u[:, 0:1] * near[None, :, 1] - u[:, 1:2] * near[None, :, 0]
@@ -258,9 +264,8 @@ class Follower:
         dcf, _score, avg = bucket_scores(
             points, goal, self.angles, self.expand, p.lookahead, p.smoothing_buckets
         )
-        away = np.abs(np.vectorize(wrap_angle)(self.angles - bearing)) > math.radians(
-            p.max_away_deg
-        )
+        diff = np.angle(np.exp(1j * (self.angles - bearing)))
+        away = np.abs(diff) > math.radians(p.max_away_deg)
         k = p.smoothing_buckets
         dcf_avg = (
             np.convolve(

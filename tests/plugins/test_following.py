@@ -220,3 +220,19 @@ def test_bad_config_is_clear():
         FollowingParams.from_config({"following": {"expansion": "huge"}})
     with pytest.raises(ValueError, match="unknown"):
         FollowingParams.from_config({"following": {"speed": 1.0}})
+
+
+# --------------------------------------------------------------------------- closed loop
+
+
+def test_closed_loop_corridor_follow():
+    """Tracker + follower drive a simulated chair behind a walking guide around an L-shaped
+    corridor with a pedestrian (self-contained ray caster; see plugins/tracking/bench.py)."""
+    from tourguide.plugins.tracking.bench import corridor_follow
+
+    m = corridor_follow(quick=True, method="thesis")
+    assert m["collisions"] == 0
+    assert m["guide_losses_per_km"] == 0
+    assert m["tour_time_ratio"] < 1.1
+    assert 1.5 <= m["follow_distance_mean_m"] <= 3.2
+    assert m["travelled_m"] > 15
