@@ -37,6 +37,7 @@ hookimpl = pluggy.HookimplMarker(PROJECT_NAME)
 DEFAULT_PLUGINS: dict[str, str] = {
     "tourguide.tracking": "tourguide.plugins.tracking:make_plugin",
     "tourguide.following": "tourguide.plugins.following:make_plugin",
+    "tourguide.slam": "tourguide.plugins.slam:make_plugin",
     "tourguide.segmentation": "tourguide.plugins.segmentation:make_plugin",
 }
 

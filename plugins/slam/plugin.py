@@ -1,0 +1,748 @@
+"""The SLAM plug-in: an online 2-D pose graph optimized incrementally with gtsam's ISAM2.
+
+Thesis §6.1 and seed 000 §IV.A. Per frame (the hot path) the plug-in integrates odometry and,
+when ``track_scans`` is on, refines the pose with a short point-to-line ICP against the local
+map. Every ``node_distance_m`` of travel or ``node_angle_rad`` of turn it adds a pose-graph node:
+
+1. correlative search of the node's scan in the local map (the last ``local_map_nodes`` nodes
+   of this floor visit) around the predicted pose, then ICP: a scan-matching factor to the
+   previous node with the match's covariance, beside the odometry factor;
+2. loop-closure candidates: older nodes of the same floor within a radius grown from the
+   node's marginal covariance; each is verified by a correlative search over that window on a
+   submap around the candidate plus ICP, accepted only when the score, the inlier fraction,
+   the residual and the ambiguity (best rival pose far from the winner) all pass, and added
+   with a robust (Cauchy or Huber) noise model so that one false closure cannot break the map;
+3. an ISAM2 update; only the poses needed are read back (``calculateEstimatePose2``);
+4. the node's scan is ray-cast into the floor's log-odds grid; after a loop closure the grid
+   is re-rendered from the optimized poses when it is next asked for.
+
+``slam_mark`` adds a leaf node at the pose the chair had at the given time (the start of an
+utterance) so a tag attaches to it; every node stores the guide's relative position.
+
+Floors: one grid per floor, one graph. ``slam_set_floor`` starts (or returns to) a floor: the
+next node is linked to the last one by a weak "transit" factor and the local map restarts.
+With ``floor_auto`` the plug-in also starts an unnamed floor ("auto1", ...) when
+``floor_mismatch_nodes`` nodes in a row match the local map badly while their scans are rich;
+a later ``slam_set_floor`` names it.
+
+Bad input: non-finite ranges are dropped; a frame whose time goes backwards or whose odometry
+jumps more than physically possible is reported (an ERROR event) and handled by a new node
+tied to the previous one by a weak factor, localized by a wide correlative search.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time as _time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gtsam
+import numpy as np
+
+from ...robot.mapio import OccupancyGrid, save_map
+from ...robot.messages import (
+    Event,
+    EventKind,
+    PersonEstimate,
+    Pose2D,
+    SensorFrame,
+    SlamState,
+    TrackingResult,
+    wrap_angle,
+)
+from .. import hookimpl
+from .grid import LogOddsGrid
+from .scanmatch import Reference, correlative_search, icp, voxel_filter
+
+__all__ = ["SlamPlugin", "SlamConfig", "Node", "make_plugin"]
+
+X = gtsam.symbol_shorthand.X
+
+
+@dataclass
+class SlamConfig:
+    """The ``[slam]`` section of the configuration (see defaults.toml for each key)."""
+
+    node_distance_m: float = 1.0
+    node_angle_rad: float = 0.5
+    max_range_m: float = 25.0
+    voxel_m: float = 0.05
+    track_scans: bool = True
+    local_map_nodes: int = 12
+    match_window_m: float = 0.3
+    match_window_rad: float = 0.15
+    match_min_inliers: float = 0.5
+    odom_sigma_xy_per_m: float = 0.05
+    odom_sigma_theta_per_rad: float = 0.05
+    odom_sigma_theta_per_m: float = 0.02
+    loop_min_nodes_apart: int = 20
+    loop_radius_m: float = 2.0
+    loop_sigma_scale: float = 3.0
+    loop_max_window_m: float = 4.0
+    loop_window_rad: float = 0.35
+    loop_submap_nodes: int = 5
+    loop_min_score: float = 0.45
+    loop_max_ambiguity: float = 0.92
+    loop_min_inliers: float = 0.65
+    loop_max_rmse_m: float = 0.06
+    robust_kernel: str = "huber"
+    robust_k: float = 1.0
+    grid_resolution_m: float = 0.05
+    max_speed_m_s: float = 3.0
+    max_turn_rad_s: float = 4.0
+    floor_initial: str = "1"
+    floor_auto: bool = True
+    floor_mismatch_nodes: int = 3
+    floor_mismatch_score: float = 0.15
+
+    @staticmethod
+    def from_config(config: dict[str, Any]) -> SlamConfig:
+        section = dict(config.get("slam", {}))
+        known = set(SlamConfig.__dataclass_fields__)
+        unknown = set(section) - known
+        if unknown:
+            raise ValueError(f"[slam]: unknown keys {sorted(unknown)}")
+        cfg = SlamConfig(**section)
+        if cfg.robust_kernel not in ("cauchy", "huber", "none"):
+            raise ValueError(
+                f"[slam] robust_kernel must be cauchy, huber or none, got {cfg.robust_kernel!r}"
+            )
+        if cfg.node_distance_m <= 0 or cfg.node_angle_rad <= 0:
+            raise ValueError("[slam] node_distance_m and node_angle_rad must be positive")
+        return cfg
+
+
+@dataclass
+class Node:
+    """A pose-graph node: id, time (s), floor, the chair's odometry pose then, its scan points
+    (robot frame, filtered), the beams to ray-cast (sensor origins and endpoints, robot frame),
+    the guide's position (robot frame) if seen, and for a mark node the node it hangs off."""
+
+    id: int
+    time: float
+    floor: str
+    segment: int
+    odom: Pose2D
+    points: np.ndarray
+    origins: np.ndarray
+    endpoints: np.ndarray
+    guide: tuple[float, float] | None = None
+    mark_of: int | None = None
+    rendered_at: Pose2D | None = None
+
+
+@dataclass
+class _History:
+    time: float
+    anchor: int
+    rel: Pose2D
+    guide: tuple[float, float] | None
+
+
+@dataclass
+class SlamStats:
+    """Counters and timings (s) of one run."""
+
+    frames: int = 0
+    nodes: int = 0
+    marks: int = 0
+    loop_attempts: int = 0
+    loop_closures: int = 0
+    match_failures: int = 0
+    jumps: int = 0
+    node_times: list[float] = field(default_factory=list)
+    frame_times: list[float] = field(default_factory=list)
+    loop_log: list[dict] = field(default_factory=list)
+
+
+def _diag(sx: float, sy: float, st: float):
+    return gtsam.noiseModel.Diagonal.Sigmas(np.array([sx, sy, st]))
+
+
+def _pose(p: Pose2D) -> gtsam.Pose2:
+    return gtsam.Pose2(p.x, p.y, p.theta)
+
+
+def _from(p: gtsam.Pose2) -> Pose2D:
+    return Pose2D(float(p.x()), float(p.y()), float(p.theta()))
+
+
+class SlamPlugin:
+    """The default SLAM stage (see the module docstring)."""
+
+    def __init__(self, config: dict[str, Any] | None = None) -> None:
+        self.cfg = SlamConfig.from_config(config or {})
+        self._reset()
+
+    # ------------------------------------------------------------------ state
+
+    def _reset(self) -> None:
+        params = gtsam.ISAM2Params()
+        params.setRelinearizeThreshold(0.05)
+        params.relinearizeSkip = 1
+        self.isam = gtsam.ISAM2(params)
+        self.nodes: list[Node] = []
+        self.stats = SlamStats()
+        self.floor = self.cfg.floor_initial
+        self.floor_named: dict[str, bool] = {self.floor: True}
+        self.segment = 0
+        self.grids: dict[str, LogOddsGrid] = {}
+        self.grid_dirty: set[str] = set()
+        self.trajectory: list[tuple[float, int, Pose2D]] = []
+        self.history: deque[_History] = deque(maxlen=4000)
+        self._last_odom: Pose2D | None = None
+        self._last_time: float | None = None
+        self._anchor: int | None = None  # the latest trajectory node
+        self._rel = Pose2D()  # chair pose relative to the anchor
+        self._odom_at_anchor = Pose2D()
+        self._since_node = (0.0, 0.0)
+        self._local: Reference | None = None
+        self._est: dict[int, Pose2D] = {}
+        self._guide: tuple[float, float] | None = None
+        self._force_node = False
+        self._weak_next = False
+        self._jump_delta: Pose2D | None = None
+        self._mismatch = 0
+        self._auto_floors = 0
+        self._events: list[Event] = []
+
+    @hookimpl
+    def tourguide_session_start(self, config, clock, rng, body) -> None:
+        self.cfg = SlamConfig.from_config(config)
+        self._reset()
+
+    # ------------------------------------------------------------------ helpers
+
+    def estimate(self, node: int) -> Pose2D:
+        """The current optimized map-frame pose of ``node``."""
+        return _from(self.isam.calculateEstimatePose2(X(node)))
+
+    def current_pose(self) -> Pose2D:
+        if self._anchor is None:
+            return Pose2D()
+        return self._est[self._anchor].compose(self._rel)
+
+    def _scan_data(self, frame: SensorFrame, tracking: TrackingResult | None):
+        scans = (
+            tracking.scans_without_guide
+            if tracking and tracking.scans_without_guide
+            else frame.scans
+        )
+        pts, origins = [], []
+        for s in scans:
+            r = np.asarray(s.ranges, dtype=float)
+            ok = s.valid & (r <= self.cfg.max_range_m)
+            if not ok.any():
+                continue
+            a = s.angles[ok]
+            local = np.column_stack([r[ok] * np.cos(a), r[ok] * np.sin(a)])
+            p = s.mount.transform_points(local)
+            pts.append(p)
+            origins.append(np.repeat([[s.mount.x, s.mount.y]], len(p), axis=0))
+        if not pts:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        return np.vstack(pts), np.vstack(origins)
+
+    def _odom_noise(self, rel: Pose2D):
+        d = math.hypot(rel.x, rel.y)
+        c = self.cfg
+        sxy = max(0.01, c.odom_sigma_xy_per_m * d)
+        sth = max(0.005, c.odom_sigma_theta_per_rad * abs(rel.theta) + c.odom_sigma_theta_per_m * d)
+        return _diag(sxy, sxy, sth)
+
+    def _robust(self, cov: np.ndarray):
+        base = gtsam.noiseModel.Gaussian.Covariance(cov)
+        if self.cfg.robust_kernel == "none":
+            return base
+        if self.cfg.robust_kernel == "huber":
+            est = gtsam.noiseModel.mEstimator.Huber.Create(self.cfg.robust_k)
+        else:
+            est = gtsam.noiseModel.mEstimator.Cauchy.Create(self.cfg.robust_k)
+        return gtsam.noiseModel.Robust.Create(est, base)
+
+    def _local_nodes(self) -> list[Node]:
+        traj = [n for n in self.nodes if n.mark_of is None and n.segment == self.segment]
+        return traj[-self.cfg.local_map_nodes :]
+
+    def _rebuild_local(self) -> None:
+        nodes = self._local_nodes()
+        if not nodes:
+            self._local = None
+            return
+        here = self.current_pose()
+        pts = []
+        for n in nodes:
+            pose = self.estimate(n.id)
+            self._est[n.id] = pose
+            pts.append(pose.transform_points(n.points))
+        allp = np.vstack(pts)
+        near = np.hypot(allp[:, 0] - here.x, allp[:, 1] - here.y) <= self.cfg.max_range_m + 2
+        allp = voxel_filter(allp[near], self.cfg.voxel_m)
+        self._local = Reference(allp, resolution=self.cfg.grid_resolution_m, sigma=0.1)
+
+    def _grid(self, floor: str) -> LogOddsGrid:
+        if floor not in self.grids:
+            self.grids[floor] = LogOddsGrid(
+                self.cfg.grid_resolution_m, max_range=self.cfg.max_range_m
+            )
+        return self.grids[floor]
+
+    def _event(self, time: float, kind: EventKind, message: str, **data) -> None:
+        self._events.append(Event(time, kind, message, data))
+
+    # ------------------------------------------------------------------ per frame
+
+    @hookimpl
+    def tourguide_slam_update(self, frame: SensorFrame, tracking: TrackingResult) -> SlamState:
+        t0 = _time.perf_counter()
+        self._events = []
+        odom = frame.odometry.pose
+        guide = None
+        if tracking is not None and tracking.guide is not None:
+            guide = (tracking.guide.x, tracking.guide.y)
+        self._guide = guide
+        points, origins = self._scan_data(frame, tracking)
+        node_id: int | None = None
+        if self._anchor is None:
+            if len(points) == 0:
+                return SlamState(frame.time, odom, None, self.floor, ())
+            node_id = self._add_node(frame.time, odom, points, origins, first=True)
+        else:
+            delta = self._last_odom.between(odom)
+            dt = frame.time - self._last_time
+            trans = math.hypot(delta.x, delta.y)
+            jump = dt < 0 or (
+                trans > self.cfg.max_speed_m_s * dt + 0.2
+                or abs(delta.theta) > self.cfg.max_turn_rad_s * dt + 0.3
+            )
+            if jump:
+                self.stats.jumps += 1
+                why = (
+                    f"time went backwards by {-dt:.3f} s"
+                    if dt < 0
+                    else f"odometry jumped {trans:.2f} m / {math.degrees(delta.theta):.0f}° in {dt:.3f} s"
+                )
+                self._event(
+                    frame.time,
+                    EventKind.ERROR,
+                    f"SLAM: {why}; new node with a weak factor",
+                    dt=dt,
+                    jump_m=trans,
+                    jump_rad=delta.theta,
+                )
+                self._force_node = True
+                self._weak_next = True
+                self._jump_delta = delta
+            else:
+                self._rel = self._rel.compose(delta)
+                d, a = self._since_node
+                self._since_node = (d + trans, a + abs(delta.theta))
+            sub = voxel_filter(points, max(self.cfg.voxel_m, 0.1)) if len(points) else points
+            if self.cfg.track_scans and self._local is not None and len(sub) >= 20 and not jump:
+                guess = self.current_pose()
+                m = icp(self._local, sub, guess, max_distance=0.25, iterations=8)
+                if m.ok and m.inlier_fraction >= self.cfg.match_min_inliers:
+                    moved = guess.between(m.pose)
+                    if math.hypot(moved.x, moved.y) < 0.3 and abs(moved.theta) < 0.2:
+                        self._rel = self._est[self._anchor].between(m.pose)
+            rel = self._rel
+            d, a = self._since_node
+            far = (
+                math.hypot(rel.x, rel.y) >= self.cfg.node_distance_m
+                or d >= 2 * self.cfg.node_distance_m
+            )
+            if (far or abs(rel.theta) >= self.cfg.node_angle_rad or self._force_node) and len(
+                points
+            ):
+                node_id = self._add_node(frame.time, odom, points, origins)
+        self._last_odom = odom
+        self._last_time = (
+            frame.time if self._last_time is None else max(frame.time, self._last_time)
+        )
+        if frame.scans:
+            self.trajectory.append((frame.time, self._anchor, self._rel))
+        self.history.append(_History(frame.time, self._anchor, self._rel, guide))
+        self.stats.frames += 1
+        self.stats.frame_times.append(_time.perf_counter() - t0)
+        return SlamState(frame.time, self.current_pose(), node_id, self.floor, tuple(self._events))
+
+    # ------------------------------------------------------------------ nodes
+
+    def _add_node(
+        self,
+        time: float,
+        odom: Pose2D,
+        points: np.ndarray,
+        origins: np.ndarray,
+        first: bool = False,
+    ) -> int:
+        t0 = _time.perf_counter()
+        c = self.cfg
+        nid = len(self.nodes)
+        filtered = voxel_filter(points, c.voxel_m)
+        node = Node(
+            nid, time, self.floor, self.segment, odom, filtered, origins, points, self._guide
+        )
+        graph = gtsam.NonlinearFactorGraph()
+        values = gtsam.Values()
+        if first:
+            guess = odom
+            graph.add(gtsam.PriorFactorPose2(X(nid), _pose(guess), _diag(1e-3, 1e-3, 1e-4)))
+            self.nodes.append(node)
+            values.insert(X(nid), _pose(guess))
+            self.isam.update(graph, values)
+        else:
+            prev = self._anchor
+            prev_est = self._est[prev]
+            guess = prev_est.compose(self._rel)
+            odom_rel = self._odom_at_anchor.between(odom)
+            weak = self._weak_next
+            if weak:
+                graph.add(
+                    gtsam.BetweenFactorPose2(
+                        X(prev), X(nid), _pose(self._rel), _diag(2.0, 2.0, 1.0)
+                    )
+                )
+            else:
+                graph.add(
+                    gtsam.BetweenFactorPose2(
+                        X(prev), X(nid), _pose(odom_rel), self._odom_noise(odom_rel)
+                    )
+                )
+            matched = None
+            sub = voxel_filter(filtered, 0.1)
+            if self._local is not None and len(sub) >= 20:
+                lw = 1.5 if weak else c.match_window_m
+                aw = 0.5 if weak else c.match_window_rad
+                # after a jump, search around both "the jump was real" and "it was not"
+                guesses = [guess]
+                if weak and self._jump_delta is not None:
+                    guesses.append(guess.compose(self._jump_delta))
+                cpose, score = guess, -1.0
+                for g in guesses:
+                    cp, sc, amb = correlative_search(
+                        self._local, sub, g, lw, aw, angular_step=0.01, coarse=4 if not weak else 8
+                    )
+                    if sc > score:
+                        cpose, score = cp, sc
+                m = icp(self._local, filtered, cpose, max_distance=0.3)
+                if m.ok and m.inlier_fraction >= c.match_min_inliers:
+                    matched = m
+                    self._mismatch = 0
+                else:
+                    self.stats.match_failures += 1
+                    if len(sub) >= 60 and score < c.floor_mismatch_score:
+                        self._mismatch += 1
+            if matched is not None:
+                rel = prev_est.between(matched.pose)
+                graph.add(
+                    gtsam.BetweenFactorPose2(
+                        X(prev),
+                        X(nid),
+                        _pose(rel),
+                        gtsam.noiseModel.Gaussian.Covariance(matched.covariance),
+                    )
+                )
+                guess = matched.pose
+            self.nodes.append(node)
+            values.insert(X(nid), _pose(guess))
+            self.isam.update(graph, values)
+            self._weak_next = False
+            self._jump_delta = None
+        self._est[nid] = self.estimate(nid)
+        self._anchor = nid
+        self._rel = Pose2D()
+        self._odom_at_anchor = odom
+        self._since_node = (0.0, 0.0)
+        self._force_node = False
+        self.stats.nodes += 1
+        closed = False if first else self._close_loops(node)
+        if closed:
+            self._est[nid] = self.estimate(nid)
+        # auto floor detection: several rich scans in a row that match nothing here
+        if c.floor_auto and self._mismatch >= c.floor_mismatch_nodes:
+            self._mismatch = 0
+            self._auto_floors += 1
+            name = f"auto{self._auto_floors}"
+            self._event(
+                time,
+                EventKind.FLOOR_CHANGED,
+                f"SLAM: scans no longer match floor {self.floor}; new floor {name}",
+                floor=name,
+                auto=True,
+                previous=self.floor,
+            )
+            self._change_floor(name, named=False)
+            node.floor = self.floor
+            node.segment = self.segment
+        self._rebuild_local()
+        grid = self._grid(node.floor)
+        grid.insert(self._est[nid], node.origins, node.endpoints)
+        node.rendered_at = self._est[nid]
+        self.stats.node_times.append(_time.perf_counter() - t0)
+        return nid
+
+    def _close_loops(self, node: Node) -> bool:
+        c = self.cfg
+        cands = [
+            n
+            for n in self.nodes
+            if n.mark_of is None
+            and n.floor == node.floor
+            and n.id <= node.id - c.loop_min_nodes_apart
+        ]
+        if not cands:
+            return False
+        here = self._est[node.id]
+        try:
+            cov = self.isam.marginalCovariance(X(node.id))
+            sigma = math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2]).max(), 0.0))
+        except RuntimeError:
+            sigma = 0.0
+        radius = min(c.loop_radius_m + c.loop_sigma_scale * sigma, c.loop_max_window_m)
+        ids = np.array([n.id for n in cands])
+        est = np.array([self._est_cached(i).as_tuple()[:2] for i in ids])
+        dist = np.hypot(est[:, 0] - here.x, est[:, 1] - here.y)
+        inside = np.flatnonzero(dist <= radius)
+        if len(inside) == 0:
+            return False
+        best = ids[inside[np.argmin(dist[inside])]]
+        self.stats.loop_attempts += 1
+        return self._try_closure(node, int(best), radius)
+
+    def _est_cached(self, nid: int) -> Pose2D:
+        if nid not in self._est:
+            self._est[nid] = self.estimate(nid)
+        return self._est[nid]
+
+    def _try_closure(self, node: Node, cand: int, radius: float) -> bool:
+        c = self.cfg
+        cand_pose = self._est_cached(cand)
+        lo, hi = cand - c.loop_submap_nodes, cand + c.loop_submap_nodes
+        pts = []
+        for n in self.nodes:
+            if (
+                n.mark_of is None
+                and lo <= n.id <= hi
+                and n.floor == node.floor
+                and n.id <= node.id - c.loop_min_nodes_apart
+            ):
+                pts.append(cand_pose.between(self._est_cached(n.id)).transform_points(n.points))
+        ref = Reference(voxel_filter(np.vstack(pts), c.voxel_m), resolution=0.05, sigma=0.1)
+        # the query: this node's scan plus the two before it, in this node's frame
+        here = self._est[node.id]
+        q = [node.points]
+        for n in self.nodes[-4:-1]:
+            if n.mark_of is None and n.segment == node.segment and n.id != node.id:
+                q.append(here.between(self._est_cached(n.id)).transform_points(n.points))
+        query = voxel_filter(np.vstack(q), 0.05)
+        coarse_q = voxel_filter(query, 0.15)
+        guess = cand_pose.between(here)
+        pose, score, amb = correlative_search(
+            ref, coarse_q, guess, radius, c.loop_window_rad, angular_step=0.015, coarse=8, keep=12
+        )
+        record = {
+            "node": node.id,
+            "candidate": cand,
+            "radius": radius,
+            "score": score,
+            "ambiguity": amb,
+            "accepted": False,
+        }
+        self.stats.loop_log.append(record)
+        if score < c.loop_min_score or amb > c.loop_max_ambiguity:
+            return False
+        m = icp(ref, query, pose, max_distance=0.3)
+        record.update(inliers=m.inlier_fraction, rmse=m.rmse, shift=pose.distance_to(m.pose))
+        if not m.ok or m.inlier_fraction < c.loop_min_inliers or m.rmse > c.loop_max_rmse_m:
+            return False
+        if pose.distance_to(m.pose) > 0.3:
+            return False
+        record["accepted"] = True
+        record["correction_m"] = guess.distance_to(m.pose)
+        cov = m.covariance + np.diag([0.03**2, 0.03**2, 0.01**2])
+        graph = gtsam.NonlinearFactorGraph()
+        graph.add(gtsam.BetweenFactorPose2(X(cand), X(node.id), _pose(m.pose), self._robust(cov)))
+        self.isam.update(graph, gtsam.Values())
+        self.isam.update()
+        self.isam.update()
+        self.stats.loop_closures += 1
+        self._est.clear()
+        self.grid_dirty.add(node.floor)
+        return True
+
+    # ------------------------------------------------------------------ marks and tags
+
+    @hookimpl
+    def tourguide_slam_mark(self, time: float, guide: PersonEstimate | None) -> int | None:
+        if self._anchor is None:
+            return None
+        entry = None
+        for h in reversed(self.history):
+            entry = h
+            if h.time <= time:
+                break
+        if entry is None or entry.anchor is None:
+            return None
+        g = (guide.x, guide.y) if guide is not None else entry.guide
+        nid = len(self.nodes)
+        anchor = self.nodes[entry.anchor]
+        node = Node(
+            nid,
+            time,
+            anchor.floor,
+            anchor.segment,
+            Pose2D(),
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            g,
+            mark_of=entry.anchor,
+        )
+        self.nodes.append(node)
+        graph = gtsam.NonlinearFactorGraph()
+        graph.add(
+            gtsam.BetweenFactorPose2(
+                X(entry.anchor), X(nid), _pose(entry.rel), self._odom_noise(entry.rel)
+            )
+        )
+        values = gtsam.Values()
+        values.insert(X(nid), _pose(self._est_cached(entry.anchor).compose(entry.rel)))
+        self.isam.update(graph, values)
+        self.stats.marks += 1
+        return nid
+
+    @hookimpl
+    def tourguide_slam_locate(self, node: int, perspective: str) -> Pose2D | None:
+        if not 0 <= node < len(self.nodes):
+            return None
+        pose = self.estimate(node)
+        if perspective == "robot":
+            return pose
+        g = self.nodes[node].guide
+        if g is None:
+            return pose
+        gx, gy = pose.transform_points(np.array([g]))[0]
+        return Pose2D(float(gx), float(gy), pose.theta)
+
+    # ------------------------------------------------------------------ floors
+
+    def _change_floor(self, floor: str, named: bool = True) -> None:
+        self.floor = floor
+        self.floor_named.setdefault(floor, named)
+        self.segment += 1
+        self._weak_next = True
+        self._force_node = True
+        self._local = None
+
+    @hookimpl
+    def tourguide_slam_set_floor(self, floor: str, time: float) -> None:
+        floor = str(floor)
+        if floor == self.floor:
+            return
+        if not self.floor_named.get(self.floor, True) and floor not in self.floor_named:
+            # name the floor found automatically
+            old = self.floor
+            for n in self.nodes:
+                if n.floor == old:
+                    n.floor = floor
+            if old in self.grids:
+                self.grids[floor] = self.grids.pop(old)
+            if old in self.grid_dirty:
+                self.grid_dirty.discard(old)
+                self.grid_dirty.add(floor)
+            del self.floor_named[old]
+            self.floor_named[floor] = True
+            self.floor = floor
+            return
+        self._change_floor(floor)
+
+    # ------------------------------------------------------------------ grids and the end
+
+    def _render(self, floor: str, force: bool = False) -> None:
+        nodes = [n for n in self.nodes if n.floor == floor and n.mark_of is None]
+        if not nodes:
+            return
+        if floor not in self.grid_dirty and not force:
+            return
+        poses = {n.id: self._est_cached(n.id) for n in nodes}
+        moved = max(
+            (
+                n.rendered_at.distance_to(poses[n.id])
+                + 10 * abs(wrap_angle(n.rendered_at.theta - poses[n.id].theta))
+                if n.rendered_at is not None
+                else math.inf
+            )
+            for n in nodes
+        )
+        self.grid_dirty.discard(floor)
+        if moved < 0.5 * self.cfg.grid_resolution_m and not force:
+            return
+        grid = self._grid(floor)
+        grid.clear()
+        for n in nodes:
+            grid.insert(poses[n.id], n.origins, n.endpoints)
+            n.rendered_at = poses[n.id]
+
+    @hookimpl
+    def tourguide_slam_grid(self, floor: str | None) -> OccupancyGrid | None:
+        floor = self.floor if floor is None else str(floor)
+        if floor not in self.grids:
+            return None
+        self._render(floor)
+        return self.grids[floor].to_occupancy()
+
+    def final_trajectory(self) -> list[tuple[float, Pose2D]]:
+        """(time, map-frame pose) of every frame with a scan, from the current graph."""
+        est = self.isam.calculateEstimate()
+        cache: dict[int, Pose2D] = {}
+        out = []
+        for t, anchor, rel in self.trajectory:
+            if anchor not in cache:
+                cache[anchor] = _from(est.atPose2(X(anchor)))
+            out.append((t, cache[anchor].compose(rel)))
+        return out
+
+    def optimize(self, iterations: int = 3) -> None:
+        for _ in range(iterations):
+            self.isam.update()
+        self._est.clear()
+
+    @hookimpl
+    def tourguide_slam_finalize(self, out_dir: Path) -> dict[str, OccupancyGrid] | None:
+        if not self.nodes:
+            return None
+        self.optimize()
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        grids = {}
+        for floor in list(self.grids):
+            self.grid_dirty.add(floor)
+            self._render(floor)
+            grid = self.grids[floor].to_occupancy()
+            save_map(grid, out_dir / f"floor_{floor}.yaml")
+            grids[floor] = grid
+        nodes = []
+        for n in self.nodes:
+            p = self._est_cached(n.id)
+            nodes.append(
+                {
+                    "id": n.id,
+                    "time": n.time,
+                    "floor": n.floor,
+                    "pose": list(p.as_tuple()),
+                    "guide": list(n.guide) if n.guide else None,
+                    "mark_of": n.mark_of,
+                }
+            )
+        (out_dir / "graph.json").write_text(json.dumps({"nodes": nodes}, indent=1))
+        return grids
+
+
+def make_plugin(config: dict[str, Any]) -> SlamPlugin:
+    """The factory ``DEFAULT_PLUGINS`` names."""
+    return SlamPlugin(config)

@@ -1,0 +1,275 @@
+"""Scan matching: correlative search (Olson 2009 style) and point-to-line ICP.
+
+Frames: a *scan* is an N×2 array of points (m) in the robot frame; a *reference* is a set of
+points in some fixed frame (the map frame for the local map, a node's frame for a loop-closure
+submap). Matching finds the pose of the robot in the reference frame.
+
+- :class:`Reference` holds the reference points, a KD-tree (scipy ``cKDTree``) with per-point
+  normals for ICP, and a likelihood field (a lookup table exp(-d²/2σ²) of the distance d to the
+  nearest reference point on a grid; built on demand) for the correlative search.
+- :func:`correlative_search` evaluates every pose of a window (translations on the grid, a set
+  of headings) on a max-pooled coarse table, then the best coarse cells at full resolution, so
+  it finds the global optimum of the window's score rather than a local one.
+- :func:`icp` refines a pose by point-to-line Gauss-Newton with a distance gate; its Hessian
+  gives the covariance of the match.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+from scipy.spatial import cKDTree
+
+from ...robot.messages import Pose2D
+
+__all__ = ["Reference", "MatchResult", "voxel_filter", "correlative_search", "icp"]
+
+
+def voxel_filter(points: np.ndarray, size: float) -> np.ndarray:
+    """One point per ``size``-metre square cell (the first one met), order kept."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(pts) == 0 or size <= 0:
+        return pts
+    keys = np.floor(pts / size).astype(np.int64)
+    flat = keys[:, 0] * 73856093 ^ keys[:, 1] * 19349663
+    _, first = np.unique(flat, return_index=True)
+    return pts[np.sort(first)]
+
+
+def _rot(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class MatchResult:
+    """A scan-match answer: the ``pose`` of the scan in the reference frame, its 3×3
+    ``covariance`` (x, y, theta), the correlative ``score`` (mean likelihood in [0, 1]), the
+    ICP ``inlier_fraction`` and ``rmse`` (m) of inliers, and whether it passed the checks."""
+
+    pose: Pose2D
+    covariance: np.ndarray
+    score: float
+    inlier_fraction: float
+    rmse: float
+    ok: bool
+    ambiguity: float = 0.0
+
+
+class Reference:
+    """Reference points (N×2, m) for matching, with a KD-tree and normals for ICP and a lazily
+    built likelihood field of resolution ``resolution`` (m) and spread ``sigma`` (m)."""
+
+    def __init__(
+        self,
+        points: np.ndarray,
+        resolution: float = 0.05,
+        sigma: float = 0.1,
+        margin: float = 1.0,
+    ) -> None:
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        self.points = pts
+        self.resolution = resolution
+        self.sigma = sigma
+        self.margin = margin
+        self.tree = cKDTree(pts) if len(pts) else None
+        self.normals = self._normals(pts)
+        self._field: np.ndarray | None = None
+        self._origin = np.zeros(2)
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def _normals(self, pts: np.ndarray) -> np.ndarray:
+        n = len(pts)
+        if n < 3 or self.tree is None:
+            return np.zeros((n, 2))
+        k = min(6, n)
+        _, idx = self.tree.query(pts, k=k)
+        nb = pts[idx]  # n × k × 2
+        centred = nb - nb.mean(axis=1, keepdims=True)
+        cov = np.einsum("nki,nkj->nij", centred, centred)
+        _, vecs = np.linalg.eigh(cov)
+        return vecs[:, :, 0]  # eigenvector of the smallest eigenvalue
+
+    # ---------------------------------------------------------------- likelihood field
+
+    def field(self) -> tuple[np.ndarray, np.ndarray]:
+        """(table, origin): table[row, col] = exp(-d²/2σ²) at cell centre origin + (col, row)·res
+        (float32; border cells 0)."""
+        if self._field is None:
+            res = self.resolution
+            lo = self.points.min(axis=0) - self.margin
+            hi = self.points.max(axis=0) + self.margin
+            shape = np.ceil((hi - lo) / res).astype(int) + 1
+            occ = np.ones((shape[1], shape[0]), dtype=bool)
+            cells = np.floor((self.points - lo) / res).astype(int)
+            occ[cells[:, 1], cells[:, 0]] = False
+            dist = distance_transform_edt(occ) * res
+            table = np.exp(-(dist**2) / (2 * self.sigma**2)).astype(np.float32)
+            table[0, :] = table[-1, :] = 0.0
+            table[:, 0] = table[:, -1] = 0.0
+            self._field, self._origin = table, lo
+        return self._field, self._origin
+
+    def score(self, scan: np.ndarray, pose: Pose2D) -> float:
+        """Mean likelihood (0..1) of the scan points placed at ``pose``."""
+        table, origin = self.field()
+        pts = pose.transform_points(scan)
+        cells = np.floor((pts - origin) / self.resolution).astype(int)
+        cols = np.clip(cells[:, 0], 0, table.shape[1] - 1)
+        rows = np.clip(cells[:, 1], 0, table.shape[0] - 1)
+        return float(table[rows, cols].mean()) if len(pts) else 0.0
+
+
+def _max_pool(table: np.ndarray, k: int) -> np.ndarray:
+    """out[r, c] = max(table[r:r+k, c:c+k]) (zero beyond the edge)."""
+    h, w = table.shape
+    padded = np.zeros((h + k - 1, w + k - 1), dtype=table.dtype)
+    padded[:h, :w] = table
+    out = table.copy()
+    for i in range(k):
+        for j in range(k):
+            if i or j:
+                np.maximum(out, padded[i : i + h, j : j + w], out=out)
+    return out
+
+
+def correlative_search(
+    ref: Reference,
+    scan: np.ndarray,
+    guess: Pose2D,
+    linear_window: float,
+    angular_window: float,
+    angular_step: float = 0.01,
+    coarse: int = 4,
+    keep: int = 6,
+) -> tuple[Pose2D, float, float]:
+    """Best pose of ``scan`` in ``ref`` within ±``linear_window`` (m) and ±``angular_window``
+    (rad) of ``guess``: (pose, score, ambiguity).
+
+    ``ambiguity`` is the best score of a pose at least 0.5 m or 0.1 rad from the best one
+    divided by the best score (near 1: a corridor or repeated structure; 0: unique).
+    """
+    table, origin = ref.field()
+    res = ref.resolution
+    h, w = table.shape
+    if len(scan) == 0:
+        return guess, 0.0, 1.0
+    pooled = _max_pool(table, coarse)
+    half = int(math.ceil(linear_window / res))
+    half = int(math.ceil(half / coarse)) * coarse
+    offs = np.arange(-half, half + 1, coarse)
+    n_ang = max(int(round(angular_window / angular_step)), 0)
+    thetas = guess.theta + angular_step * np.arange(-n_ang, n_ang + 1)
+    base = np.array([guess.x, guess.y]) - origin
+    coarse_scores = np.empty((len(thetas), len(offs), len(offs)), dtype=np.float32)
+    cell_sets = []
+    for a, th in enumerate(thetas):
+        pts = scan @ _rot(th).T + base
+        cells = np.floor(pts / res).astype(int)
+        cell_sets.append(cells)
+        rows = np.clip(cells[:, 1][:, None] + offs[None, :], 0, h - 1)  # N × T
+        cols = np.clip(cells[:, 0][:, None] + offs[None, :], 0, w - 1)
+        vals = pooled[rows[:, :, None], cols[:, None, :]]  # N × Ty × Tx
+        coarse_scores[a] = vals.mean(axis=0)
+    order = np.argsort(coarse_scores, axis=None)[::-1]
+    fine = np.arange(coarse)
+
+    def refine(flat: int) -> tuple[float, int, int, int]:
+        a, iy, ix = np.unravel_index(flat, coarse_scores.shape)
+        cells = cell_sets[a]
+        rows = np.clip(cells[:, 1][:, None] + (offs[iy] + fine)[None, :], 0, h - 1)
+        cols = np.clip(cells[:, 0][:, None] + (offs[ix] + fine)[None, :], 0, w - 1)
+        vals = table[rows[:, :, None], cols[:, None, :]].mean(axis=0)
+        fy, fx = divmod(int(np.argmax(vals)), coarse)
+        return float(vals[fy, fx]), int(a), int(offs[iy] + fy), int(offs[ix] + fx)
+
+    flat_scores = coarse_scores.reshape(-1)
+    best = (-1.0, 0, 0, 0)
+    for flat in order[:keep]:
+        if flat_scores[flat] <= best[0]:
+            break  # the pooled score bounds every fine score below it
+        cand = refine(int(flat))
+        if cand[0] > best[0]:
+            best = cand
+    score, a, dy, dx = best
+    pose = Pose2D(guess.x + dx * res, guess.y + dy * res, float(thetas[a]))
+    # ambiguity: the best fine score of poses far (> 0.5 m or > 0.1 rad) from the winner
+    na, ny, nx = coarse_scores.shape
+    aa, yy, xx = np.unravel_index(order, coarse_scores.shape)
+    far = (np.hypot((offs[yy] - dy) * res, (offs[xx] - dx) * res) > 0.5 + coarse * res) | (
+        np.abs(thetas[aa] - thetas[a]) > 0.1 + angular_step
+    )
+    rival = 0.0
+    for flat in order[far][: 3 * keep]:
+        if flat_scores[flat] <= rival:
+            break
+        cand = refine(int(flat))
+        rival = max(rival, cand[0])
+    ambiguity = min(rival / score, 1.0) if score > 0 else 1.0
+    return pose, score, ambiguity
+
+
+def icp(
+    ref: Reference,
+    scan: np.ndarray,
+    guess: Pose2D,
+    max_distance: float = 0.3,
+    iterations: int = 12,
+    min_points: int = 20,
+    sigma_floor: tuple[float, float] = (0.02, 0.005),
+) -> MatchResult:
+    """Point-to-line ICP of ``scan`` (robot frame) onto ``ref`` starting at ``guess``.
+
+    Correspondences farther than the gate (shrinking from ``max_distance`` to a third of it)
+    are dropped; residuals get Huber weights. The covariance is the inverse Gauss-Newton
+    Hessian scaled by the residual variance, floored at ``sigma_floor`` (m, rad).
+    """
+    if ref.tree is None or len(scan) < min_points or len(ref) < min_points:
+        return MatchResult(guess, np.diag([1.0, 1.0, 0.25]), 0.0, 0.0, math.inf, False)
+    x = np.array(guess.as_tuple(), dtype=float)
+    gate = max_distance
+    hess = np.eye(3)
+    inl = np.zeros(len(scan), dtype=bool)
+    res = np.zeros(0)
+    for it in range(iterations):
+        rot = _rot(x[2])
+        pts = scan @ rot.T + x[:2]
+        dist, idx = ref.tree.query(pts, distance_upper_bound=gate)
+        inl = np.isfinite(dist)
+        if inl.sum() < min_points:
+            return MatchResult(
+                Pose2D(*x), np.diag([1.0, 1.0, 0.25]), 0.0, float(inl.mean()), math.inf, False
+            )
+        p = pts[inl]
+        q = ref.points[idx[inl]]
+        n = ref.normals[idx[inl]]
+        res = np.einsum("ij,ij->i", p - q, n)
+        # d(p)/d(theta) = R' s = [-sy', sx'] with s' = rotated scan point
+        sr = p - x[:2]
+        dpdth = np.column_stack([-sr[:, 1], sr[:, 0]])
+        jac = np.column_stack([n[:, 0], n[:, 1], np.einsum("ij,ij->i", dpdth, n)])
+        k = 0.05
+        wts = np.where(np.abs(res) <= k, 1.0, k / np.maximum(np.abs(res), 1e-12))
+        jw = jac * wts[:, None]
+        hess = jw.T @ jac + 1e-9 * np.eye(3)
+        step = -np.linalg.solve(hess, jw.T @ res)
+        x += step
+        x[2] = math.atan2(math.sin(x[2]), math.cos(x[2]))
+        if it >= 2:
+            gate = max(max_distance / 3, 0.1)
+        if np.abs(step[:2]).max() < 1e-4 and abs(step[2]) < 1e-5 and it >= 3:
+            break
+    rmse = float(np.sqrt(np.mean(res**2))) if len(res) else math.inf
+    var = max(rmse, 0.01) ** 2
+    try:
+        cov = np.linalg.inv(hess) * var
+    except np.linalg.LinAlgError:
+        cov = np.diag([1.0, 1.0, 0.25])
+    floor = np.diag([sigma_floor[0] ** 2, sigma_floor[0] ** 2, sigma_floor[1] ** 2])
+    cov = 0.5 * (cov + cov.T) + floor
+    return MatchResult(Pose2D(*x), cov, 0.0, float(inl.mean()), rmse, True)
