@@ -1,0 +1,30 @@
+# Navigation grammar: what a resident says to the chair (thesis §3.5.4), with the keyword
+# "wheelchair" ({keyword:keyword} sets slot keyword=yes when it is said).
+# Templates are tried in file order (common.yaml first); the first full match wins.
+language: en
+include:
+  - common.yaml
+
+expansion_rules:
+  dest: "<the> ({place:label}|{object:label})"
+  go: "(take me to|take me back to|take us to|go to|go back to|go over to|go into|drive to|drive me to|drive us to|drive over to|bring me to|bring me back to|bring us to|get me to|head to|head over to|head back to|move to|navigate to|return to|wheel me to|roll to|i want to go to|i would like to go to|i'd like to go to|i need to go to|i need to get to|i want to get to|i wanna go to|i'd like to visit|i want to visit|let's go to|let us go to|we are going to|we're going to|can we go to|could we go to|i'm going to|i am going to|i want to be in|i'd like to be in|i would like to be in)"
+
+intents:
+  goto:
+    data:
+      - sentences:
+          - "<kw> <polite> <go> <dest> [now|please] <kw>"
+          - "<kw> <polite> (take|bring|drive|get) me (to|over to|back to|into) <dest> [now|please]"
+          - "{keyword:keyword} [to] <dest>"
+          - "<kw> (the) ({place:label}|{object:label}) [please] {keyword:keyword}"
+
+  where:
+    data:
+      - sentences:
+          - "<kw> <polite> (where am i|where are we|where am i now|where are we now|where am i right now|where are we right now)"
+          - "<kw> (what|which) (room|place|area|part of the building) (is this|am i in|are we in|is that)"
+          - "<kw> (what is this|what's this) (place|room|area)"
+          - "<kw> where is this"
+          - "<kw> <polite> tell me where (i am|we are) [now]"
+          - "<kw> do you know where (i am|we are) [now]"
+          - "<kw> what place is this"
