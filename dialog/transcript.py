@@ -57,7 +57,17 @@ class TranscriptError(ValueError):
 
 
 class _LineLoader(yaml.SafeLoader):
-    """A YAML loader that remembers the line (1-based) each mapping starts on."""
+    """A YAML loader that remembers the line (1-based) each mapping starts on, and reads
+    ``yes``/``no``/``on``/``off`` as words (a guide saying "yes"), only true/false as booleans."""
+
+
+_LineLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_LineLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
 
 
 def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> dict:

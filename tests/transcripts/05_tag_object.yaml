@@ -9,10 +9,10 @@ turns:
     robot: Okay, I have recorded the object microwave.
     tags:
       - {label: microwave, kind: object, perspective: guide}
-  - guide: we are facing the water fountain
-    robot: Did you say we are facing the water fountain?
+  - guide: we are facing the drinking fountain
+    robot: Did you say we are facing the drinking fountain?
   - guide: yes
-    robot: Okay, I have recorded the object water fountain.
+    robot: Okay, I have recorded the object drinking fountain.
     tags:
       - {label: microwave, kind: object}
-      - {label: water fountain, kind: object, position: facing}
+      - {label: drinking fountain, kind: object, position: facing}
