@@ -1,0 +1,605 @@
+"""The simulated tour guide: walks a tour script, talks, listens to the chair and answers.
+
+The guide's tour (thesis §5.1.8 and chapter 7):
+
+1. ``approach``: walk from the guide's start to ``front_distance`` m in front of the chair and
+   face it (``start_in_front: false`` starts there);
+2. ``announce``: say "I am in front of you" and wait for the chair to say "... see you";
+   if the chair asks the guide to stand in front (or says it cannot see or lost the guide),
+   step in front again and repeat; after ``ack_timeout`` s without an answer repeat, and
+   after three tries go on anyway;
+3. say "follow me", then walk the route stop by stop, saying each stop's lines where the
+   script says (``enter``: when entering the stop's room; ``arrive``: on arrival, after the
+   chair has caught up; ``depart``: when leaving). While walking the guide waits when the
+   chair falls more than ``wait_distance`` m behind and goes on when it is within
+   ``resume_distance`` m; after ``lost_timeout`` s of waiting the guide walks back in front of
+   the chair and starts again at step 2 ("I am in front of you").
+   At random (rates per minute of walking) the guide stops for a few seconds, turns back
+   toward the chair, or walks past it, as real guides do;
+4. at the end say "we are done with the tour" and answer the chair's confirmation.
+
+The guide hears the chair through ``GuidePlugin`` (a pluggy plug-in with
+``tourguide_robot_said``) and answers questions with an ``AnswerModel``: the default one is
+truthful from ground truth (what the guide really said; where rooms really are), and
+``NoisyAnswers`` flips a fraction of answers. The guide's lines reach the dialog through
+``SimGuideSource`` (an utterance source: ``poll(now)``), optionally through a
+recognition-error model (word substitutions and deletions).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ..plugins import hookimpl
+from ..robot.messages import Pose2D, Utterance
+from .people import Agent, Gait, SimContext
+
+__all__ = [
+    "Line",
+    "TourStop",
+    "GuideSettings",
+    "Guide",
+    "SpokenLine",
+    "AnswerModel",
+    "TruthfulAnswers",
+    "NoisyAnswers",
+    "RecognitionErrors",
+    "SimGuideSource",
+    "GuidePlugin",
+    "speech_duration",
+]
+
+WORDS_PER_SECOND = 2.6
+
+
+def speech_duration(text: str) -> float:
+    """How long (s) the guide takes to say ``text``: 2.6 words/s plus 0.3 s."""
+    return 0.3 + len(text.split()) / WORDS_PER_SECOND
+
+
+def _words(text: str) -> list[str]:
+    return re.findall(r"[a-z0-9']+", text.lower())
+
+
+@dataclass(frozen=True)
+class Line:
+    """A line the guide says at a stop: ``when`` is "enter", "arrive" or "depart"."""
+
+    text: str
+    when: str = "arrive"
+
+
+@dataclass
+class TourStop:
+    """One stop of the route: the walkable ``point`` (x, y, m), the ``target`` as written
+    (room or object name, or "" for a bare point), the lines and the ``pause`` (s) there."""
+
+    point: tuple[float, float]
+    target: str = ""
+    lines: list[Line] = field(default_factory=list)
+    pause: float = 1.0
+    room: str = ""
+
+
+@dataclass
+class GuideSettings:
+    """The guide's behaviour (tour YAML ``guide:`` section; see docs/formats.md)."""
+
+    speed: float = 1.0
+    wait_distance: float = 4.0
+    resume_distance: float = 3.0
+    lost_timeout: float = 20.0
+    front_distance: float = 1.6
+    start_in_front: bool = True
+    ack_timeout: float = 10.0
+    listen: bool = True
+    reply_delay: float = 0.8
+    pause_per_min: float = 0.0
+    turn_back_per_min: float = 0.0
+    walk_past_per_min: float = 0.0
+    announce: str = "I am in front of you"
+    follow: str = "follow me"
+    finish: str = "we are done with the tour"
+
+
+@dataclass(frozen=True)
+class SpokenLine:
+    """What the guide said: ``intended`` words, the ``heard`` (recognized) text, the time
+    span (s) and where the guide stood (map frame)."""
+
+    intended: str
+    heard: str
+    start: float
+    end: float
+    x: float
+    y: float
+    kind: str = "line"
+
+
+class AnswerModel(Protocol):
+    """Answers one of the chair's questions: return the words to say ("yes", "no", ...) or
+    None when this model has no answer (the next model is asked)."""
+
+    def answer(self, question: str, guide: Guide, ctx: SimContext) -> str | None: ...
+
+
+_STOP = {
+    "the", "a", "an", "we", "are", "is", "i", "am", "you", "in", "this", "now", "here",
+    "at", "of", "to", "my", "me", "it", "s", "on", "right", "just", "by",
+}  # fmt: skip
+
+_REL = re.compile(
+    r"\bis (?:the )?(?P<fig>[a-z0-9' ]+?) (?P<rel>behind|in front of|to the left of|on the left of|"
+    r"to the right of|on the right of|left of|right of|near|close to|next to|down the hall from|"
+    r"away from|across from) (?P<lm>me|you|us|the [a-z0-9' ]+)\s*\??$"
+)
+
+
+class TruthfulAnswers:
+    """Answers from ground truth.
+
+    - "did you say X?": yes when X's content words all occur in one of the guide's last
+      three intended lines, else no;
+    - "are we done / do you want to end the tour / is the tour over?": yes once the guide
+      has said the finishing line;
+    - "is the F behind | in front of | left of | right of | near | down the hall from me | you
+      | the L?": from the true positions (room centroid or object) in the frame of the
+      guide ("me"), the chair ("you") or landmark L (its direction from the guide); "near"
+      means within 6 m, "down the hall"/"away" beyond 6 m;
+    - "are we in the F / is this the F?": the room the guide stands in.
+    """
+
+    near_distance = 6.0
+
+    def answer(self, question: str, guide: Guide, ctx: SimContext) -> str | None:
+        q = " ".join(_words(question))
+        m = re.search(r"did you say (.*)$", q)
+        if m:
+            said = {w for w in m.group(1).split() if w not in _STOP}
+            for line in list(guide.said)[-3:]:
+                if said and said <= set(_words(line.intended)):
+                    return "yes"
+            return "no"
+        if re.search(
+            r"(done with the tour|end the tour|tour (is )?over|finish the tour|are we done)", q
+        ):
+            return "yes" if guide.finished_speaking else "no"
+        m = _REL.search(q)
+        if m:
+            return self._relation(m.group("fig"), m.group("rel"), m.group("lm"), guide, ctx)
+        m = re.search(r"(?:are we in|is this) (?:the )?([a-z0-9' ]+)$", q)
+        if m:
+            room = ctx.world.room_at(guide.x, guide.y)
+            return "yes" if room is not None and room.name.lower() == m.group(1).strip() else "no"
+        return None
+
+    def _where(self, name: str, ctx: SimContext) -> tuple[float, float] | None:
+        name = name.strip()
+        for room in ctx.world.rooms.values():
+            if room.name.lower() == name:
+                return room.centroid
+        for obj in ctx.world.objects.values():
+            if obj.name.lower() == name:
+                return obj.position
+        return None
+
+    def _relation(self, fig: str, rel: str, lm: str, guide: Guide, ctx: SimContext) -> str | None:
+        p = self._where(fig, ctx)
+        if p is None:
+            return "no"
+        if lm in ("me", "us"):
+            frame = Pose2D(guide.x, guide.y, guide.heading)
+        elif lm == "you":
+            frame = ctx.chair
+        else:
+            q = self._where(lm[4:], ctx)
+            if q is None:
+                return "no"
+            frame = Pose2D(q[0], q[1], math.atan2(q[1] - guide.y, q[0] - guide.x))
+        local = frame.inverse_transform_points(np.array([p]))[0]
+        dist = float(np.hypot(*local))
+        ang = math.atan2(local[1], local[0])
+        if rel == "behind":
+            ok = abs(ang) > 3 * math.pi / 4
+        elif rel == "in front of":
+            ok = abs(ang) < math.pi / 4
+        elif "left" in rel:
+            ok = math.pi / 4 <= ang <= 3 * math.pi / 4
+        elif "right" in rel:
+            ok = -3 * math.pi / 4 <= ang <= -math.pi / 4
+        elif rel in ("near", "close to", "next to"):
+            ok = dist <= self.near_distance
+        else:  # down the hall from, away from, across from
+            ok = dist > self.near_distance
+        return "yes" if ok else "no"
+
+
+class NoisyAnswers:
+    """Wraps a model and flips yes/no with probability ``wrong_rate`` (the 10% variant)."""
+
+    def __init__(self, base: AnswerModel, wrong_rate: float, rng: np.random.Generator):
+        self.base, self.wrong_rate, self.rng = base, float(wrong_rate), rng
+
+    def answer(self, question: str, guide: Guide, ctx: SimContext) -> str | None:
+        a = self.base.answer(question, guide, ctx)
+        if a in ("yes", "no") and self.rng.random() < self.wrong_rate:
+            return "no" if a == "yes" else "yes"
+        return a
+
+
+@dataclass
+class RecognitionErrors:
+    """Word-level recognition errors: each word is deleted with probability ``deletion`` or
+    replaced by a random ``vocabulary`` word with probability ``substitution``."""
+
+    substitution: float = 0.0
+    deletion: float = 0.0
+    vocabulary: tuple[str, ...] = ()
+
+    def apply(self, text: str, rng: np.random.Generator) -> str:
+        if self.substitution <= 0 and self.deletion <= 0:
+            return text
+        out = []
+        for w in text.split():
+            u = rng.random()
+            if u < self.deletion:
+                continue
+            if u < self.deletion + self.substitution and self.vocabulary:
+                out.append(str(self.vocabulary[int(rng.integers(len(self.vocabulary)))]))
+            else:
+                out.append(w)
+        return " ".join(out)
+
+
+@dataclass
+class Guide(Agent):
+    """The guide agent (see the module docstring). ``stops`` is the route; ``said`` every
+    SpokenLine; ``phase`` the current step ("approach", "announce", "lead", "finish",
+    "done"); ``activity`` what the guide is doing now (for logs: walking, waiting, ...)."""
+
+    kind: str = "guide"
+    stops: list[TourStop] = field(default_factory=list)
+    settings: GuideSettings = field(default_factory=GuideSettings)
+    answers: list[AnswerModel] = field(default_factory=lambda: [TruthfulAnswers()])
+    errors: RecognitionErrors = field(default_factory=RecognitionErrors)
+    phase: str = "approach"
+    activity: str = "idle"
+    said: list[SpokenLine] = field(default_factory=list)
+    heard: list[tuple[float, str]] = field(default_factory=list)
+    outbox: deque = field(default_factory=deque)
+    finished_speaking: bool = False
+    wait_count: int = 0
+    wait_time: float = 0.0
+    announce_count: int = 0
+    _stop_index: int = 0
+    _path: np.ndarray | None = None
+    _busy_until: float = 0.0
+    _pending_lines: list[Line] = field(default_factory=list)
+    _replies: list[tuple[float, str]] = field(default_factory=list)
+    _acked: bool = False
+    _need_front: bool = False
+    _announced_at: float = -1.0
+    _tries: int = 0
+    _waiting_since: float | None = None
+    _arrived: bool = False
+    _entered: bool = False
+    _detour: list[tuple[float, float]] = field(default_factory=list)
+    _pause_until: float = 0.0
+    _done_at: float | None = None
+    _rng: np.random.Generator | None = None
+
+    # ------------------------------------------------------------------ speech
+    def say(self, text: str, t: float, kind: str = "line") -> None:
+        """Start saying ``text`` at ``t``: queued for SimGuideSource; busy until it ends."""
+        heard = self.errors.apply(text, self._rng) if self._rng is not None else text
+        line = SpokenLine(text, heard, t, t + speech_duration(text), self.x, self.y, kind)
+        self.said.append(line)
+        self.outbox.append(line)
+        self._busy_until = line.end
+
+    def hear(self, text: str, t: float) -> None:
+        """The chair said ``text`` at ``t`` (from GuidePlugin)."""
+        self.heard.append((t, text))
+        low = text.lower()
+        is_question = low.rstrip().endswith("?") or bool(
+            re.match(r"\s*(did|do|is|are|should|shall|can|could|was|were|would)\b", low)
+        )
+        if is_question:
+            self._replies.append((t, text))
+            return
+        if re.search(r"\bsee you\b", low) and not re.search(
+            r"(can ?not|can't|don't|do not) see you", low
+        ):
+            self._acked = True
+        if re.search(
+            r"(stand in front|can ?not see you|can't see you|don't see you|do not see you|lost you|where are you)",
+            low,
+        ):
+            self._need_front = True
+
+    def _answer(self, question: str, ctx: SimContext) -> str:
+        for model in self.answers:
+            a = model.answer(question, self, ctx)
+            if a is not None:
+                return a
+        return "no"
+
+    # ------------------------------------------------------------------ geometry
+    def _front_spot(self, ctx: SimContext) -> tuple[float, float]:
+        spot = ctx.chair.transform_points(np.array([[self.settings.front_distance + 0.3, 0.0]]))[0]
+        if ctx.world.clearance(spot[None])[0] < 0.3:
+            spot = np.array(ctx.world.nearest_clear((spot[0], spot[1]), 0.3))
+        return (float(spot[0]), float(spot[1]))
+
+    def chair_distance(self, ctx: SimContext) -> float:
+        return math.hypot(ctx.chair.x - self.x, ctx.chair.y - self.y)
+
+    def _face(self, x: float, y: float) -> None:
+        self.heading = math.atan2(y - self.y, x - self.x)
+
+    def _walk_path(
+        self, goal: tuple[float, float], dt: float, ctx: SimContext, speed: float
+    ) -> bool:
+        """Walk along a planned path to ``goal``; True on arrival."""
+        if self._path is None:
+            try:
+                self._path = ctx.world.plan((self.x, self.y), goal, clearance=0.45)[1:]
+            except ValueError:
+                self._path = np.array([goal])
+        if len(self._path) == 0:
+            return True
+        target = self._path[0]
+        self._move_towards(np.asarray(target), speed, dt, ctx, avoid=True)
+        if math.hypot(self.x - target[0], self.y - target[1]) < 0.2:
+            self._path = self._path[1:]
+        return len(self._path) == 0
+
+    # ------------------------------------------------------------------ the tour
+    def step(self, t: float, dt: float, ctx: SimContext) -> None:
+        if self._rng is None:
+            self._rng = ctx.rng
+        # answers first: a person replies to a question even while walking
+        if self._replies and t >= self._busy_until:
+            qt, q = self._replies[0]
+            if t >= qt + self.settings.reply_delay:
+                self._replies.pop(0)
+                self.say(self._answer(q, ctx), t, kind="answer")
+        if t < self._busy_until:
+            self.speed = 0.0 if self.phase != "lead" or self.activity != "walking" else self.speed
+            if self.activity != "walking":
+                return
+        getattr(self, f"_phase_{self.phase}")(t, dt, ctx)
+
+    def _phase_approach(self, t: float, dt: float, ctx: SimContext) -> None:
+        self.activity = "approaching"
+        spot = self._front_spot(ctx)
+        if (
+            not self.settings.start_in_front
+            or self._walk_path(spot, dt, ctx, self.settings.speed)
+            or (math.hypot(self.x - spot[0], self.y - spot[1]) < 0.3)
+        ):
+            self._path = None
+            self.speed = 0.0
+            self._face(ctx.chair.x, ctx.chair.y)
+            self.phase = "announce"
+            self._acked = False
+            self._need_front = False
+            self._announced_at = -1.0
+
+    def _phase_announce(self, t: float, dt: float, ctx: SimContext) -> None:
+        self.activity = "announcing"
+        self.speed = 0.0
+        s = self.settings
+        if self._announced_at < 0:
+            self.say(s.announce, t, kind="announce")
+            self.announce_count += 1
+            self._announced_at = t
+            self._tries += 1
+            return
+        if self._need_front:
+            self._need_front = False
+            self.phase = "approach"
+            return
+        if self._acked or not s.listen or self._tries >= 4:
+            self._tries = 0
+            self.say(s.follow, t, kind="follow")
+            self.phase = "lead"
+            self._path = None
+            self._arrived = False
+            self._entered = False
+            self._pending_lines = []
+            return
+        if t - self._announced_at > s.ack_timeout:
+            self._announced_at = -1.0
+
+    def _random_behaviour(self, t: float, dt: float, ctx: SimContext) -> None:
+        s, rng = self.settings, self._rng
+        assert rng is not None
+        minutes = dt / 60.0
+        if rng.random() < s.pause_per_min * minutes:
+            self._pause_until = t + float(rng.uniform(2.0, 5.0))
+        elif rng.random() < s.turn_back_per_min * minutes and self.chair_distance(ctx) > 2.5:
+            back = ctx.chair.transform_points(np.array([[1.8, 0.0]]))[0]
+            self._detour = [(float(back[0]), float(back[1]))]
+            self._path = None
+        elif rng.random() < s.walk_past_per_min * minutes and self.chair_distance(ctx) > 2.5:
+            past = ctx.chair.transform_points(np.array([[-1.5, 0.0]]))[0]
+            if ctx.world.clearance(past[None])[0] > 0.45:
+                self._detour = [(float(past[0]), float(past[1]))]
+                self._path = None
+
+    def _phase_lead(self, t: float, dt: float, ctx: SimContext) -> None:
+        s = self.settings
+        if self._need_front:  # the chair lost the guide: start again in front of it
+            self._need_front = False
+            self._path = None
+            self.phase = "approach"
+            return
+        if self._pending_lines:  # speaking at a stop, one line at a time
+            line = self._pending_lines.pop(0)
+            self.say(line.text, t)
+            self.activity = "speaking"
+            self.speed = 0.0
+            return
+        if self._stop_index >= len(self.stops):
+            self.phase = "finish"
+            return
+        stop = self.stops[self._stop_index]
+        if self._arrived:
+            self.activity = "dwelling"
+            if t >= self._busy_until + stop.pause and not self._replies:
+                self._pending_lines = [ln for ln in stop.lines if ln.when == "depart"]
+                self._stop_index += 1
+                self._arrived = self._entered = False
+                self._path = None
+            return
+        dist = self.chair_distance(ctx)
+        # wait for a chair that fell behind
+        if self._waiting_since is not None:
+            if dist <= s.resume_distance:
+                self.wait_time += t - self._waiting_since
+                self._waiting_since = None
+            else:
+                self.activity = "waiting"
+                self.speed = 0.0
+                self._face(ctx.chair.x, ctx.chair.y)
+                if t - self._waiting_since > s.lost_timeout:
+                    self.wait_time += t - self._waiting_since
+                    self._waiting_since = None
+                    self._path = None
+                    self.phase = "approach"
+                return
+        elif dist > s.wait_distance:
+            self._waiting_since = t
+            self.wait_count += 1
+            self.speed = 0.0
+            return
+        if t < self._pause_until:
+            self.activity = "paused"
+            self.speed = 0.0
+            return
+        self._random_behaviour(t, dt, ctx)
+        self.activity = "walking"
+        if self._detour:
+            if self._walk_path(self._detour[0], dt, ctx, s.speed):
+                self._detour.pop(0)
+                self._path = None
+            return
+        if not self._entered and stop.room:
+            here = ctx.world.room_at(self.x, self.y)
+            if here is not None and here.name == stop.room:
+                self._entered = True
+                enter = [ln for ln in stop.lines if ln.when == "enter"]
+                if enter:
+                    self._pending_lines = enter
+        if self._walk_path(stop.point, dt, ctx, s.speed):
+            self.speed = 0.0
+            # a guide waits for the chair to come close before talking
+            if dist <= s.resume_distance + 0.5:
+                self._arrived = True
+                self._pending_lines = [ln for ln in stop.lines if ln.when == "arrive"]
+                self._face(ctx.chair.x, ctx.chair.y)
+            else:
+                self.activity = "waiting"
+
+    def _phase_finish(self, t: float, dt: float, ctx: SimContext) -> None:
+        self.activity = "finishing"
+        self.speed = 0.0
+        self.say(self.settings.finish, t, kind="finish")
+        self.finished_speaking = True
+        self.phase = "done"
+        self._done_at = t
+
+    def _phase_done(self, t: float, dt: float, ctx: SimContext) -> None:
+        self.activity = "done"
+        self.speed = 0.0
+
+    def done_since(self) -> float | None:
+        """When the guide said the finishing line (s), None before."""
+        return self._done_at
+
+    def state(self) -> dict:
+        d = super().state()
+        d.update(phase=self.phase, activity=self.activity, stop=self._stop_index)
+        return d
+
+    # ------------------------------------------------------------------ console
+    def walk_to(
+        self, point: tuple[float, float], lines: list[str] | None = None, target: str = ""
+    ) -> None:
+        """Send the guide to ``point`` next (the console's ``:walk kitchen``), optionally
+        saying ``lines`` on arrival. Starts leading if the guide was done."""
+        self.stops.insert(
+            self._stop_index, TourStop(point, target, [Line(x) for x in (lines or [])], 0.5)
+        )
+        self._path = None
+        self._arrived = False
+        if self.phase in ("done", "finish"):
+            self.phase = "lead"
+
+
+def make_guide(
+    name: str,
+    pose: Pose2D,
+    stops: list[TourStop],
+    settings: GuideSettings,
+    rng: np.random.Generator,
+    **kw,
+) -> Guide:
+    """A guide with a random gait at ``pose``."""
+    return Guide(
+        name,
+        pose.x,
+        pose.y,
+        pose.theta,
+        gait=Gait.random(rng),
+        stops=stops,
+        settings=settings,
+        **kw,
+    )
+
+
+class SimGuideSource:
+    """The guide's speech as an utterance source: ``poll(now)`` returns, once each, the lines
+    whose speech has ended by ``now``, as text Utterances (intent "" so the session parses
+    them; source "sim"; start/end times of the speech)."""
+
+    def __init__(self, guide: Guide):
+        self.guide = guide
+
+    def poll(self, now: float) -> list[Utterance]:
+        out = []
+        box = self.guide.outbox
+        while box and box[0].end <= now + 1e-9:
+            line = box.popleft()
+            if line.heard.strip():
+                out.append(
+                    Utterance(
+                        text=line.heard,
+                        intent="",
+                        source="sim",
+                        start_time=line.start,
+                        end_time=line.end,
+                    )
+                )
+        return out
+
+    def close(self) -> None:
+        self.guide.outbox.clear()
+
+
+class GuidePlugin:
+    """Registered in the session as ``("sim.guide", plugin)``: the guide hears the chair."""
+
+    def __init__(self, guide: Guide):
+        self.guide = guide
+
+    @hookimpl
+    def tourguide_robot_said(self, text: str, time: float) -> None:
+        self.guide.hear(text, time)

@@ -1,0 +1,125 @@
+"""Ray casting for the simulated lidars: sphere tracing on a distance transform, an exact
+grid traversal near walls, and analytic ray-circle intersections for legs.
+
+All kernels work in *grid units* (one unit = one cell) with the grid's origin at (0, 0): a
+point (u, v) lies in cell (row = floor(v), col = floor(u)). A ray stops at the boundary of
+the first non-free cell it enters, so a wall whose face is at x = 5 m is hit at exactly
+5 m. Far from walls the ray jumps by the distance transform (sphere tracing); within
+about 1.5 cells of an obstacle it walks cell boundaries (Amanatides-Woo), which keeps the
+result exact. Compiled with numba (``cache=True``: the first run in a fresh checkout
+compiles for a few seconds, later runs load the cache).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["cast_rays", "cast_circles", "compact_distance"]
+
+_SAFE = 1.5  # cells: distance below which the traversal walks cell by cell
+
+
+@njit(cache=True, fastmath=False)
+def _cast_grid(dist, u0, v0, angles, max_t, out):  # pragma: no cover - compiled
+    h, w = dist.shape
+    for i in range(angles.shape[0]):
+        dx = math.cos(angles[i])
+        dy = math.sin(angles[i])
+        t = 0.0
+        hit = False
+        while t < max_t:
+            u = u0 + t * dx
+            v = v0 + t * dy
+            col = int(math.floor(u))
+            row = int(math.floor(v))
+            if row < 0 or row >= h or col < 0 or col >= w:
+                break
+            d = dist[row, col]
+            if d == 0:
+                hit = True
+                break
+            if d > _SAFE + 1.0:
+                t += d - _SAFE
+                continue
+            # exact step to the next cell boundary
+            if dx > 1e-12:
+                tx = (col + 1 - u) / dx
+            elif dx < -1e-12:
+                tx = (col - u) / dx
+            else:
+                tx = 1e30
+            if dy > 1e-12:
+                ty = (row + 1 - v) / dy
+            elif dy < -1e-12:
+                ty = (row - v) / dy
+            else:
+                ty = 1e30
+            t += min(tx, ty) + 1e-9
+        # a ray that leaves the grid, or goes max_t without a hit, has no return
+        out[i] = min(t, max_t) if hit else max_t
+    return out
+
+
+@njit(cache=True)
+def _cast_circles(x0, y0, angles, cx, cy, cr, out):  # pragma: no cover - compiled
+    n = cx.shape[0]
+    for i in range(angles.shape[0]):
+        dx = math.cos(angles[i])
+        dy = math.sin(angles[i])
+        best = out[i]
+        for k in range(n):
+            ox = cx[k] - x0
+            oy = cy[k] - y0
+            b = ox * dx + oy * dy  # projection of the centre on the ray
+            if b <= 0.0:
+                continue
+            c = ox * ox + oy * oy - cr[k] * cr[k]
+            disc = b * b - c
+            if disc < 0.0:
+                continue
+            t = b - math.sqrt(disc)
+            if t < 0.0:
+                t = 0.0  # origin inside the circle
+            if t < best:
+                best = t
+        out[i] = best
+    return out
+
+
+def compact_distance(dist_cells: np.ndarray) -> np.ndarray:
+    """The distance transform (cells) as uint8 (floored, capped at 255; 0 = blocked): a
+    quarter of the memory of float32, so the random reads of the traversal stay in cache."""
+    return np.ascontiguousarray(np.clip(np.floor(dist_cells), 0, 255).astype(np.uint8))
+
+
+def cast_rays(
+    dist_cells: np.ndarray,
+    u0: float,
+    v0: float,
+    angles: np.ndarray,
+    max_cells: float,
+) -> np.ndarray:
+    """Ranges (grid units) of rays from (u0, v0) at ``angles`` (rad, grid frame) to the first
+    blocked cell, ``max_cells`` when nothing is hit (or the ray leaves the grid).
+
+    ``dist_cells``: ``compact_distance`` of the free space's distance transform (cells from
+    each cell centre to the nearest non-free cell centre; 0 marks a blocked cell).
+    """
+    out = np.empty(len(angles))
+    return _cast_grid(dist_cells, float(u0), float(v0), angles, float(max_cells), out)
+
+
+def cast_circles(
+    x0: float, y0: float, angles: np.ndarray, circles: np.ndarray, ranges: np.ndarray
+) -> np.ndarray:
+    """Shorten ``ranges`` (in place; same units as the inputs) where a ray from (x0, y0) at
+    ``angles`` hits one of ``circles`` (K×3: cx, cy, radius) first. Returns ``ranges``."""
+    if len(circles) == 0:
+        return ranges
+    c = np.ascontiguousarray(circles, dtype=float)
+    return _cast_circles(
+        float(x0), float(y0), angles, c[:, 0].copy(), c[:, 1].copy(), c[:, 2].copy(), ranges
+    )
