@@ -53,7 +53,7 @@ class SegmentationParams:
     cell_m: float = 0.1
     min_clearance_m: float = 0.25
     spacing_m: float = 0.6
-    visibility_range_m: float = 8.0
+    visibility_range_m: float = 6.0
     landmark_range_m: float = 12.0
     sigma_m: float = 2.0
     semantic_scale_m: float = 6.0
@@ -61,7 +61,7 @@ class SegmentationParams:
     strict_links: bool = False
     absorb_fraction: float = 0.6
     min_eigengap: float = 0.02
-    kmeans_init: int = 4
+    kmeans_init: int = 2
     snap_radius_m: float = 1.5
     duplicate_merge_m: float = 15.0
     min_component_m2: float = 0.5
@@ -130,10 +130,19 @@ def skeleton_points(
 
 
 def segments_clear(
-    free: np.ndarray, a: np.ndarray, b: np.ndarray, chunk: int = 2_000_000
+    free: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    clearance: np.ndarray | None = None,
+    chunk: int = 1_000_000,
 ) -> np.ndarray:
     """For each segment a[i] → b[i] (float cell coordinates, row/col), True when every sample
-    along it (every half cell, both ends included) lies on a free cell."""
+    along it (every half cell, both ends included) lies on a free cell.
+
+    With ``clearance`` (distance in *cells* from each cell to the nearest non-free one), a
+    segment no longer than the clearance of its two ends together (less a cell of margin) is
+    clear without sampling: the two free discs around its ends cover it.
+    """
     a = np.asarray(a, dtype=float).reshape(-1, 2)
     b = np.asarray(b, dtype=float).reshape(-1, 2)
     n = a.shape[0]
@@ -143,6 +152,18 @@ def segments_clear(
     h, w = free.shape
     flat = free.ravel()
     length = np.hypot(*(b - a).T)
+    todo = np.arange(n)
+    if clearance is not None:
+        ia = np.clip(np.rint(a).astype(np.int64), 0, [h - 1, w - 1])
+        ib = np.clip(np.rint(b).astype(np.int64), 0, [h - 1, w - 1])
+        ra = clearance[ia[:, 0], ia[:, 1]]
+        rb = clearance[ib[:, 0], ib[:, 1]]
+        easy = (length <= ra + rb - 2.0) & (ra > 1.0) & (rb > 1.0)
+        todo = np.flatnonzero(~easy)
+        if todo.size == 0:
+            return out
+        out[todo] = segments_clear(free, a[todo], b[todo], None, chunk)
+        return out
     steps = np.maximum(1, np.ceil(length * 2.0).astype(np.int64))
     start = 0
     while start < n:
@@ -166,7 +187,7 @@ def segments_clear(
 
 
 def covisibility_pairs(
-    free: np.ndarray, pts: np.ndarray, range_cells: float
+    free: np.ndarray, pts: np.ndarray, range_cells: float, clearance: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pairs (i < j) of points within ``range_cells`` that see each other: (P×2 ints, lengths
     in cells)."""
@@ -176,14 +197,18 @@ def covisibility_pairs(
     pairs = tree.query_pairs(range_cells, output_type="ndarray")
     if pairs.size == 0:
         return np.zeros((0, 2), dtype=int), np.zeros(0)
-    ok = segments_clear(free, pts[pairs[:, 0]], pts[pairs[:, 1]])
+    ok = segments_clear(free, pts[pairs[:, 0]], pts[pairs[:, 1]], clearance)
     pairs = pairs[ok]
     length = np.hypot(*(pts[pairs[:, 0]] - pts[pairs[:, 1]]).T)
     return pairs, length
 
 
 def landmark_visibility(
-    free: np.ndarray, pts: np.ndarray, places: list[np.ndarray], range_cells: float
+    free: np.ndarray,
+    pts: np.ndarray,
+    places: list[np.ndarray],
+    range_cells: float,
+    clearance: np.ndarray | None = None,
 ) -> np.ndarray:
     """N×P boolean: point i sees place p (any of p's tag cells, within range, clear line)."""
     vis = np.zeros((len(pts), len(places)), dtype=bool)
@@ -195,7 +220,7 @@ def landmark_visibility(
             idx = np.asarray(tree.query_ball_point(cell, range_cells), dtype=int)
             if idx.size == 0:
                 continue
-            ok = segments_clear(free, pts[idx], np.repeat(cell[None], idx.size, axis=0))
+            ok = segments_clear(free, pts[idx], np.repeat(cell[None], idx.size, axis=0), clearance)
             vis[idx[ok], p] = True
     return vis
 
@@ -275,14 +300,15 @@ def spectral_labels(
         deg = np.asarray(ws.sum(axis=1)).ravel()
         dinv = sparse.diags(1.0 / np.sqrt(np.maximum(deg, 1e-12)))
         a = dinv @ ws @ dinv
-        # at most one region per ~4 points; at least kmin
-        kcap = int(min(max_regions, max(kmin, m // 4), m - 1))
+        # at most one region per ~10 skeleton points (6 m of skeleton at 0.6 m spacing),
+        # a few more than kmin, never more than max_regions
+        kcap = int(min(max_regions, max(kmin + 5, m // 10), m - 1))
         nev = min(m - 1, kcap + 1)
         if nev < 2:
             k = 1
             vecs = np.ones((m, 1))
         else:
-            if m <= 600:
+            if m <= 300:
                 vals, vecs = np.linalg.eigh(a.toarray())
                 vals, vecs = vals[::-1][:nev], vecs[:, ::-1][:, :nev]
             else:

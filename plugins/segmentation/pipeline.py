@@ -127,8 +127,13 @@ def _group_places(
 
 
 def _closest_visible(
-    free: np.ndarray, pts: np.ndarray, tree: cKDTree, cells: np.ndarray, k: int = 8
-) -> np.ndarray:
+    free: np.ndarray,
+    pts: np.ndarray,
+    tree: cKDTree,
+    cells: np.ndarray,
+    clearance: np.ndarray | None = None,
+    k: int = 8,
+) -> tuple[np.ndarray, np.ndarray]:
     """Index of the closest skeleton point visible from each cell (the nearest one when none
     of the ``k`` nearest is visible)."""
     n = len(pts)
@@ -141,7 +146,7 @@ def _closest_visible(
         idx = np.flatnonzero(todo)
         if idx.size == 0:
             break
-        ok = core.segments_clear(free, cells[idx].astype(float), pts[nn[idx, j]].astype(float))
+        ok = core.segments_clear(free, cells[idx], pts[nn[idx, j]], clearance)
         out[idx[ok]] = nn[idx[ok], j]
         todo[idx[ok]] = False
     return out, todo
@@ -231,13 +236,14 @@ def segment(
     n = len(pts)
     tree = cKDTree(pts)
 
-    pairs, length = core.covisibility_pairs(cfree, pts, p.visibility_range_m / cell_m)
+    dt_cells = dt_coarse / cell_m
+    pairs, length = core.covisibility_pairs(cfree, pts, p.visibility_range_m / cell_m, dt_cells)
     length_m = length * cell_m
     semantic = method == "semantic" and len(places) > 0
     vis = None
     if semantic:
         vis = core.landmark_visibility(
-            cfree, pts, [pl.cells for pl in places], p.landmark_range_m / cell_m
+            cfree, pts, [pl.cells for pl in places], p.landmark_range_m / cell_m, dt_cells
         )
     dist, linked = core.pair_distances(pairs, length_m, vis, p.semantic_scale_m, p.strict_links)
     pairs_l, dist_l = pairs[linked], dist[linked]
@@ -246,7 +252,7 @@ def segment(
     # tags → closest visible skeleton point
     tag_point: list[np.ndarray] = []
     for pl in places:
-        idx, _ = _closest_visible(cfree, pts, tree, pl.cells)
+        idx, _ = _closest_visible(cfree, pts, tree, pl.cells, dt_cells)
         tag_point.append(idx)
 
     kmin = None
@@ -275,7 +281,7 @@ def segment(
 
     # ---- every coarse free cell → closest visible skeleton point
     cells = np.argwhere(cfree)
-    nearest, blind = _closest_visible(cfree, pts, tree, cells)
+    nearest, blind = _closest_visible(cfree, pts, tree, cells, dt_cells)
     coarse_lab = np.zeros(cfree.shape, dtype=np.int32)
     coarse_lab[cells[:, 0], cells[:, 1]] = labels_pt[nearest] + 1
     if blind.any():  # no skeleton point in sight: take the label grown along free space
@@ -287,26 +293,15 @@ def segment(
     h, w = grid.shape
     fine = np.repeat(np.repeat(coarse_lab, factor, axis=0), factor, axis=1)[:h, :w]
     fine = np.where(free, fine, 0)
-    kept_comp = np.repeat(np.repeat(cfree, factor, axis=0), factor, axis=1)[:h, :w]
+    # map cells whose coarse cell was not free (next to walls) grow from their neighbours;
+    # free cells of dropped (tiny) components stay 0
     fine = _propagate(fine, free, 4 * factor + 4)
-    # free cells of dropped (tiny) components stay 0 unless grown into from a kept one
-    del kept_comp
     ids, inverse = np.unique(fine, return_inverse=True)
     # relabel 1..K in order of first appearance, 0 stays 0
     new = np.arange(len(ids)) if ids[0] == 0 else np.arange(1, len(ids) + 1)
     fine = new[inverse].reshape(fine.shape).astype(np.int32)
-    pt_region = fine[
-        np.clip(pts[:, 0] * factor + factor // 2, 0, h - 1),
-        np.clip(pts[:, 1] * factor + factor // 2, 0, w - 1),
-    ]
-
     clearance = ndimage.distance_transform_edt(free) * res
-    sk_clear: dict[int, np.ndarray] = {}
-    pt_clear = dt_coarse[pts[:, 0], pts[:, 1]]
-    for rid in np.unique(pt_region):
-        if rid > 0:
-            sk_clear[int(rid)] = pt_clear[pt_region == rid]
-    regions, boundaries = build_regions(fine, grid, clearance, sk_clear)
+    regions, boundaries = build_regions(fine, grid, clearance)
     smap = SemanticMap(grid, fine, regions, floor, boundaries, notes)
     _attach_tags(smap, places, fine_place, place_tags, other_tags, fine_other, method)
     return smap

@@ -3,8 +3,8 @@
 Region types come from shape features of the region's free cells (documented in
 docs/segmentation.md):
 
-- ``width`` = twice the median clearance (distance to the nearest non-free cell, m) of the
-  region's skeleton points (or of its cells when it has none);
+- ``width`` = twice the 95th percentile of the clearance (distance to the nearest non-free
+  cell, m) of the region's cells (about the widest inscribed circle's diameter);
 - ``elongation`` = sqrt(λ1/λ2) of the covariance of its cell centres;
 - ``closet`` when the area is below 3 m²; ``corridor`` when width ≤ 3 m and (elongation ≥ 2.5
   or area/width² ≥ 4); ``open_area`` when the area is at least 80 m² and width > 4 m;
@@ -85,12 +85,10 @@ def build_regions(
     labels: np.ndarray,
     grid: OccupancyGrid,
     clearance: np.ndarray,
-    skeleton_clearance: dict[int, np.ndarray],
 ) -> tuple[list[Region], list[Boundary]]:
     """One Region per label id > 0 (label, tags and objects left empty), plus boundaries.
 
-    ``clearance`` is the map-resolution clearance image (m); ``skeleton_clearance`` maps a
-    region id to the clearances of its skeleton points (for the width feature).
+    ``clearance`` is the map-resolution clearance image (m).
     """
     ids = np.unique(labels)
     ids = ids[ids > 0]
@@ -114,11 +112,8 @@ def build_regions(
             elong = float(np.sqrt(ev[1] / max(ev[0], 1e-9)))
         else:
             elong = 1.0
-        sk = skeleton_clearance.get(int(rid))
-        width = 2.0 * float(np.median(sk)) if sk is not None and sk.size else 0.0
-        if width <= 0:
-            width = 2.0 * float(np.median(clearance[rr, cc]))
         clr = clearance[rr, cc]
+        width = 2.0 * float(np.percentile(clr, 95))
         # goal: among the well-clear cells, the one nearest the centroid
         good = clr >= 0.7 * clr.max()
         cand = xy[good]
