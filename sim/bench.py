@@ -41,6 +41,7 @@ STANDALONE: dict[str, str] = {
     "sim_speed": "tourguide.sim.bench:sim_speed",
     "tracking_bag": "tourguide.plugins.tracking.bench:bag_clear_mot",
     "tracking_corridor": "tourguide.plugins.tracking.bench:corridor_follow",
+    "grammar": "tourguide.grammars.bench:grammar_bench",
 }
 
 
