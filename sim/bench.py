@@ -34,6 +34,7 @@ __all__ = [
 #: name → "module:function(run) -> dict[str, float]"
 TOUR_METRICS: dict[str, str] = {
     "sim": "tourguide.sim.metrics:tour_metrics",
+    "segmentation": "tourguide.plugins.segmentation.bench:tour_metrics",
 }
 
 #: name → "module:function(quick: bool) -> dict[str, float]"
@@ -42,6 +43,9 @@ STANDALONE: dict[str, str] = {
     "tracking_bag": "tourguide.plugins.tracking.bench:bag_clear_mot",
     "tracking_corridor": "tourguide.plugins.tracking.bench:corridor_follow",
     "grammar": "tourguide.grammars.bench:grammar_bench",
+    "seg_maps": "tourguide.plugins.segmentation.bench:dataset_benchmark",
+    "seg_worlds": "tourguide.plugins.segmentation.bench:worlds_benchmark",
+    "seg_runtime": "tourguide.plugins.segmentation.bench:runtime_benchmark",
 }
 
 

@@ -231,12 +231,14 @@ def tour_metrics(run) -> dict[str, float]:
     Reads ``run.world`` (labels, rooms) and, from the session, the SLAM grid
     (``tourguide_slam_grid``) and the dialog's tags. The SLAM map frame is taken to be the
     world's frame (the simulated chair starts at the world's start pose)."""
-    session = run.session
-    world = run.world
-    grid = session.pm.hook.tourguide_slam_grid(floor=None)
-    if grid is None:
+    session = getattr(run, "session", None)
+    world = getattr(run, "world", None)
+    if session is None or world is None:
         return {}
-    tags = [t for t in session.dialog.tags if t.pose is not None]
+    grid = session.pm.hook.tourguide_slam_grid(floor=None)
+    if grid is None or not grid.free().any():
+        return {}
+    tags = [t for t in getattr(session.dialog, "tags", []) if t.pose is not None]
     truth_world = TruthRooms(
         np.asarray(world.labels, dtype=np.int32),
         {r.label_id: r.name for r in world.rooms.values()},
