@@ -72,9 +72,14 @@ class Grammar:
         self.extra_objects = extra_objects
         self.vocab_dir = vocab_dir
         self.keyword = keyword
-        self._matcher = Matcher(src, fillers)
+        self._matcher = Matcher(src, fillers, src.vocatives)
         self._jsgf: str | None = None
         self._words: set[str] | None = None
+
+    @property
+    def jsgf_fillers(self) -> list[str]:
+        """Fillers the JSGF accepts at both ends (leading-only ones are text-only)."""
+        return [f for f in self.fillers if not f.startswith("^")] + list(self.source.vocatives)
 
     # ------------------------------------------------------------------ parsing
 
@@ -110,7 +115,7 @@ class Grammar:
     def to_jsgf(self) -> str:
         """A JSGF grammar (pocketsphinx ``add_jsgf_string``); public rule ``<utterance>``."""
         if self._jsgf is None:
-            self._jsgf = targets.to_jsgf(self.source, self.fillers)
+            self._jsgf = targets.to_jsgf(self.source, self.jsgf_fillers)
         return self._jsgf
 
     def phrases(self, limit: int | None = None) -> list[str]:
@@ -127,7 +132,7 @@ class Grammar:
     def words(self) -> set[str]:
         """Every word the recognizers may produce (lower case, apostrophes kept)."""
         if self._words is None:
-            self._words = targets.grammar_words(self.source, self.fillers)
+            self._words = targets.grammar_words(self.source, self.jsgf_fillers)
         return set(self._words)
 
     # ------------------------------------------------------------------ vocabulary
@@ -208,7 +213,7 @@ def _load_cached(
     fillers_path = (vocab_dir or package_dir() / "vocab") / "fillers.txt"
     if not fillers_path.exists():
         fillers_path = package_dir() / "vocab" / "fillers.txt"
-    fillers = [canonical for canonical, _forms in read_vocab(fillers_path)]
+    fillers = [canonical for canonical, _forms in read_vocab(fillers_path, allow_lead=True)]
     return Grammar(src, fillers, places, objects, vocab_dir, keyword)
 
 

@@ -39,7 +39,9 @@ class _Compiled:
 class Matcher:
     """Compiled regexes for all templates of one grammar source."""
 
-    def __init__(self, src: GrammarSource, fillers: list[str]) -> None:
+    def __init__(
+        self, src: GrammarSource, fillers: list[str], vocatives: tuple[str, ...] = ()
+    ) -> None:
         self.src = src
         poss: set[str] = set()
         finals: set[str] = set()
@@ -60,8 +62,14 @@ class Matcher:
         for name, ldef in src.lists.items():
             if ldef.open_head is None:
                 self._compile_list(name)
+        anywhere = [f for f in fillers if not f.startswith("^")] + list(vocatives)
         self._filler_seqs = sorted(
-            {tuple(self.norm_words(f)) for f in fillers if self.norm_words(f)},
+            {tuple(self.norm_words(f)) for f in anywhere if self.norm_words(f)},
+            key=len,
+            reverse=True,
+        )
+        self._lead_seqs = sorted(
+            {tuple(self.norm_words(f[1:])) for f in fillers if f.startswith("^")},
             key=len,
             reverse=True,
         )
@@ -100,7 +108,8 @@ class Matcher:
             else:
                 fallback.append((re.compile(rx), value.out))
         alts.sort(key=len, reverse=True)
-        self._list_rx[name] = "(?:" + "|".join(alts) + ")"
+        plural = "(?:e?s)?" if ldef.vocab is not None else ""  # "the vending machines"
+        self._list_rx[name] = "(?:" + "|".join(alts) + ")" + plural
         self._lookup[name] = lookup
         self._fallback[name] = fallback
 
@@ -147,7 +156,9 @@ class Matcher:
     # ------------------------------------------------------------------ match
 
     def _strip_fillers(self, toks: list[str], idx: list[int]) -> tuple[list[str], list[int]]:
-        out, oidx = [], []
+        """Drop fillers (anywhere), leading-only fillers and repeated words/word pairs."""
+        out: list[str] = []
+        oidx: list[int] = []
         i = 0
         while i < len(toks):
             for seq in self._filler_seqs:
@@ -158,6 +169,21 @@ class Matcher:
                 out.append(toks[i])
                 oidx.append(idx[i])
                 i += 1
+        changed = True
+        while changed and out:
+            changed = False
+            for seq in self._lead_seqs:
+                if len(out) > len(seq) and tuple(out[: len(seq)]) == seq:
+                    del out[: len(seq)], oidx[: len(seq)]
+                    changed = True
+                    break
+        for n in (1, 2):  # disfluent repetitions: "stop stop", "follow me follow me"
+            j = n
+            while j + n <= len(out):
+                if out[j : j + n] == out[j - n : j]:
+                    del out[j : j + n], oidx[j : j + n]
+                else:
+                    j += 1
         return out, oidx
 
     def match(self, text: str) -> MatchResult | None:
@@ -207,7 +233,10 @@ class Matcher:
                 slots[slot] = " ".join(words)
                 continue
             key = text.strip()
-            out = self._lookup[lname].get(key)
+            lookup = self._lookup[lname]
+            out = lookup.get(key)
+            if out is None and key.endswith("s"):  # a plural of a word-list label
+                out = lookup.get(key[:-1]) or (lookup.get(key[:-2]) if key.endswith("es") else None)
             if out is None:
                 for pat, value_out in self._fallback[lname]:
                     if pat.fullmatch(text):

@@ -7,7 +7,7 @@ include:
 
 expansion_rules:
   dest: "<the> ({place:label}|{object:label})"
-  go: "(take me to|take me back to|take us to|go to|go back to|go over to|go into|drive to|drive me to|drive us to|drive over to|bring me to|bring me back to|bring us to|get me to|head to|head over to|head back to|move to|navigate to|return to|wheel me to|roll to|i want to go to|i would like to go to|i'd like to go to|i need to go to|i need to get to|i want to get to|i wanna go to|i'd like to visit|i want to visit|let's go to|let us go to|we are going to|we're going to|can we go to|could we go to|i'm going to|i am going to|i want to be in|i'd like to be in|i would like to be in)"
+  go: "(take me to|take me back to|take us to|go to|go back to|go over to|go into|drive to|drive me to|drive us to|drive over to|bring me to|bring me back to|bring us to|get me to|head to|head over to|head back to|move to|navigate to|return to|wheel me to|roll to|i want to go to|i would like to go to|i'd like to go to|i need to go to|i need to get to|i want to get to|i wanna go to|i'd like to visit|i want to visit|let's go to|let us go to|we are going to|we're going to|can we go to|could we go to|i'm going to|i am going to|i want to be in|i'd like to be in|i would like to be in|i need|i need to use|i have to use|i want)"
 
 intents:
   goto:

@@ -10,6 +10,7 @@ A grammar source is a YAML file in Home Assistant's hassil intent format (``inte
 * a list may be ``{open: place, heads: [suite, ...]}``: up to three free words followed by
   the last word of a value of list ``place`` or one of ``heads`` ("the physiotherapy suite").
   Templates using an open list are text-only: they are left out of the JSGF and phrases;
+* ``vocatives: [wheelchair]``: words addressing the chair, ignored like fillers;
 * a data block may say ``text_only: true``: its templates are parsed but left out of the
   recognizer outputs (rare paraphrases; this keeps the pocketsphinx grammar small).
 
@@ -143,6 +144,7 @@ class GrammarSource:
     rules: dict[str, Node] = field(default_factory=dict)
     rule_where: dict[str, str] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
+    vocatives: tuple[str, ...] = ()  # words addressing the chair, ignored like fillers
 
 
 # --------------------------------------------------------------------------- YAML with lines
@@ -304,8 +306,11 @@ def check_label(name: str, where: str) -> str:
     return label
 
 
-def read_vocab(path: Path) -> list[tuple[str, list[str]]]:
-    """A word list: ``[(canonical, [all spoken forms, canonical first]), ...]``."""
+def read_vocab(path: Path, allow_lead: bool = False) -> list[tuple[str, list[str]]]:
+    """A word list: ``[(canonical, [all spoken forms, canonical first]), ...]``.
+
+    ``allow_lead``: names may start with ``^`` (fillers that count only at the start).
+    """
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -320,7 +325,11 @@ def read_vocab(path: Path) -> list[tuple[str, list[str]]]:
         for part in line.split("|"):
             if not part.strip():
                 raise GrammarError(f"{path}:{lineno}: empty name between '|' separators")
-            forms.append(check_label(part, f"{path}:{lineno}"))
+            part = part.strip()
+            if allow_lead and part.startswith("^"):
+                forms.append("^" + check_label(part[1:], f"{path}:{lineno}"))
+            else:
+                forms.append(check_label(part, f"{path}:{lineno}"))
         for form in forms:
             if form in seen:
                 raise GrammarError(
@@ -346,7 +355,7 @@ def _vocab_values(entries: list[tuple[str, list[str]]]) -> list[ListValue]:
 
 # --------------------------------------------------------------------------- YAML source
 
-_TOP_KEYS = {"language", "include", "intents", "lists", "expansion_rules"}
+_TOP_KEYS = {"language", "include", "intents", "lists", "expansion_rules", "vocatives"}
 _DATA_KEYS = {"sentences", "slots", "text_only"}
 
 
@@ -388,6 +397,11 @@ def _read_file(
             raise GrammarError(f"{path}:{_line(inc)}: included file {inc!r} does not exist")
         _read_file(inc_path, src, vocab_dir, seen, order)
     src.files.append(str(path))
+
+    voc = data.get("vocatives", [])
+    if not isinstance(voc, list) or not all(isinstance(v, str) for v in voc):
+        raise GrammarError(f"{path}:{_line(voc, 1)}: 'vocatives' must be a list of words")
+    src.vocatives += tuple(check_label(v, f"{path}:{_line(v, 1)}") for v in voc)
 
     rules = data.get("expansion_rules") or {}
     rules = _expect_map(rules, f"{path}:{_line(rules, 1)}", "expansion_rules")

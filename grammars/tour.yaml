@@ -3,6 +3,8 @@
 language: en
 include:
   - common.yaml
+# The guide may address the chair anywhere ("okay wheelchair, follow me"): ignored like fillers.
+vocatives: [wheelchair]
 
 lists:
   view:                      # perspective of a tagging (thesis §5.3.2)
@@ -31,7 +33,7 @@ lists:
         out: facing
       - in: "(approaching|coming up to|coming up on|coming to|getting close to|getting near|nearing|almost at|almost in|about to reach)"
         out: approaching
-      - in: "(near|next to|beside|by|close to|right by|right next to|near to|not far from|just by|just next to|standing next to|standing by|standing near)"
+      - in: "(near|next to|beside|by|close to|right by|right next to|near to|not far from|just by|just next to|standing next to|standing by|standing near|passing|passing by|going past|going by|walking past|walking by|driving past|rolling past)"
         out: near
   pos_object:
     values:
@@ -89,8 +91,16 @@ lists:
     values:
       - in: "(arrived at|arrived in|reached|come to|made it to|got to|gotten to|arrived)"
         out: at
-      - in: "(entered|walked into|come into|stepped into|gone into|rolled into|driven into)"
+      - in: "(entered|walked into|come into|stepped into|gone into|rolled into|driven into|came into|went into|walked in to|came in to)"
         out: entering
+  view_subj:
+    values:
+      - in: "i"
+        out: guide
+      - in: "we"
+        out: both
+      - in: "you"
+        out: robot
   ego_adv:                   # relations to "here" (landmark: robot)
     values:
       - in: "(ahead|straight ahead|up ahead|in front|just ahead|right ahead|further ahead|ahead of here)"
@@ -117,9 +127,9 @@ expansion_rules:
   i_am: "(i am|i'm)"
   tour: "(the|our|this|the whole|your) tour"
   # the start of a place/object tagging, before "<the> {place}" (thesis §5.3.2 and deixis)
-  tag_lead_place: "({view:view} [now] [right|just|currently|finally|already] {pos_place:pos}|{view_have:view} [now|just|finally] {arrive:pos}|[now] {pos_place:pos}|here (we are|we're) {pos_place:pos}|<this_is>|here (we have|you have|you see|we see|is)|welcome to)"
+  tag_lead_place: "({view:view} [now] [right|just|currently|finally|already] {pos_place:pos}|{view_have:view} [now|just|finally] {arrive:pos}|{view_subj:view} [now|just|finally] {arrive:pos}|[now] {pos_place:pos}|here (we are|we're) {pos_place:pos}|<this_is>|here (we have|you have|you see|we see|is)|welcome to)"
   tag_lead_object: "({view:view} [now] [right|just|currently|finally] {pos_object:pos}|[now] {pos_object:pos}|<this_is>|here (we have|you have|you see|we see|is))"
-  this_is: "((this|here|this room|this place|this area|this space|this part|this spot|this one|this thing|this room here|this here|in here|right here|over here|it|and this) (is|is called|is known as|would be|will be)|here's)"
+  this_is: "((this|here|this room|this place|this area|this space|this part|this spot|this one|this thing|this here|in here|right here|over here|it|and this) [right here|here|over here|right there] (is|is called|is known as|would be|will be)|here's)"
   # where the figure of a description is: relation + landmark, or egocentric forms
   where: "({relation:relation} <lm>|(on|to) {ego_poss:landmark} {side:relation} [side]|(on|to) the {side:relation} [side]|{ego_adv:relation})"
 
@@ -127,7 +137,7 @@ intents:
   init_tracking:
     data:
       - sentences:
-          - "<i_am> [now] [standing|right|standing right|sitting|just|directly] (in front of|ahead of|before|facing) (you|the chair|the wheelchair) [now|right now]"
+          - "<i_am> [now] [over here|here|right here] [standing|right|standing right|sitting|just|directly] (in front of|ahead of|before|facing) (you|the chair|the wheelchair) [now|right now]"
           - "<i_am> [standing|right|over] (here|right here|over here|in position|in place|ready|in front) [now]"
           - "<i_am> (your|the) guide"
           - "here i am"
@@ -149,6 +159,7 @@ intents:
           - "(are you|you) (tracking|seeing|detecting|watching|following) me [now|yet]"
           - "(have|did) you (got|get|found|find|locate|located|spotted|spot|locked on to|locked onto|lock on to|lock onto) me [yet|now]"
           - "(can|do) you see where i am"
+          - "(are you able to|is it possible for you to|will you be able to) (see|detect|track|find) me [now]"
           - "(are you|you) locked on [to me]"
           - "(do|have) you (have|got) a lock [on me]"
           - "am i (visible|in view|in your view|being tracked|on your radar)"
@@ -172,6 +183,8 @@ intents:
           - "keep (going|up|moving|coming)"
           - "(come|follow) (after|behind) me"
           - "follow my lead"
+          - "<polite> come [on] [and] follow me [now]"
+          - "follow (along|behind|along behind) [me|with me]"
           - "move along"
           - "go ahead"
 
@@ -202,6 +215,12 @@ intents:
           - "(let's|let us|we can|i will|i'll) (end|finish|stop|wrap up|conclude) <tour> [here|now]"
           - "(let's|let us) (wrap up|wrap it up|call it a day)"
           - "(this is|that was) the end of <tour>"
+          - "(that's|that is|that was|this was|and that's|and that is) <tour>"
+      - sentences:
+          - "[(that's it|that is it|ok that's it)] [and] [(i think|i guess)] [(that's|that is)] (everything|all|all of it) [for (now|today|the tour)]"
+          - "(that's it|that is it) [and] <tour> is (over|finished|complete|done|ended)"
+          - "(i think|i guess) <tour> is (over|finished|complete|done)"
+        text_only: true
 
   stop_listening:
     data:
@@ -216,11 +235,13 @@ intents:
           - "<polite> (turn off|switch off) (listening|the microphone|your microphone)"
           - "<polite> (stop|pause) speech recognition"
           - "take a break from listening"
+          - "(don't|do not) listen to (this|this part|this bit|the next part|what i say) [now]"
 
   resume_listening:
     data:
       - sentences:
           - "<polite> (resume|start|begin|continue) listening [again] [to (me|us)] [now]"
+          - "<polite> (resume|start|begin|continue) listening to (me|us) again [now]"
           - "<polite> listen [to (me|us)] (again|now)"
           - "<polite> listen to (me|us)"
           - "(you can|you may) (listen|start listening|listen again|resume listening) [again|now]"

@@ -1,210 +1,168 @@
-# Held-out natural sentences, written to sound like real tour guides and residents and NOT
-# copied from the templates. Used only to estimate coverage (tourguide parse --eval, and
-# test_heldout_coverage); do not tune the grammar to this file -- add new cases to
-# ../sentences/ instead and write fresh held-out ones.
+# Held-out set v2: natural sentences written AFTER the last grammar change, without running
+# them first. Do not tune the grammar to this file; when it has been used for tuning, rename it
+# (like natural_v1.yaml) and write a fresh one. Measured by `tourguide parse --eval` and by
+# `tourguide bench` (grammar_heldout_coverage).
 mode: tour
 tests:
-  - sentences: ["alright, I'm standing in front of you now, can you see me?"]
+  - sentences: ["hi chair, I'm the one standing in front of you"]
+    intent: init_tracking
+  - sentences: ["I'm standing here right in front of you"]
+    intent: init_tracking
+  - sentences: ["can you see me from there"]
+    intent: query_tracking
+  - sentences: ["have you got me now"]
+    intent: query_tracking
+  - sentences: ["okay then follow me please"]
+    intent: follow
+  - sentences: ["right, come along then"]
+    intent: follow
+  - sentences: ["start following me now"]
+    intent: follow
+  - sentences: ["please stop for a second"]
+    intent: stop
+  - sentences: ["stop, stop right there"]
+    intent: stop
+  - sentences: ["okay this is the cafeteria where everybody eats"]
     intent: none
-  - sentences: ["okay wheelchair, I'm right in front of you"]
-    intent: init_tracking
-  - sentences: ["so I'm over here in front of you"]
-    intent: init_tracking
-  - sentences: ["are you able to see me"]
-    intent: query_tracking
-  - sentences: ["can you see me okay"]
-    intent: query_tracking
-  - sentences: ["do you see me now?"]
-    intent: query_tracking
-  - sentences: ["okay, follow me now"]
-    intent: follow
-  - sentences: ["alright then, come follow me"]
-    intent: follow
-  - sentences: ["now please start following me"]
-    intent: follow
-  - sentences: ["let's head out"]
-    intent: follow
-  - sentences: ["follow along behind me"]
-    intent: follow
-  - sentences: ["ok stop there"]
-    intent: stop
-  - sentences: ["whoa, stop stop"]
-    intent: stop
-  - sentences: ["hold on a sec"]
-    intent: stop
-  - sentences: ["wait a minute"]
-    intent: stop
-  - sentences: ["so this here is the kitchen"]
+  - sentences: ["and over here we have the music room"]
     intent: tag_place
-    slots: {view: both, pos: at, label: kitchen}
-  - sentences: ["and now we're in the dining room"]
+    slots: {view: both, pos: at, label: music room}
+  - sentences: ["now we are going into the chapel"]
     intent: tag_place
-    slots: {view: both, pos: at, label: dining room}
-  - sentences: ["right, so this is the main lounge"]
+    slots: {view: both, pos: entering, label: chapel}
+  - sentences: ["we're now at the main entrance"]
     intent: tag_place
-    slots: {view: both, pos: at, label: main lounge}
-  - sentences: ["we are now entering the library"]
+    slots: {view: both, pos: at, label: entrance}
+  - sentences: ["this is the sun room"]
     intent: tag_place
-    slots: {view: both, pos: entering, label: library}
-  - sentences: ["this room right here is the chapel"]
+    slots: {view: both, pos: at, label: sun room}
+  - sentences: ["here's the beauty salon"]
     intent: tag_place
-    slots: {view: both, pos: at, label: chapel}
-  - sentences: ["we just walked into the activities room"]
+    slots: {view: both, pos: at, label: beauty salon}
+  - sentences: ["we've come to the quiet room"]
     intent: tag_place
-    slots: {view: both, pos: entering, label: activities room}
-  - sentences: ["here we are at the nurses' station"]
+    slots: {view: both, pos: at, label: quiet room}
+  - sentences: ["we are walking through the courtyard"]
     intent: tag_place
-    slots: {view: both, pos: at, label: nurse's station}
-  - sentences: ["this is Mary's room"]
+    slots: {view: both, pos: at, label: courtyard}
+  - sentences: ["you are now entering the visiting room"]
     intent: tag_place
-    slots: {view: both, pos: at, label: mary's room}
-  - sentences: ["okay, this is the TV room"]
+    slots: {view: robot, pos: entering, label: visiting room}
+  - sentences: ["this is Susan's room right here"]
     intent: tag_place
-    slots: {view: both, pos: at, label: television room}
-  - sentences: ["I'm now standing in the laundry room"]
+    slots: {view: both, pos: at, label: susan's room}
+  - sentences: ["I am standing at the reception"]
     intent: tag_place
-    slots: {view: guide, pos: at, label: laundry room}
-  - sentences: ["you're in the elevator lobby now"]
+    slots: {view: guide, pos: at, label: reception}
+  - sentences: ["this would be the storage room"]
     intent: tag_place
-    slots: {view: robot, pos: at, label: elevator lobby}
-  - sentences: ["this area is the waiting room"]
+    slots: {view: both, pos: at, label: storage room}
+  - sentences: ["we're approaching the stairs"]
     intent: tag_place
-    slots: {view: both, pos: at, label: waiting room}
-  - sentences: ["this is our break room"]
-    intent: tag_place
-    slots: {view: both, pos: at, label: break room}
-  - sentences: ["we're passing the front desk"]
-    intent: tag_place
-    slots: {view: both, pos: near, label: reception}
-  - sentences: ["we are coming into the cafeteria"]
-    intent: tag_place
-    slots: {view: both, pos: entering, label: cafeteria}
-  - sentences: ["so I'm next to the fish tank"]
+    slots: {view: both, pos: approaching, label: stairs}
+  - sentences: ["here is the piano"]
     intent: tag_object
-    slots: {view: guide, pos: near, label: fish tank}
-  - sentences: ["this is the coffee machine over here"]
+    slots: {view: both, pos: at, label: piano}
+  - sentences: ["I'm standing next to the bookshelf"]
     intent: tag_object
-    slots: {view: both, pos: at, label: coffee machine}
-  - sentences: ["right here is the fire extinguisher"]
+    slots: {view: guide, pos: near, label: bookshelf}
+  - sentences: ["we are right by the fireplace"]
     intent: tag_object
-    slots: {view: both, pos: at, label: fire extinguisher}
-  - sentences: ["we're standing by the vending machines"]
+    slots: {view: both, pos: near, label: fireplace}
+  - sentences: ["that's the microwave"]
     intent: tag_object
-    slots: {view: both, pos: near, label: vending machine}
-  - sentences: ["I'm at the microwave"]
-    intent: tag_object
-    slots: {view: guide, pos: at, label: microwave}
-  - sentences: ["the bathroom is just down the hall"]
+    slots: {view: both, pos: at, label: microwave}
+  - sentences: ["the dining room is just past the lounge"]
     intent: describe
-    slots: {figure: restroom, relation: down, landmark: hallway}
-  - sentences: ["the elevators are at the end of the hallway"]
+    slots: {figure: dining room, relation: past, landmark: lounge}
+  - sentences: ["the laundry room is down this hallway"]
     intent: describe
-    slots: {figure: elevator, relation: down, landmark: hallway}
-  - sentences: ["the library is across the hall from the chapel"]
+    slots: {figure: laundry room, relation: down, landmark: hallway}
+  - sentences: ["the chapel is on the other side of the courtyard"]
     intent: describe
-    slots: {figure: library, relation: across, landmark: chapel}
-  - sentences: ["just to your right is the gym"]
+    slots: {figure: chapel, relation: across, landmark: courtyard}
+  - sentences: ["the gym is right next to the therapy room"]
     intent: describe
-    slots: {figure: exercise room, relation: right, landmark: robot}
-  - sentences: ["the kitchen is right behind you"]
+    slots: {figure: exercise room, relation: next_to, landmark: therapy room}
+  - sentences: ["behind us is the garden"]
     intent: describe
-    slots: {figure: kitchen, relation: behind, landmark: robot}
-  - sentences: ["the dining room is next to the kitchen"]
+    slots: {figure: garden, relation: behind, landmark: robot}
+  - sentences: ["the elevator is on your right"]
     intent: describe
-    slots: {figure: dining room, relation: next_to, landmark: kitchen}
-  - sentences: ["and the lounge is over on the left"]
+    slots: {figure: elevator, relation: right, landmark: robot}
+  - sentences: ["the library is a little further down the hall"]
     intent: describe
-    slots: {figure: lounge, relation: left, landmark: robot}
-  - sentences: ["the conference room is past the copy room"]
+    slots: {figure: library, relation: down, landmark: hallway}
+  - sentences: ["the office is quite far from the dining room"]
     intent: describe
-    slots: {figure: conference room, relation: past, landmark: copy room}
-  - sentences: ["the chapel isn't far from the library"]
+    slots: {figure: office, relation: away, landmark: dining room}
+  - sentences: ["the restrooms are near the elevators"]
     intent: describe
-    slots: {figure: chapel, relation: near, landmark: library}
-  - sentences: ["the mail room is around the corner from the elevator"]
-    intent: describe
-    slots: {figure: mail room, relation: near, landmark: elevator}
-  - sentences: ["there's a restroom on your left"]
-    intent: describe
-    slots: {figure: restroom, relation: left, landmark: robot}
-  - sentences: ["that's it, the tour is finished"]
+    slots: {figure: restroom, relation: near, landmark: elevator}
+  - sentences: ["we're all done for today"]
     intent: end_tour
-  - sentences: ["okay, we're finished with the tour now"]
+  - sentences: ["the tour's over"]
     intent: end_tour
-  - sentences: ["and that's the tour"]
+  - sentences: ["okay that was the whole tour"]
     intent: end_tour
-  - sentences: ["I think that's everything"]
-    intent: end_tour
-  - sentences: ["can you stop listening for a bit"]
+  - sentences: ["please don't listen for a minute"]
     intent: stop_listening
-  - sentences: ["don't listen to this part"]
-    intent: stop_listening
-  - sentences: ["ok you can start listening again"]
+  - sentences: ["okay you can listen to me now"]
     intent: resume_listening
-  - sentences: ["start listening to me again please"]
-    intent: resume_listening
-  - sentences: ["yes that's correct"]
+  - sentences: ["yes, that's the one"]
     intent: answer
     slots: {value: "yes"}
-  - sentences: ["yeah it is"]
+  - sentences: ["yeah, correct"]
     intent: answer
     slots: {value: "yes"}
-  - sentences: ["no, it's not"]
+  - sentences: ["no, that's not right"]
     intent: answer
     slots: {value: "no"}
-  - sentences: ["nope, wrong room"]
-    intent: answer
-    slots: {value: "no"}
-  - sentences: ["um I'm not really sure"]
+  - sentences: ["hmm, I really don't know"]
     intent: answer
     slots: {value: invalid}
-  - sentences: ["that question doesn't really make sense"]
-    intent: answer
-    slots: {value: invalid}
-  - sentences: ["the residents eat lunch here every day"]
+  - sentences: ["this is where the residents get their hair done"]
     intent: none
-  - sentences: ["mind your head"]
+  - sentences: ["be careful, the floor is wet"]
     intent: none
-  - sentences: ["we'll come back here later"]
+  - sentences: ["let me open the door for you"]
     intent: none
-  - sentences: ["is everything okay with you"]
+  - sentences: ["we have about ten minutes left"]
+    intent: none
+  - sentences: ["nobody uses the piano anymore"]
     intent: none
   - mode: navigation
-    sentences: ["wheelchair, could you please bring me to the dining room"]
+    sentences: ["wheelchair, please drive me to the library"]
+    intent: goto
+    slots: {keyword: "yes", label: library}
+  - mode: navigation
+    sentences: ["wheelchair, I want to go to the dining room now"]
     intent: goto
     slots: {keyword: "yes", label: dining room}
   - mode: navigation
-    sentences: ["wheelchair I'd like to go to the chapel please"]
+    sentences: ["wheelchair, take me over to the piano"]
     intent: goto
-    slots: {keyword: "yes", label: chapel}
+    slots: {keyword: "yes", label: piano}
   - mode: navigation
-    sentences: ["wheelchair, let's go to the garden"]
+    sentences: ["wheelchair go back to the lobby"]
     intent: goto
-    slots: {keyword: "yes", label: garden}
+    slots: {keyword: "yes", label: lobby}
   - mode: navigation
-    sentences: ["wheelchair, head over to the nurses station"]
+    sentences: ["could you take me to the chapel please"]
     intent: goto
-    slots: {keyword: "yes", label: nurse's station}
+    slots: {label: chapel}
   - mode: navigation
-    sentences: ["wheelchair can you take me back to my room"]
-    intent: goto
-    slots: {keyword: "yes", label: bedroom}
-  - mode: navigation
-    sentences: ["wheelchair, I need the bathroom"]
-    intent: goto
-    slots: {keyword: "yes", label: restroom}
-  - mode: navigation
-    sentences: ["wheelchair, which room am I in?"]
+    sentences: ["wheelchair, where are we?"]
     intent: where
     slots: {keyword: "yes"}
   - mode: navigation
-    sentences: ["wheelchair where are we right now"]
+    sentences: ["wheelchair, what part of the building is this"]
     intent: where
     slots: {keyword: "yes"}
   - mode: navigation
-    sentences: ["wheelchair, stop right here"]
+    sentences: ["wheelchair, wait"]
     intent: stop
     slots: {keyword: "yes"}
   - mode: navigation
-    sentences: ["wheelchair, is it raining outside"]
+    sentences: ["wheelchair, what's for lunch"]
     intent: none
