@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "transcript": ("transcript", "run scripted dialog transcripts and check the replies"),
     "parse": ("parse", "parse text with the grammars: one JSON object per input"),
     "plugins": ("plugins", "list the loaded plug-ins and the hooks each implements"),
+    "sim": ("sim", "play a simulated tour headless (sim run TOUR.yaml -o RUNDIR); worlds; show"),
+    "bench": ("bench", "run the scenario set and benchmarks; print one table (--json FILE)"),
     "segment": ("segment", "segment a ROS map into named regions and write a map bundle"),
     "eval-segmentation": ("eval_segmentation", "score a map bundle against ground-truth rooms"),
     "slam": ("slam", "run SLAM offline on a CARMEN log or ROS 1 bag; write maps and trajectory.tum"),

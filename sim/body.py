@@ -133,6 +133,8 @@ class SimBody(RobotBody):
         self.drift_per_m = math.radians(float(self.rng.normal(0.0, s.odom_drift_deg_per_m)))
         self.collisions: list[Collision] = []
         self._in_contact: set[str] = set()
+        self._contact_pose = self.pose
+        self._blocked_last = False
         self.distance_travelled = 0.0
         g = self.world.grid
         if abs(g.origin.theta) > 1e-9:
@@ -186,6 +188,11 @@ class SimBody(RobotBody):
                 return a
         return None
 
+    @property
+    def bumped(self) -> bool:
+        """Whether the last step's move was blocked by a wall or a person."""
+        return self._blocked_last
+
     def send(self, cmd: VelocityCommand) -> None:
         self.cmd = cmd
 
@@ -205,11 +212,20 @@ class SimBody(RobotBody):
         if hit:
             for what in hit - self._in_contact:
                 self.collisions.append(Collision(self.time + dt, what, self.pose.x, self.pose.y))
-            self._in_contact = hit
+            if not self._in_contact:
+                self._contact_pose = self.pose
+            self._in_contact |= hit
             self.v = self.w = 0.0
             ds, dth = 0.0, 0.0
+            self._blocked_last = True
         else:
-            self._in_contact = set()
+            # one bump lasts until the chair has moved 0.1 m (or turned 0.1 rad) away from it
+            cp = self._contact_pose
+            if self._in_contact and (
+                cp.distance_to(new) > 0.1 or abs(wrap_angle(new.theta - cp.theta)) > 0.1
+            ):
+                self._in_contact = set()
+            self._blocked_last = False
             ds = self.v * dt
             dth = self.w * dt
             self.pose = new
@@ -272,17 +288,22 @@ class SimBody(RobotBody):
         return hit
 
     def _noise(self) -> list[tuple[np.ndarray | None, np.ndarray | None]]:
-        """Range noise and dropout masks for every lidar, drawn in one call each."""
+        """Range noise (m) and dropout beam indices for every lidar. Dropouts: a binomial
+        count of beams, then that many beam indices (the same law as one draw per beam)."""
         s, n, k = self.settings, self.settings.beams, len(self._lidars)
-        gauss = self.rng.normal(0.0, s.range_noise, (k, n)) if s.range_noise > 0 else None
-        drop = self.rng.random((k, n)) < s.dropout_rate if s.dropout_rate > 0 else None
-        return [
-            (None if gauss is None else gauss[i], None if drop is None else drop[i])
-            for i in range(k)
-        ]
+        gauss = None
+        if s.range_noise > 0:
+            gauss = self.rng.standard_normal((k, n), dtype=np.float32) * np.float32(s.range_noise)
+        out = []
+        for i in range(k):
+            drop = None
+            if s.dropout_rate > 0:
+                drop = self.rng.integers(0, n, int(self.rng.binomial(n, s.dropout_rate)))
+            out.append((None if gauss is None else gauss[i], drop))
+        return out
 
     def _scan(self, m: LidarMount, noise: tuple[np.ndarray | None, np.ndarray | None]) -> LaserScan:
-        g, s = self.world.grid, self.settings
+        g = self.world.grid
         sensor = self.pose.compose(m.pose)
         u0 = (sensor.x - g.origin.x) / g.resolution
         v0 = (sensor.y - g.origin.y) / g.resolution

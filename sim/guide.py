@@ -348,10 +348,13 @@ class Guide(Agent):
     ) -> bool:
         """Walk along a planned path to ``goal``; True on arrival."""
         if self._path is None:
-            try:
-                self._path = ctx.world.plan((self.x, self.y), goal, clearance=0.45)[1:]
-            except ValueError:
-                self._path = np.array([goal])
+            self._path = np.array([goal])
+            for clearance in (0.55, 0.45):  # through the middle of doors where they allow
+                try:
+                    self._path = ctx.world.plan((self.x, self.y), goal, clearance=clearance)[1:]
+                    break
+                except ValueError:
+                    continue
         if len(self._path) == 0:
             return True
         target = self._path[0]

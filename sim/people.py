@@ -155,18 +155,21 @@ class Agent:
         return moved
 
     def _repulsion(self, ctx: SimContext) -> np.ndarray:
-        force = np.zeros(2)
-        pos = self.position
-        others = [(np.array([ctx.chair.x, ctx.chair.y]), ctx.chair_radius)]
-        others += [(a.position, a.body_radius) for a in ctx.agents if a is not self]
-        for p, r in others:
-            d = pos - p
-            n = float(np.hypot(*d))
+        """Social-force repulsion (m/s) from the chair and the other agents: 0.8 e^(-gap/0.4)
+        away from each within 1.5 m (gap between body circles)."""
+        fx = fy = 0.0
+        others = [(ctx.chair.x, ctx.chair.y, ctx.chair_radius)]
+        others += [(a.x, a.y, a.body_radius) for a in ctx.agents if a is not self]
+        for ox, oy, r in others:
+            dx, dy = self.x - ox, self.y - oy
+            n = math.hypot(dx, dy)
             gap = n - r - self.body_radius
             if n < 1e-6 or gap > 1.5:
                 continue
-            force += d / n * 0.8 * math.exp(-max(gap, 0.0) / 0.4)
-        return force
+            f = 0.8 * math.exp(-max(gap, 0.0) / 0.4) / n
+            fx += dx * f
+            fy += dy * f
+        return np.array([fx, fy])
 
 
 @dataclass

@@ -22,44 +22,64 @@ __all__ = ["cast_rays", "cast_circles", "compact_distance"]
 _SAFE = 1.5  # cells: distance below which the traversal walks cell by cell
 
 
-@njit(cache=True, fastmath=False)
+_LANES = 8  # rays advanced together: independent chains the CPU overlaps
+
+
+@njit(cache=True)
 def _cast_grid(dist, u0, v0, angles, max_t, out):  # pragma: no cover - compiled
     h, w = dist.shape
-    for i in range(angles.shape[0]):
-        dx = math.cos(angles[i])
-        dy = math.sin(angles[i])
-        t = 0.0
-        hit = False
-        while t < max_t:
-            u = u0 + t * dx
-            v = v0 + t * dy
-            col = int(math.floor(u))
-            row = int(math.floor(v))
-            if row < 0 or row >= h or col < 0 or col >= w:
-                break
-            d = dist[row, col]
-            if d == 0:
-                hit = True
-                break
-            if d > _SAFE + 1.0:
-                t += d - _SAFE
-                continue
-            # exact step to the next cell boundary
-            if dx > 1e-12:
-                tx = (col + 1 - u) / dx
-            elif dx < -1e-12:
-                tx = (col - u) / dx
-            else:
-                tx = 1e30
-            if dy > 1e-12:
-                ty = (row + 1 - v) / dy
-            elif dy < -1e-12:
-                ty = (row - v) / dy
-            else:
-                ty = 1e30
-            t += min(tx, ty) + 1e-9
-        # a ray that leaves the grid, or goes max_t without a hit, has no return
-        out[i] = min(t, max_t) if hit else max_t
+    n = angles.shape[0]
+    t = np.zeros(_LANES)
+    dxs = np.zeros(_LANES)
+    dys = np.zeros(_LANES)
+    live = np.zeros(_LANES, dtype=np.bool_)
+    for base in range(0, n, _LANES):
+        m = min(_LANES, n - base)
+        for k in range(m):
+            dxs[k] = math.cos(angles[base + k])
+            dys[k] = math.sin(angles[base + k])
+            t[k] = 0.0
+            live[k] = True
+        active = m
+        while active > 0:
+            for k in range(m):
+                if not live[k]:
+                    continue
+                tk = t[k]
+                dx = dxs[k]
+                dy = dys[k]
+                u = u0 + tk * dx
+                v = v0 + tk * dy
+                if tk >= max_t or u < 0.0 or v < 0.0 or u >= w or v >= h:
+                    out[base + k] = max_t  # nothing within range, or the ray left the grid
+                    live[k] = False
+                    active -= 1
+                    continue
+                col = int(u)
+                row = int(v)
+                d = dist[row, col]
+                if d == 0:
+                    out[base + k] = min(tk, max_t)
+                    live[k] = False
+                    active -= 1
+                    continue
+                if d > _SAFE + 1.0:
+                    t[k] = tk + d - _SAFE
+                    continue
+                # exact step to the next cell boundary
+                if dx > 1e-12:
+                    tx = (col + 1 - u) / dx
+                elif dx < -1e-12:
+                    tx = (col - u) / dx
+                else:
+                    tx = 1e30
+                if dy > 1e-12:
+                    ty = (row + 1 - v) / dy
+                elif dy < -1e-12:
+                    ty = (row - v) / dy
+                else:
+                    ty = 1e30
+                t[k] = tk + min(tx, ty) + 1e-9
     return out
 
 

@@ -83,20 +83,38 @@ class TourRun:
 
 
 class OracleFollower:
-    """A ground-truth follower: pure pursuit toward the guide's true position, stopping
-    ``standoff`` m away and turning in place when the guide is far off the heading."""
+    """A ground-truth follower: pure pursuit along the guide's true trail (breadcrumbs every
+    0.3 m, so it goes through doors the way the guide did), stopping ``standoff`` m from the
+    guide and turning in place when the target is far off the heading."""
 
     def __init__(self, standoff: float = 2.0, max_v: float = 1.0, max_w: float = 1.0):
         self.standoff, self.max_v, self.max_w = standoff, max_v, max_w
+        self.trail: list[tuple[float, float]] = []
 
-    def command(self, chair: Pose2D, guide: Agent) -> VelocityCommand:
-        local = chair.inverse_transform_points(np.array([[guide.x, guide.y]]))[0]
-        d = float(np.hypot(*local))
+    def command(self, chair: Pose2D, guide: Agent, bumped: bool = False) -> VelocityCommand:
+        if bumped:  # back off a bump
+            return VelocityCommand(-0.2, 0.0, "oracle back off")
+        if (
+            not self.trail
+            or math.hypot(guide.x - self.trail[-1][0], guide.y - self.trail[-1][1]) > 0.3
+        ):
+            self.trail.append((guide.x, guide.y))
+        # drop breadcrumbs the chair has reached
+        while (
+            len(self.trail) > 1
+            and math.hypot(self.trail[0][0] - chair.x, self.trail[0][1] - chair.y) < 0.9
+        ):
+            self.trail.pop(0)
+        gap = math.hypot(guide.x - chair.x, guide.y - chair.y)
+        tx, ty = self.trail[0]
+        local = chair.inverse_transform_points(np.array([[tx, ty]]))[0]
         bearing = math.atan2(local[1], local[0])
-        w = max(-self.max_w, min(self.max_w, 1.5 * bearing))
-        if d < self.standoff or abs(bearing) > 1.0:
+        w = max(-self.max_w, min(self.max_w, 1.8 * bearing))
+        if gap < self.standoff:
+            return VelocityCommand(0.0, w if gap > 1.0 else 0.0, "oracle standoff")
+        if abs(bearing) > 0.8:
             return VelocityCommand(0.0, w, "oracle rotate")
-        v = min(self.max_v, 0.8 * (d - self.standoff) + 0.2) * max(0.0, math.cos(bearing))
+        v = min(self.max_v, 0.8 * (gap - self.standoff) + 0.3) * max(0.0, math.cos(bearing))
         return VelocityCommand(v, w, "oracle follow")
 
 
@@ -243,7 +261,11 @@ def run_tour(
             body.read()
             if guide.phase in ("lead", "finish", "done") and not following:
                 following = True
-            cmd = oracle.command(body.pose, guide) if following else VelocityCommand.stop()
+            cmd = (
+                oracle.command(body.pose, guide, body.bumped)
+                if following
+                else VelocityCommand.stop()
+            )
             body.send(cmd)
             p = start.compose(body.odom_pose)
             if realtime:

@@ -301,7 +301,7 @@ class World:
             if len(pts) > 1
             else np.array([a, b], float)
         )
-        return self._shortcut(pts, clearance * 0.9)
+        return self._shortcut(pts, clearance)
 
     def segment_clear(self, p: np.ndarray, q: np.ndarray, clearance: float) -> bool:
         """Whether every point of segment p–q keeps ``clearance`` m from obstacles."""
