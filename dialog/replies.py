@@ -15,9 +15,41 @@ POSITION_WORDS = {
 }
 
 
+#: Possessives of common nouns take "the" ("the nurse's station"); others are names.
+COMMON_POSSESSIVES = {
+    "nurse's",
+    "nurses'",
+    "men's",
+    "women's",
+    "children's",
+    "visitor's",
+    "visitors'",
+    "staff's",
+    "resident's",
+    "residents'",
+    "doctor's",
+    "director's",
+    "manager's",
+    "student's",
+    "students'",
+    "teacher's",
+    "employee's",
+    "employees'",
+    "guest's",
+    "guests'",
+    "ladies'",
+}
+
+
 def article(label: str) -> str:
-    """'the kitchen', but "John's room" stays without an article."""
-    if "'" in label or label.split()[0] in ("my", "our", "the"):
+    """'the kitchen' and "the nurse's station", but "John's room" stays without an article."""
+    words = label.split()
+    if not words:
+        return label
+    first = words[0].lower()
+    if first in ("my", "our", "the", "your", "his", "her", "their"):
+        return label
+    if ("'" in first) and first not in COMMON_POSSESSIVES:
         return label
     return f"the {label}"
 
