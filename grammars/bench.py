@@ -1,7 +1,7 @@
 """``tourguide bench`` figures for the grammars (registered in ``sim.bench.STANDALONE``).
 
 All figures are measured by running the code: cold load time, parse time per sentence,
-pocketsphinx set-up time with the tour JSGF, accuracy on the sentence test files and
+pocketsphinx set-up time with each JSGF (and of a bare decoder, for reference), accuracy on the sentence test files and
 coverage on the held-out natural sentences (both read from ``tests/grammars`` when the
 repository is checked out; missing files give no figure). Times are medians over repeats.
 """
@@ -64,6 +64,13 @@ def grammar_bench(quick: bool = False) -> dict[str, float]:
         import pocketsphinx
     except ImportError:  # pragma: no cover - speech extra missing
         return out
+    bare = []
+    for _ in range(repeats if not quick else 2):
+        t0 = time.perf_counter()
+        pocketsphinx.Decoder(lm=None, loglevel="FATAL")
+        bare.append(time.perf_counter() - t0)
+    # reference: the decoder without a grammar (shows how loaded the machine is)
+    out["grammar_bare_decoder_s"] = statistics.median(bare)
     for mode, g in (("tour", tour), ("navigation", nav)):
         jsgf = g.to_jsgf()
         setups = []
@@ -79,9 +86,13 @@ def grammar_bench(quick: bool = False) -> dict[str, float]:
 
 
 def _worst(g, texts: list[str]) -> float:
+    """The slowest sentence, each timed as the median of 5 parses (not one preempted run)."""
     worst = 0.0
     for text in texts:
-        t0 = time.perf_counter()
-        g.parse(text)
-        worst = max(worst, time.perf_counter() - t0)
+        runs = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            g.parse(text)
+            runs.append(time.perf_counter() - t0)
+        worst = max(worst, statistics.median(runs))
     return worst

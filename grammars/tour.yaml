@@ -119,8 +119,13 @@ lists:
         out: across
 
 expansion_rules:
-  fig: "({place:figure}|{object:figure})"
-  lm: "(<the> ({place:landmark}|{object:landmark})|{ego:landmark})"
+  # in the recognizer grammar descriptions relate places; objects as figure or landmark are
+  # text-only (see the describe intent) to keep the pocketsphinx grammar small
+  fig: "{place:figure}"
+  lm: "(<the> {place:landmark}|{ego:landmark})"
+  fig_any: "({place:figure}|{object:figure})"
+  lm_any: "(<the> ({place:landmark}|{object:landmark})|{ego:landmark})"
+  where_any: "({relation:relation} <lm_any>|(on|to) {ego_poss:landmark} {side:relation} [side]|(on|to) the {side:relation} [side]|{ego_adv:relation})"
   be: "(is|are|is located|is situated|can be found|is found|sits|lies|will be|should be)"
   adv: "[right|just|straight|further|farther|a little|a bit|directly|immediately|over|somewhere|all the way|way]"
   there_is: "(is|are|you will find|you'll find|you can find|you will see|you'll see|you can see|you see|we have|you have|there is|there's|is where you will find|is where you'll find|is where)"
@@ -304,13 +309,15 @@ intents:
         slots:
           landmark: robot
       - sentences:
-          - "(there is|there's|there are) <the> <fig> <adv> <where>"
-          - "(you will|you'll|you can|we will|we'll|we can) find <the> <fig> <adv> <where>"
+          - "[and|so] <the> <fig_any> <be> <adv> <where_any>"
+          - "<adv> <where_any> <there_is> <the> <fig_any>"
+          - "(there is|there's|there are) <the> <fig_any> <adv> <where_any>"
+          - "(you will|you'll|you can|we will|we'll|we can) find <the> <fig_any> <adv> <where_any>"
         slots:
           landmark: robot
         text_only: true
       - sentences:   # open vocabulary, text only
-          - "[and|so] <the> <fig> <be> <adv> {relation:relation} <the> {new_place:landmark}"
+          - "[and|so] <the> <fig_any> <be> <adv> {relation:relation} <the> {new_place:landmark}"
           - "[and|so] <the> {new_place:figure} <be> <adv> <where>"
         slots:
           landmark: robot
