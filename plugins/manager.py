@@ -39,6 +39,7 @@ DEFAULT_PLUGINS: dict[str, str] = {
     "tourguide.following": "tourguide.plugins.following:make_plugin",
     "tourguide.slam": "tourguide.plugins.slam:make_plugin",
     "tourguide.segmentation": "tourguide.plugins.segmentation:make_plugin",
+    "tourguide.navigation": "tourguide.plugins.navigation:make_plugin",
 }
 
 

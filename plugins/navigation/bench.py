@@ -1,0 +1,292 @@
+"""Navigation benchmark (issue 8): seeded random "take me to X" requests in simulation.
+
+For each built-in world: a map bundle is built from the world's **true** map and rooms
+(``truth_semantic_map``: the tour pipeline's own bundle is not used yet, see
+docs/navigation.md), a Session in navigation mode runs on a SimBody with walking pedestrians,
+and ``requests`` seeded random destinations are asked for one after the other through the
+dialog ("wheelchair, take me to X" → "Going to X?" → "yes"). The chair starts at the world's
+start pose (MCL seeded there) and every request starts where the last one ended.
+
+Metrics (keys prefixed ``nav_``): success (stopped inside the destination region within
+1.0 m of its goal point), collisions, path ratio (driven length / shortest feasible path
+from the same start, median), request-to-first-motion after the confirmation (median and
+max, s), localization RMSE (m, over all frames while navigating), and the kidnapping
+recovery time (s) of a separate scenario. ``python -m tourguide.plugins.navigation.bench``
+prints them.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import sys
+import time as _time
+from typing import Any
+
+import numpy as np
+
+from ...config import default_config
+from ...robot.messages import Pose2D, Tag, Utterance
+from ...robot.semantic_map import Region, SemanticMap
+from .costmap import CostMap
+from .planner import cost_to_goal, extract_path, path_length, shortcut
+
+__all__ = ["truth_semantic_map", "NavRun", "run_requests", "world_benchmark", "nav_bench"]
+
+
+def truth_semantic_map(world) -> SemanticMap:
+    """A semantic map of a simulator world from its true grid, rooms and objects."""
+    regions = []
+    by_name = {}
+    for room in world.rooms.values():
+        r = Region(
+            id=room.label_id,
+            label=room.name,
+            type=room.type,
+            centroid=room.centroid,
+            area=room.area,
+            goal=room.goal,
+            tags=[Tag(room.name, "place", "both", "at", 0.0, Pose2D(*room.goal))],
+        )
+        regions.append(r)
+        by_name[room.name] = r
+    for obj in world.objects.values():
+        room = world.room_at(*obj.position)
+        name = obj.room or (room.name if room is not None else "")
+        if name in by_name:
+            by_name[name].objects.append(
+                Tag(obj.name, "object", "both", "at", 0.0, Pose2D(*obj.position))
+            )
+    return SemanticMap(world.grid, world.labels.copy(), regions, "1")
+
+
+class NavRun:
+    """A navigation-mode Session on a SimBody in ``world`` with ``pedestrians`` walkers."""
+
+    def __init__(self, world, seed: int, pedestrians: int = 4, config: dict | None = None):
+        from ...dialog.session import Session
+        from ...sim.body import SimBody
+        from ...sim.people import Gait, Walker
+
+        self.world = world
+        cfg = copy.deepcopy(config or default_config())
+        cfg["dialog"]["start_mode"] = "navigation"
+        cfg["loop"]["seed"] = seed
+        # navigation from a saved bundle localizes with MCL; no new SLAM map is built
+        cfg["plugins"]["disable"] = sorted(
+            set(cfg["plugins"].get("disable", [])) | {"tourguide.slam"}
+        )
+        self.rng = np.random.default_rng(seed)
+        rooms = [r for r in world.rooms.values() if r.type != "corridor"]
+        agents = []
+        for i in range(pedestrians):
+            picks = self.rng.choice(len(rooms), size=min(3, len(rooms)), replace=False)
+            route = [rooms[j].goal for j in picks]
+            agents.append(
+                Walker(
+                    f"walker{i}",
+                    route[0][0],
+                    route[0][1],
+                    0.0,
+                    gait=Gait.random(self.rng),
+                    goals=route[1:] + route[:1],
+                    walk_speed=float(self.rng.uniform(0.8, 1.2)),
+                    pause=3.0,
+                )
+            )
+        self.body = SimBody.from_world(
+            world, cfg, np.random.default_rng(seed + 1000), agents=agents
+        )
+        self.smap = truth_semantic_map(world)
+        self.session = Session(cfg, self.body)
+        self.session.dialog.semantic_maps = [self.smap]
+        self.nav = self.session.pm.get_plugin("tourguide.navigation")
+        self.nav.set_maps([self.smap])
+        self.nav.set_initial_pose(world.start, floor="1")
+        self.loc_err2: list[float] = []
+        self.costmap = CostMap(world.grid, self.body.footprint)
+
+    def shortest(self, a: tuple[float, float], b: tuple[float, float]) -> float:
+        """Shortest feasible path (m) for the chair: pure distance (no wall cost) on the
+        inflated true map, shortened by line of sight at the inscribed clearance."""
+        cm = self.costmap
+        saved = cm.params
+        from dataclasses import replace
+
+        cm.params = replace(saved, wall_weight=0.0)
+        cm._cost = None
+        try:
+            f = cost_to_goal(cm, b)
+            p = shortcut(cm, extract_path(f, a), cm.inscribed)
+        finally:
+            cm.params = saved
+            cm._cost = None
+        return path_length(p)
+
+    def request(self, label: str, timeout: float = 240.0) -> dict[str, Any]:
+        s = self.session
+        start_pose = self.body.pose
+        s.hear(
+            Utterance(
+                f"wheelchair take me to the {label}",
+                "goto",
+                {"label": label, "keyword": "yes"},
+                1.0,
+                "text",
+                s.now,
+                s.now,
+            )
+        )
+        s.step()
+        s.hear(Utterance("yes", "answer", {"value": "yes"}, 1.0, "text", s.now, s.now))
+        confirm = s.now
+        n_events = len(s.events)
+        dist0 = self.body.distance_travelled
+        coll0 = len(self.body.collisions)
+        wall0 = _time.perf_counter()
+        steps = 0
+        result = "timeout"
+        while s.now - confirm < timeout:
+            s.step()
+            steps += 1
+            if s.dialog.control_state == "navigate":
+                est = self.nav.pose()
+                if est is not None:
+                    tp = self.body.pose
+                    self.loc_err2.append((est.x - tp.x) ** 2 + (est.y - tp.y) ** 2)
+            kinds = [e.kind.value for e in s.events[n_events:]]
+            if "arrived" in kinds:
+                result = "arrived"
+                break
+            if "navigation_failed" in kinds:
+                result = "failed"
+                break
+            if s.dialog.state != "navigating" and steps > 2:
+                result = "not started"
+                break
+        self.last_collisions = self.body.collisions[coll0:]
+        for _ in range(60):  # let the chair come to rest
+            s.step()
+        region = self.smap.find(label)[0]
+        goal = self.nav.goal or region.goal
+        tp = self.body.pose
+        inside = self.smap.region_at(tp.x, tp.y) is region
+        near = math.hypot(tp.x - goal[0], tp.y - goal[1]) <= 1.0
+        run = self.nav.runs[-1] if self.nav.runs else {}
+        fm = run.get("first_motion")
+        shortest = self.shortest((start_pose.x, start_pose.y), goal)
+        driven = self.body.distance_travelled - dist0
+        return {
+            "label": label,
+            "result": result,
+            "success": result == "arrived" and inside and near,
+            "collisions": len(self.body.collisions) - coll0,
+            "driven": driven,
+            "shortest": shortest,
+            "first_motion": (fm - confirm) if fm is not None else math.nan,
+            "sim_time": s.now - confirm,
+            "wall_time": _time.perf_counter() - wall0,
+            "replans": run.get("replans", 0),
+        }
+
+
+def run_requests(world, n: int, seed: int, pedestrians: int = 4, log=None) -> tuple[list, NavRun]:
+    """``n`` seeded random requests (destination ≠ the current room) in ``world``."""
+    nr = NavRun(world, seed, pedestrians)
+    rng = np.random.default_rng(seed + 7)
+    names = sorted(r.label for r in nr.smap.regions if r.label)
+    out = []
+    for i in range(n):
+        here = nr.smap.region_at(nr.body.pose.x, nr.body.pose.y)
+        choices = [x for x in names if here is None or x != here.label]
+        label = str(choices[int(rng.integers(len(choices)))])
+        r = nr.request(label)
+        out.append(r)
+        if log is not None:
+            log(
+                f"{world.name} #{i}: {label:20s} {r['result']:8s} ok={r['success']} "
+                f"driven={r['driven']:.1f} short={r['shortest']:.1f} fm={r['first_motion']:.2f} "
+                f"coll={r['collisions']} replans={r['replans']} wall={r['wall_time']:.1f}s"
+            )
+    return out, nr
+
+
+def kidnap_recovery(world, seed: int = 3, log=None) -> float:
+    """Drive toward a far room, teleport the chair 8+ m away mid-way (odometry keeps
+    integrating as if nothing happened) and return the seconds until the MCL estimate is
+    back within 0.3 m of the truth (inf when it never is within 60 s)."""
+    nr = NavRun(world, seed, pedestrians=0)
+    s = nr.session
+    rooms = sorted(r.label for r in nr.smap.regions if r.type != "corridor")
+    label = rooms[-1]
+    s.hear(Utterance("take me", "goto", {"label": label, "keyword": "yes"}, 1.0, "text", 0, 0))
+    s.step()
+    s.hear(Utterance("yes", "answer", {"value": "yes"}, 1.0, "text", s.now, s.now))
+    s.advance(8.0)
+    # kidnap: a traversable spot at least 8 m away
+    cm = nr.costmap
+    free = np.argwhere(np.isfinite(cm.cost) & (cm.clearance >= 0.8))
+    pts = cm.cell_to_world(free)
+    d = np.hypot(pts[:, 0] - nr.body.pose.x, pts[:, 1] - nr.body.pose.y)
+    cand = pts[d > 8.0]
+    k = int(np.random.default_rng(seed).integers(len(cand)))
+    nr.body.pose = Pose2D(float(cand[k, 0]), float(cand[k, 1]), float(nr.body.pose.theta + 1.0))
+    t0 = s.now
+    while s.now - t0 < 60.0:
+        s.step()
+        est = nr.nav.pose()
+        tp = nr.body.pose
+        cur = nr.nav.current
+        if (
+            est is not None
+            and cur is not None
+            and not cur.mcl.uncertain
+            and math.hypot(est.x - tp.x, est.y - tp.y) < 0.3
+            and s.now - t0 > 0.5
+        ):
+            if log:
+                log(f"kidnap {world.name}: recovered after {s.now - t0:.1f} s")
+            return s.now - t0
+    return math.inf
+
+
+def world_benchmark(name: str, n: int, seed: int = 1, log=None) -> dict[str, float]:
+    from ...sim.world import builtin_world_path, load_world
+
+    world = load_world(builtin_world_path(name))
+    res, nr = run_requests(world, n, seed, log=log)
+    ok = [r["success"] for r in res]
+    ratios = [r["driven"] / r["shortest"] for r in res if r["success"] and r["shortest"] > 1.0]
+    fms = [r["first_motion"] for r in res if np.isfinite(r["first_motion"])]
+    return {
+        "nav_success": float(np.mean(ok)),
+        "nav_collisions": float(sum(r["collisions"] for r in res)),
+        "nav_path_ratio": float(np.median(ratios)) if ratios else math.nan,
+        "nav_path_ratio_max": float(np.max(ratios)) if ratios else math.nan,
+        "nav_first_motion_s": float(np.median(fms)) if fms else math.nan,
+        "nav_first_motion_max_s": float(np.max(fms)) if fms else math.nan,
+        "nav_loc_rmse_m": float(math.sqrt(np.mean(nr.loc_err2))) if nr.loc_err2 else math.nan,
+        "nav_requests": float(len(res)),
+    }
+
+
+def nav_bench(quick: bool = False, log=None) -> dict[str, float]:
+    """STANDALONE entry for ``tourguide bench``: both built-in worlds, 50 requests each (10
+    with ``quick``), plus the kidnapping scenario on the care home."""
+    from ...sim.world import builtin_world_path, load_world
+
+    n = 10 if quick else 50
+    out: dict[str, float] = {}
+    for name in ("care_home", "office"):
+        for k, v in world_benchmark(name, n, log=log).items():
+            out[f"{k}[{name}]"] = v
+    world = load_world(builtin_world_path("care_home"))
+    out["nav_kidnap_recovery_s"] = kidnap_recovery(world, log=log)
+    return out
+
+
+if __name__ == "__main__":  # pragma: no cover - manual runs
+    quick = "--quick" in sys.argv
+    res = nav_bench(quick, log=lambda m: print(m, flush=True))
+    for k, v in res.items():
+        print(f"{k:40s} {v:.3f}")

@@ -1,0 +1,545 @@
+"""The default ``tourguide.navigation`` plug-in: localize, plan, drive, arrive.
+
+Life of a request (thesis §3.4.3, §3.5.3):
+
+1. ``tourguide_navigation_start(destination, semantic_map, time)``: pick the goal point (the
+   region's ``goal``, else its centroid; moved to the nearest traversable cell of the region
+   within ``goal_snap_m`` when it lies in or too near an obstacle), compute the cost-to-goal
+   field on the inflated cost map and check that the localized chair can reach it. Returns
+   False (and keeps ``last_failure`` with the reason) when not. A destination on another floor
+   sends the chair to the elevator of the current floor (see docs/navigation.md).
+2. ``tourguide_navigation_command(frame, tracking)`` each frame: MCL update; pause while the
+   estimate is uncertain (relocalizing); mark new lidar obstacles in the cost map's dynamic
+   layer and replan when they block the path ahead; follow the path's lookahead point with the
+   bucket controller; pause for people in the way; ARRIVED when the estimate is within
+   ``arrive_tolerance_m`` of the goal; NAVIGATION_FAILED with what to say when the way stays
+   blocked or the chair is stuck.
+3. ``tourguide_navigation_cancel(time)``: stop at once.
+
+MCL keeps running across requests: the odometry change between two runs is applied at the
+next frame. The first pose comes from ``set_initial_pose`` (the navigate command, the bench)
+or, when nobody gave one, from global localization.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from ...robot.body import Footprint
+from ...robot.messages import (
+    ControlOutput,
+    Event,
+    EventKind,
+    Pose2D,
+    SensorFrame,
+    TrackingResult,
+    VelocityCommand,
+)
+from ...robot.semantic_map import Region, SemanticMap
+from .. import hookimpl
+from ..following import Follower, FollowingParams
+from ..tracking.tracker import scan_points
+from .controller import DriveParams, drive_toward
+from .costmap import CostMap, CostMapParams
+from .mcl import MCLParams, MonteCarloLocalizer
+from .planner import CostToGoal, PlanError, cost_to_goal, extract_path, path_length, shortcut
+
+__all__ = ["NavigationParams", "NavigationPlugin", "make_plugin"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class NavigationParams:
+    """The ``[navigation]`` section (see defaults.toml for each key)."""
+
+    arrive_tolerance_m: float = 0.4
+    goal_snap_m: float = 1.0
+    path_clearance_margin: float = 0.12
+    offpath_replan_m: float = 1.0
+    obstacle_check_s: float = 0.5
+    obstacle_min_static_clearance: float = 0.3
+    person_exclusion_m: float = 0.5
+    lookahead_path_m: float = 5.0
+    person_wait_s: float = 6.0
+    blocked_timeout_s: float = 30.0
+    stuck_timeout_s: float = 20.0
+    max_replans: int = 12
+    destinations_file: str = ""
+    elevator_labels: tuple[str, ...] = ("elevator", "elevator lobby", "lift")
+    mcl: MCLParams = MCLParams()
+    costmap: CostMapParams = CostMapParams()
+    drive: DriveParams = DriveParams()
+
+    @staticmethod
+    def from_config(config: dict[str, Any] | None) -> NavigationParams:
+        section = dict((config or {}).get("navigation", {}))
+        subs = {"mcl": MCLParams, "costmap": CostMapParams, "drive": DriveParams}
+        kw: dict[str, Any] = {}
+        known = {f.name for f in fields(NavigationParams)}
+        for key, value in section.items():
+            if key not in known:
+                raise ValueError(f"[navigation]: unknown key {key!r}")
+            if key in subs:
+                cls = subs[key]
+                sub_known = {f.name for f in fields(cls)}
+                bad = set(value) - sub_known
+                if bad:
+                    raise ValueError(f"[navigation.{key}]: unknown keys {sorted(bad)}")
+                kw[key] = cls(**value)
+            elif key == "elevator_labels":
+                kw[key] = tuple(str(v).lower() for v in value)
+            else:
+                kw[key] = value
+        return NavigationParams(**kw)
+
+
+@dataclass
+class _Floor:
+    smap: SemanticMap
+    costmap: CostMap
+    mcl: MonteCarloLocalizer
+
+
+class NavigationPlugin:
+    """See the module docstring. State: ``state`` is "idle", "localizing" or "driving"."""
+
+    def __init__(self, config: dict[str, Any]) -> None:
+        self.params = NavigationParams.from_config(config)
+        self.config = config
+        self.rng = np.random.default_rng(0)
+        self.footprint = Footprint()
+        self.follower = Follower(FollowingParams.from_config(config), self.footprint)
+        self.floors: dict[str, _Floor] = {}
+        self.floor: str | None = None
+        self.state = "idle"
+        self.destination: Region | None = None
+        self.goal: tuple[float, float] | None = None
+        self.field: CostToGoal | None = None
+        self.path: np.ndarray | None = None
+        self.last_failure = ""
+        self._initial: Pose2D | None = None
+        self._initial_odom: Pose2D | None = None
+        self._reset_run(0.0)
+        #: per-request statistics the bench reads: start time, first motion, replans ...
+        self.runs: list[dict[str, Any]] = []
+
+    # ------------------------------------------------------------------ set-up
+    def _reset_run(self, time: float) -> None:
+        self._path_index = 0
+        self._next_obstacle_check = time
+        self._pause_since: float | None = None
+        self._blocked_since: float | None = None
+        self._progress_time = time
+        self._progress_cost = math.inf
+        self._replans = 0
+        self._active: set[EventKind] = set()
+        self._elevator_for: str | None = None
+        self._static_ok: bool | None = None
+
+    @hookimpl
+    def tourguide_session_start(self, config, clock, rng, body) -> None:
+        self.config = config
+        self.params = NavigationParams.from_config(config)
+        self.rng = rng
+        fp = getattr(body, "footprint", None) if body is not None else None
+        self.footprint = fp if isinstance(fp, Footprint) else Footprint()
+        self.follower = Follower(FollowingParams.from_config(config), self.footprint)
+        self.floors.clear()
+        self.floor = None
+        self.state = "idle"
+
+    def set_maps(self, maps: list[SemanticMap]) -> None:
+        """Make every floor of a bundle known (for multi-floor requests)."""
+        for smap in maps:
+            self._floor(smap)
+        if self.floor is None and maps:
+            self.floor = maps[0].floor
+
+    def set_initial_pose(self, pose: Pose2D, floor: str | None = None) -> None:
+        """The chair's last known map-frame pose (seeds MCL at the next request)."""
+        self._initial = pose
+        if floor is not None:
+            self.floor = floor
+        for f in self.floors.values():
+            if f.smap.floor == (floor or self.floor):
+                f.mcl.init_pose(pose)
+
+    def _floor(self, smap: SemanticMap) -> _Floor:
+        f = self.floors.get(smap.floor)
+        if f is None or f.smap is not smap:
+            cm = CostMap(smap.grid, self.footprint, self.params.costmap)
+            mcl = MonteCarloLocalizer(smap.grid, self.params.mcl, self.rng)
+            f = _Floor(smap, cm, mcl)
+            self.floors[smap.floor] = f
+        return f
+
+    @property
+    def current(self) -> _Floor | None:
+        return self.floors.get(self.floor) if self.floor is not None else None
+
+    def pose(self) -> Pose2D | None:
+        """The current MCL estimate (map frame) on the current floor, or None."""
+        cur = self.current
+        if cur is None or not cur.mcl.initialized:
+            return None
+        return cur.mcl.estimate()
+
+    # ------------------------------------------------------------------ goal
+    def goal_point(self, region: Region, floor: _Floor) -> tuple[float, float]:
+        """The goal to drive to inside ``region`` (see the module docstring); PlanError when
+        the region has no traversable cell near its goal point."""
+        gx, gy = region.goal if region.goal is not None else region.centroid
+        cm = floor.costmap
+        if cm.traversable_at((gx, gy)) and floor.smap.region_at(gx, gy) is region:
+            return (float(gx), float(gy))
+        mask = cm.coarse_mask(floor.smap.labels == region.id)
+        near = cm.nearest_traversable((gx, gy), self.params.goal_snap_m, mask=mask)
+        if near is None:
+            near = cm.nearest_traversable((gx, gy), 3.0 * self.params.goal_snap_m, mask=mask)
+        if near is None:
+            name = region.label or f"region {region.id}"
+            raise PlanError(
+                f"the goal point of {name} ({gx:.2f}, {gy:.2f}) is inside an obstacle and no "
+                f"free spot of {name} is near it"
+            )
+        return near
+
+    # ------------------------------------------------------------------ hooks
+    @hookimpl
+    def tourguide_navigation_start(
+        self, destination: Region, semantic_map: SemanticMap, time: float
+    ) -> bool:
+        self._reset_run(time)
+        self.last_failure = ""
+        target = self._floor(semantic_map)
+        if self.floor is None:
+            self.floor = semantic_map.floor
+        name = destination.label or f"region {destination.id}"
+        run = {"label": name, "start": time, "first_motion": None, "replans": 0, "floor": None}
+        self.runs.append(run)
+        floor = target
+        if semantic_map.floor != self.floor:
+            elevator = self._elevator_region()
+            if elevator is None:
+                return self._fail_start(
+                    f"{name} is on floor {semantic_map.floor} and I do not know where the "
+                    f"elevator is on floor {self.floor}"
+                )
+            self._elevator_for = semantic_map.floor
+            floor = self.current
+            destination = elevator
+            run["floor"] = semantic_map.floor
+        assert floor is not None
+        try:
+            self.goal = self.goal_point(destination, floor)
+            self.field = cost_to_goal(floor.costmap, self.goal)
+        except PlanError as exc:
+            return self._fail_start(str(exc))
+        self.destination = destination
+        if not floor.mcl.initialized:
+            if self._initial is not None:
+                floor.mcl.init_pose(self._initial)
+            else:
+                floor.mcl.init_global()
+        pose = floor.mcl.estimate()
+        if not floor.mcl.uncertain:
+            try:
+                self._plan_from(pose)
+            except PlanError as exc:
+                return self._fail_start(f"no way to {name}: {exc}")
+            self.state = "driving"
+        else:
+            self.path = None
+            self.state = "localizing"
+        log.info("navigation to %s goal %s state %s", name, self.goal, self.state)
+        return True
+
+    def _fail_start(self, reason: str) -> bool:
+        self.last_failure = reason
+        self.state = "idle"
+        log.warning("navigation: %s", reason)
+        return False
+
+    def _elevator_region(self) -> Region | None:
+        cur = self.current
+        if cur is None:
+            return None
+        labels = self.params.elevator_labels
+        for r in cur.smap.regions:
+            if r.label.lower() in labels or r.type.lower() == "elevator":
+                return r
+        return None
+
+    @hookimpl
+    def tourguide_navigation_cancel(self, time: float) -> None:
+        self.state = "idle"
+        self.path = None
+
+    @hookimpl
+    def tourguide_slam_set_floor(self, floor: str, time: float) -> None:
+        """The floor changed (we took the elevator): relocalize globally on that floor's map."""
+        if floor == self.floor or floor not in self.floors:
+            return
+        self.floor = floor
+        f = self.floors[floor]
+        odom = None
+        f.mcl.init_global(odom)
+
+    # ------------------------------------------------------------------ per frame
+    def _plan_from(self, pose: Pose2D) -> None:
+        cur = self.current
+        assert cur is not None and self.field is not None
+        raw = extract_path(self.field, (pose.x, pose.y))
+        clearance = cur.costmap.inscribed + self.params.path_clearance_margin
+        self.path = shortcut(cur.costmap, raw, clearance)
+        self._path_index = 0
+
+    def _replan(self, pose: Pose2D, time: float) -> bool:
+        cur = self.current
+        assert cur is not None and self.goal is not None
+        self._replans += 1
+        if self.runs:
+            self.runs[-1]["replans"] = self._replans
+        try:
+            self.field = cost_to_goal(cur.costmap, self.goal)
+            self._plan_from(pose)
+            return True
+        except PlanError:
+            self.path = None
+            return False
+
+    def _raise(self, kind: EventKind, cond: bool, time: float, msg: str, out: list) -> None:
+        if cond and kind not in self._active:
+            self._active.add(kind)
+            out.append(Event(time, kind, msg))
+        elif not cond:
+            self._active.discard(kind)
+
+    def _finish(self, kind: EventKind, time: float, msg: str, events: list) -> ControlOutput:
+        name = self.destination.label if self.destination else ""
+        events.append(Event(time, kind, msg, {"label": name}))
+        if self.runs:
+            self.runs[-1]["end"] = time
+            self.runs[-1]["result"] = kind.value
+        self.state = "idle"
+        self.path = None
+        return ControlOutput(VelocityCommand.stop(kind.value), tuple(events))
+
+    def _lookahead(self, pose: Pose2D) -> tuple[np.ndarray, float]:
+        """The lookahead point (map frame) and the remaining path length (m)."""
+        path = self.path
+        assert path is not None
+        p = np.array([pose.x, pose.y])
+        i0 = self._path_index
+        best_i, best_d, best_t = i0, math.inf, 0.0
+        for i in range(i0, min(len(path) - 1, i0 + 4)):
+            a, b = path[i], path[i + 1]
+            ab = b - a
+            L2 = float(ab @ ab)
+            t = 0.0 if L2 < 1e-12 else min(1.0, max(0.0, float((p - a) @ ab) / L2))
+            d = float(np.hypot(*(a + t * ab - p)))
+            if d < best_d:
+                best_i, best_d, best_t = i, d, t
+        self._path_index = best_i
+        self._offpath = best_d
+        seg = np.hypot(*np.diff(path, axis=0).T)
+        remaining = (1.0 - best_t) * seg[best_i] + float(seg[best_i + 1 :].sum())
+        # walk the lookahead distance along the path
+        L = self.params.drive.lookahead
+        pos = path[best_i] + best_t * (path[best_i + 1] - path[best_i])
+        left = L
+        i = best_i
+        while i < len(path) - 1:
+            nxt = path[i + 1]
+            d = float(np.hypot(*(nxt - pos)))
+            if d >= left:
+                pos = pos + (nxt - pos) * (left / max(d, 1e-9))
+                break
+            left -= d
+            pos = nxt
+            i += 1
+        return pos, remaining
+
+    @hookimpl
+    def tourguide_navigation_command(
+        self, frame: SensorFrame, tracking: TrackingResult
+    ) -> ControlOutput | None:
+        cur = self.current
+        if cur is None or self.state == "idle":
+            return None
+        t = frame.time
+        events: list[Event] = []
+        scans = tracking.scans_without_guide or frame.scans
+        mcl = cur.mcl
+        mcl.update(t, frame.odometry.pose, scans)
+        name = self.destination.label if self.destination else ""
+        if mcl.uncertain:
+            self._raise(EventKind.ERROR, True, t, "I am not sure where I am; one moment", events)
+            self.state = "localizing"
+            return ControlOutput(VelocityCommand.stop("localizing"), tuple(events))
+        self._raise(EventKind.ERROR, False, t, "", events)
+        pose = mcl.estimate()
+        if self.state == "localizing" or self.path is None:
+            if not self._replan(pose, t):
+                return self._blocked(t, name, events)
+            self._blocked_since = None
+            self._raise(EventKind.NO_PATH, False, t, "", events)
+            self.state = "driving"
+        assert self.goal is not None and self.path is not None
+        dist_goal = math.hypot(self.goal[0] - pose.x, self.goal[1] - pose.y)
+        if dist_goal <= self.params.arrive_tolerance_m:
+            if self._elevator_for is not None:
+                return self._finish(
+                    EventKind.NAVIGATION_FAILED,
+                    t,
+                    f"We are at the elevator. Please take it to floor {self._elevator_for}, "
+                    "then ask me again.",
+                    events,
+                )
+            return self._finish(EventKind.ARRIVED, t, f"We are in the {name}.", events)
+
+        points = scan_points(scans)[0]
+        # dynamic obstacles: returns well away from mapped walls and from tracked people
+        if t >= self._next_obstacle_check:
+            self._next_obstacle_check = t + self.params.obstacle_check_s
+            self._update_obstacles(cur, pose, points, tracking, t)
+            if self._path_blocked(cur, pose):
+                if not self._replan(pose, t):
+                    return self._blocked(t, name, events)
+                self._blocked_since = None
+                self._raise(EventKind.NO_PATH, False, t, "", events)
+
+        target_map, remaining = self._lookahead(pose)
+        if self._offpath > self.params.offpath_replan_m:
+            self._plan_from(pose)
+            target_map, remaining = self._lookahead(pose)
+        target = pose.inverse_transform_points(target_map[None])[0]
+        res = drive_toward(self.follower, self.params.drive, points, target, tracking, dist_goal)
+        self._raise(
+            EventKind.COLLISION_STOP,
+            res.status == "collision",
+            t,
+            "I stopped: something is too close to me",
+            events,
+        )
+        if res.status == "person":
+            self._pause_since = self._pause_since if self._pause_since is not None else t
+            if t - self._pause_since > self.params.person_wait_s:
+                self._mark_people(cur, pose, tracking, t)
+                self._replan(pose, t)
+                self._pause_since = None
+        else:
+            self._pause_since = None
+        # progress watchdog
+        cost = self.field.cost_at((pose.x, pose.y)) if self.field is not None else math.inf
+        if cost < self._progress_cost - 0.3:
+            self._progress_cost, self._progress_time = cost, t
+        elif t - self._progress_time > self.params.stuck_timeout_s:
+            if self._replans >= self.params.max_replans or not self._replan(pose, t):
+                return self._finish(
+                    EventKind.NAVIGATION_FAILED, t, f"I am stuck on the way to the {name}.", events
+                )
+            self._progress_time = t
+        if not res.command.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
+            self.runs[-1]["first_motion"] = t
+        return ControlOutput(res.command, tuple(events))
+
+    def _blocked(self, t: float, name: str, events: list) -> ControlOutput:
+        """No way exists now: wait (people move, obstacles expire), fail after a while. A
+        way that the static map alone does not give fails at once."""
+        cur = self.current
+        assert cur is not None and self.goal is not None
+        self._blocked_since = self._blocked_since if self._blocked_since is not None else t
+        waited = t - self._blocked_since
+        if waited > self.params.blocked_timeout_s or not self._static_way(cur):
+            return self._finish(
+                EventKind.NAVIGATION_FAILED, t, f"The way to the {name} is blocked.", events
+            )
+        self._raise(EventKind.NO_PATH, True, t, "The way is blocked; waiting", events)
+        return ControlOutput(VelocityCommand.stop("way blocked"), tuple(events))
+
+    def _static_way(self, cur: _Floor) -> bool:
+        if self._static_ok is None:
+            saved = cur.costmap._dyn_cells.copy()
+            cur.costmap.clear_dynamic()
+            pose = cur.mcl.estimate()
+            try:
+                f = cost_to_goal(cur.costmap, self.goal)
+                extract_path(f, (pose.x, pose.y))
+                self._static_ok = True
+            except PlanError:
+                self._static_ok = False
+            cur.costmap._dyn_cells[:] = saved
+            cur.costmap._dyn_dirty = True
+        return self._static_ok
+
+    def _update_obstacles(
+        self, cur: _Floor, pose: Pose2D, points: np.ndarray, tracking: TrackingResult, t: float
+    ) -> None:
+        cm = cur.costmap
+        cm.expire(t)
+        if len(points) == 0:
+            return
+        r = np.hypot(points[:, 0], points[:, 1])
+        pts = points[r < 4.0]
+        for person in tracking.people:
+            if len(pts) == 0:
+                break
+            pts = pts[
+                np.hypot(pts[:, 0] - person.x, pts[:, 1] - person.y)
+                > self.params.person_exclusion_m
+            ]
+        if len(pts) == 0:
+            return
+        world = pose.transform_points(pts)
+        rc = cm.world_to_cell(world)
+        ok = cm.in_bounds(rc)
+        world, rc = world[ok], rc[ok]
+        far = cm.static_clearance[rc[:, 0], rc[:, 1]] >= self.params.obstacle_min_static_clearance
+        cm.add_obstacles(world[far], t)
+
+    def _mark_people(self, cur: _Floor, pose: Pose2D, tracking: TrackingResult, t: float) -> None:
+        pts = []
+        for person in tracking.people:
+            if person.is_guide:
+                continue
+            ang = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+            ring = np.column_stack([person.x + 0.25 * np.cos(ang), person.y + 0.25 * np.sin(ang)])
+            pts.append(ring)
+        if pts:
+            cur.costmap.add_obstacles(pose.transform_points(np.vstack(pts)), t)
+
+    def _path_blocked(self, cur: _Floor, pose: Pose2D) -> bool:
+        path = self.path
+        if path is None:
+            return True
+        ahead = [np.array([pose.x, pose.y])] + list(path[self._path_index + 1 :])
+        pts = np.array(ahead)
+        samples = []
+        total = 0.0
+        for a, b in zip(pts[:-1], pts[1:], strict=False):
+            n = max(2, int(np.hypot(*(b - a)) / 0.1) + 1)
+            samples.append(a + np.linspace(0, 1, n)[:, None] * (b - a))
+            total += float(np.hypot(*(b - a)))
+            if total > self.params.lookahead_path_m:
+                break
+        s = np.vstack(samples)
+        d = np.hypot(s[:, 0] - pose.x, s[:, 1] - pose.y)
+        s = s[(d > 0.3) & (d < self.params.lookahead_path_m)]
+        if len(s) == 0:
+            return False
+        return bool(np.any(cur.costmap.clearance_at(s) < cur.costmap.inscribed))
+
+    def plan_length(self) -> float:
+        return path_length(self.path) if self.path is not None else math.nan
+
+
+def make_plugin(config: dict[str, Any]) -> NavigationPlugin:
+    """Factory named in DEFAULT_PLUGINS."""
+    return NavigationPlugin(config)
