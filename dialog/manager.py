@@ -640,19 +640,15 @@ class DialogManager:
     def resolve(self, label: str) -> list[tuple[Region, SemanticMap]]:
         """Regions named ``label`` (or holding an object so named), one per floor: on the
         current floor the nearest, on other floors the first."""
-        hits: list[tuple[Region, SemanticMap]] = []
-        for smap in self.semantic_maps:
-            regions = smap.find(label)
-            if not regions:
-                continue
-            if self.pose is not None and smap.floor == self.floor:
-                regions.sort(
-                    key=lambda r: math.hypot(
-                        r.centroid[0] - self.pose.x, r.centroid[1] - self.pose.y
-                    )
-                )
-            hits.append((regions[0], smap))
-        return hits
+        # --- navigation engineer's edit: synonyms, region types ("a bathroom": the nearest),
+        # objects and activities ("watch television") via the navigation resolver
+        # (tourguide.plugins.navigation.resolver, editable destinations.toml).
+        if not hasattr(self, "_destinations"):
+            from ..plugins.navigation.resolver import DestinationResolver
+
+            self._destinations = DestinationResolver.from_config(self.config)
+        return self._destinations.resolve(label, self.semantic_maps, self.pose, self.floor)
+        # --- end of the navigation edit
 
     def _start_navigation(self, region: Region | None, smap: SemanticMap | None) -> None:
         if region is None or smap is None:

@@ -141,6 +141,7 @@ class NavigationPlugin:
         self._active: set[EventKind] = set()
         self._elevator_for: str | None = None
         self._static_ok: bool | None = None
+        self._next_retry = time
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
@@ -386,7 +387,10 @@ class NavigationPlugin:
         self._raise(EventKind.ERROR, False, t, "", events)
         pose = mcl.estimate()
         if self.state == "localizing" or self.path is None:
+            if t < self._next_retry:
+                return ControlOutput(VelocityCommand.stop("way blocked"), tuple(events))
             if not self._replan(pose, t):
+                self._next_retry = t + self.params.obstacle_check_s
                 return self._blocked(t, name, events)
             self._blocked_since = None
             self._raise(EventKind.NO_PATH, False, t, "", events)
