@@ -35,6 +35,7 @@ __all__ = [
 TOUR_METRICS: dict[str, str] = {
     "sim": "tourguide.sim.metrics:tour_metrics",
     "segmentation": "tourguide.plugins.segmentation.bench:tour_metrics",
+    "slam": "tourguide.plugins.slam.bench:tour_slam_metrics",
 }
 
 #: name → "module:function(quick: bool) -> dict[str, float]"
@@ -46,6 +47,7 @@ STANDALONE: dict[str, str] = {
     "seg_maps": "tourguide.plugins.segmentation.bench:dataset_benchmark",
     "seg_worlds": "tourguide.plugins.segmentation.bench:worlds_benchmark",
     "seg_runtime": "tourguide.plugins.segmentation.bench:runtime_benchmark",
+    "slam_relations": "tourguide.plugins.slam.bench:relations_benchmark",
 }
 
 

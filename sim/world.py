@@ -126,26 +126,28 @@ class World:
         if len(ids) == 0:
             return
         counts = ndimage.sum_labels(np.ones_like(self.labels), self.labels, ids)
-        rows, cols = np.indices(self.labels.shape)
-        mr = ndimage.mean(rows, self.labels, ids)
-        mc = ndimage.mean(cols, self.labels, ids)
+        centres = ndimage.center_of_mass(np.ones_like(self.labels), self.labels, ids)
+        mr = np.array([c[0] for c in centres])
+        mc = np.array([c[1] for c in centres])
         dist = self.distance
+        boxes = ndimage.find_objects(self.labels)
         for rid, n, r, c in zip(ids, counts, mr, mc, strict=True):
             room = self._room_by_id.get(int(rid))
-            if room is None or n == 0:
+            if room is None or n == 0 or rid > len(boxes) or boxes[rid - 1] is None:
                 continue
             room.area = float(n * g.resolution**2)
             cx, cy = g.cell_to_world(np.array([[r, c]]))[0]
             room.centroid = (float(cx), float(cy))
-            # the goal: the free cell of the room farthest from walls, nearest the centroid
-            mask = self.labels == rid
-            score = np.where(
-                mask,
-                np.minimum(dist, 1.2) - 0.02 * np.hypot(rows - r, cols - c) * g.resolution,
-                -np.inf,
-            )
+            # the goal: a cell of the room far from walls (up to 1.2 m) and near the centroid
+            sr, sc = boxes[rid - 1]
+            mask = self.labels[sr, sc] == rid
+            rr, cc = np.indices(mask.shape)
+            rr, cc = rr + sr.start, cc + sc.start
+            score = np.minimum(dist[sr, sc], 1.2) - 0.02 * np.hypot(rr - r, cc - c) * g.resolution
+            score[~mask] = -np.inf
             k = int(np.argmax(score))
-            gx, gy = g.cell_to_world(np.array([[k // g.width, k % g.width]]))[0]
+            gr, gc = rr.flat[k], cc.flat[k]
+            gx, gy = g.cell_to_world(np.array([[gr, gc]]))[0]
             room.goal = (float(gx), float(gy))
 
     def room(self, name: str) -> Room:
@@ -475,10 +477,22 @@ def _load_label_rooms(spec: dict, base: Path, world_yaml: Path, grid: OccupancyG
     return rooms, labels
 
 
+_BUILTIN_CACHE: dict[str, World] = {}
+
+
 def load_world(path: str | Path) -> World:
-    """Load a world: a ``world.yaml``, a world folder, a built-in name, or a bare map YAML."""
+    """Load a world: a ``world.yaml``, a world folder, a built-in name, or a bare map YAML.
+
+    Built-in worlds loaded by name are cached per process (treat a World as read-only).
+    """
     if isinstance(path, str) and path in BUILTIN_WORLDS:
-        path = builtin_world_path(path)
+        if path not in _BUILTIN_CACHE:
+            _BUILTIN_CACHE[path] = _load_world(builtin_world_path(path))
+        return _BUILTIN_CACHE[path]
+    return _load_world(path)
+
+
+def _load_world(path: str | Path) -> World:
     path = Path(path)
     if path.is_dir():
         path = path / "world.yaml"

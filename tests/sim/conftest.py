@@ -17,6 +17,12 @@ DATA = REPO.parent / "shared" / "data"
 
 
 @pytest.fixture
+def shared_data() -> Path:
+    """``../shared/data`` relative to the repository root (may be absent)."""
+    return DATA
+
+
+@pytest.fixture
 def box_world() -> World:
     """An empty 10 m x 6 m box: free cells x in [0, 10), y in [0, 6) (0.05 m cells), walls
     one metre thick around it (so wall faces are at x = 0, x = 10, y = 0, y = 6)."""

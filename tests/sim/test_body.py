@@ -97,7 +97,13 @@ def test_driving_into_a_wall_is_counted_and_never_passed_through(box_world):
 
 def test_bumping_into_a_person_is_counted(box_world):
     person = StandingPerson("bob", 6.5, 3.0, math.pi, gait=Gait(leg_radius=0.06, hip=0.1))
-    body = SimBody(box_world, np.random.default_rng(0), noiseless(), agents=[person], pose=Pose2D(4.0, 3.0, 0.0))
+    body = SimBody(
+        box_world,
+        np.random.default_rng(0),
+        noiseless(),
+        agents=[person],
+        pose=Pose2D(4.0, 3.0, 0.0),
+    )
     body.send(VelocityCommand(0.6, 0.0))
     for _ in range(200):
         body.read()

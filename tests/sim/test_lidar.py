@@ -82,7 +82,9 @@ def test_ray_circle_intersection_analytic():
 
 def test_legs_are_seen_by_the_front_lidar_only_when_in_view(box_world):
     person = StandingPerson("p", 7.0, 3.0, math.pi, gait=Gait(leg_radius=0.06, hip=0.1))
-    body = SimBody(box_world, np.random.default_rng(0), quiet(), agents=[person], pose=Pose2D(5.0, 3.0, 0.0))
+    body = SimBody(
+        box_world, np.random.default_rng(0), quiet(), agents=[person], pose=Pose2D(5.0, 3.0, 0.0)
+    )
     front = body.read().scan("front")
     fx = 5.0 + front.mount.x
     legs = person.circles()

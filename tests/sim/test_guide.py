@@ -1,0 +1,123 @@
+"""The guide: waiting for a chair that falls behind, hearing the chair, truthful answers,
+speech timing and the recognition-error model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tourguide.robot.messages import Pose2D
+from tourguide.sim.body import SimBody, SimSettings
+from tourguide.sim.guide import (
+    GuidePlugin,
+    GuideSettings,
+    Line,
+    NoisyAnswers,
+    RecognitionErrors,
+    SimGuideSource,
+    TourStop,
+    TruthfulAnswers,
+    make_guide,
+)
+from tourguide.sim.people import SimContext
+
+
+def make(world, stops, **settings):
+    rng = np.random.default_rng(1)
+    s = GuideSettings(listen=False, **settings)
+    guide = make_guide("guide", Pose2D(5.0, 5.0, math.pi), stops, s, rng)
+    body = SimBody(world, rng, SimSettings(), agents=[guide], pose=Pose2D(3.0, 5.0, 0.0))
+    return body, guide
+
+
+def test_guide_waits_when_the_chair_falls_behind_and_resumes(two_rooms):
+    stops = [
+        TourStop(
+            two_rooms.rooms["lounge"].goal, "lounge", [Line("this is the lounge")], room="lounge"
+        )
+    ]
+    body, guide = make(two_rooms, stops)
+    gaps = []
+    for _ in range(40 * 20):  # the chair never moves
+        body.read()
+        gaps.append(math.hypot(guide.x - body.pose.x, guide.y - body.pose.y))
+    assert guide.wait_count == 1 and guide.activity == "waiting"
+    assert 3.9 < max(gaps) < 4.3  # waited about 4 m ahead
+    assert guide._stop_index == 0  # never got to the lounge
+    # the chair catches up: the guide walks on and reaches the stop
+    body.pose = Pose2D(guide.x - 2.0, guide.y, 0.0)
+    for _ in range(40 * 3):
+        body.read()
+        body.pose = Pose2D(guide.x - 2.0, guide.y, 0.0)  # a perfect follower 2 m behind
+    assert guide.activity != "waiting"
+    assert guide.wait_time > 10.0
+
+
+def test_guide_walks_back_in_front_when_lost(two_rooms):
+    stops = [TourStop(two_rooms.rooms["lounge"].goal, "lounge", [Line("this is the lounge")])]
+    body, guide = make(two_rooms, stops, lost_timeout=5.0)
+    for _ in range(40 * 30):
+        body.read()
+    said = [s.intended for s in guide.said]
+    assert said.count("I am in front of you") >= 2  # announced again after being lost
+
+
+def test_guide_speech_reaches_the_source_when_it_ends(two_rooms):
+    stops = [TourStop((6.0, 5.0), "", [Line("we are now in the kitchen")], pause=0.5)]
+    body, guide = make(two_rooms, stops, start_in_front=False)
+    src = SimGuideSource(guide)
+    heard = []
+    for _ in range(40 * 15):
+        f = body.read()
+        body.pose = Pose2D(guide.x - 2.0, guide.y, 0.0)
+        heard += src.poll(f.time)
+    texts = [u.text for u in heard]
+    assert texts[:3] == ["I am in front of you", "follow me", "we are now in the kitchen"]
+    assert texts[-1] == "we are done with the tour"
+    for u in heard:
+        assert u.intent == "" and u.source == "sim" and u.end_time > u.start_time
+
+
+def test_guide_hears_the_chair_and_answers_truthfully(two_rooms):
+    stops = [TourStop((6.0, 5.0), "", [Line("we are now in the kitchen")])]
+    body, guide = make(two_rooms, stops, start_in_front=False)
+    guide.settings.listen = True
+    plugin = GuidePlugin(guide)
+    for _ in range(40 * 2):
+        body.read()
+    assert guide.phase == "announce"
+    plugin.tourguide_robot_said("I see you.", body.time)
+    for _ in range(40 * 8):
+        body.read()
+        body.pose = Pose2D(guide.x - 2.0, guide.y, 0.0)
+    assert any(s.intended == "we are now in the kitchen" for s in guide.said)
+    plugin.tourguide_robot_said("Did you say we are in the kitchen?", body.time)
+    plugin.tourguide_robot_said("Did you say we are in the lounge?", body.time)
+    for _ in range(40 * 5):
+        body.read()
+    answers = [s.intended for s in guide.said if s.kind == "answer"]
+    assert answers == ["yes", "no"]
+
+
+def test_spatial_answers_come_from_ground_truth(two_rooms):
+    rng = np.random.default_rng(0)
+    guide = make_guide("g", Pose2D(5.0, 5.0, 0.0), [], GuideSettings(), rng)  # facing +x
+    ctx = SimContext(two_rooms, Pose2D(3.0, 5.0, 0.0), 0.9, [guide], rng)
+    truth = TruthfulAnswers()
+    assert truth.answer("Is the lounge in front of me?", guide, ctx) == "yes"
+    assert truth.answer("Is the lounge behind me?", guide, ctx) == "no"
+    assert truth.answer("Are we in the kitchen?", guide, ctx) == "yes"
+    noisy = NoisyAnswers(truth, 1.0, rng)
+    assert noisy.answer("Is the lounge behind me?", guide, ctx) == "yes"
+
+
+def test_recognition_errors_follow_their_rates():
+    rng = np.random.default_rng(0)
+    model = RecognitionErrors(substitution=0.1, deletion=0.05, vocabulary=("banana",))
+    words = "we are now in the kitchen near the big fridge".split() * 200
+    out = model.apply(" ".join(words), rng).split()
+    deleted = len(words) - len(out)
+    assert 0.03 < deleted / len(words) < 0.07
+    assert 0.07 < out.count("banana") / len(words) < 0.13
+    assert RecognitionErrors().apply("follow me", rng) == "follow me"
