@@ -1,0 +1,431 @@
+"""The grounding benchmark: simulated tours with descriptions of distant places (issue 9).
+
+A tour is driven kinematically through a simulator ``World`` at 1 m/s along planned paths
+(``World.plan``), with exact range profiles ray cast at every node (the poses are the true
+ones: this measures grounding and questions, not SLAM). The guide tags some rooms on entry
+("we are in the kitchen", an egocentric language observation), tags the hallway at the
+start, and describes other rooms from afar before (or after) the chair passes them; those
+rooms are never tagged, so their labels can only come from the descriptions and the answers.
+The question plug-in is asked once per second of tour time; ``truth_answer`` answers from
+ground truth (true room centroids, crisp relations: 6 m for near/away, 90° sectors), in a
+variant flipping 10% of the answers.
+
+The graph's random draws do not depend on the answers, so one run gives both figures: the
+groundings with the answers and (answers removed) without questions.
+
+Scenarios: ``seed000_office`` reproduces seed 000's three descriptions in the built-in office
+("the lounge is down the hallway", "the elevator lobby is down the hallway", "the lounge is
+behind you"); ``procedural_tour(seed)`` makes a tour of a procedural floor with at least three
+descriptions of distant places.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...robot.messages import Pose2D, SpatialDescription
+from .grounding import entropy
+from .plugin import GroundingPlugin
+from .procedural import procedural_world
+from .scene import cast_profile
+
+__all__ = [
+    "TourPlan",
+    "Say",
+    "seed000_office",
+    "procedural_tour",
+    "truth_relation",
+    "truth_answer",
+    "run_tour",
+    "grounding_bench",
+    "scene_bench",
+]
+
+
+@dataclass
+class Say:
+    """A description said when the chair reaches route point ``at`` (index into the path
+    of stops) ``fraction`` of the way: figure, relation, landmark ("robot" or a label)."""
+
+    stop: int
+    fraction: float
+    figure: str
+    relation: str
+    landmark: str
+
+
+@dataclass
+class TourPlan:
+    """A world, the stops (room names or (x, y)), which rooms are tagged on entry and the
+    descriptions."""
+
+    name: str
+    world: object
+    stops: list
+    tagged: set[str]
+    says: list[Say] = field(default_factory=list)
+    start: Pose2D | None = None
+
+
+def truth_relation(world, figure: str, relation: str, landmark: str, chair: Pose2D) -> bool:
+    """Whether "F is REL L" is true in ``world`` seen from ``chair`` (crisp ground truth)."""
+    f = np.array(world.rooms[figure].centroid)
+    if landmark in ("robot", "me", "you"):
+        ref = chair
+    else:
+        lc = world.rooms[landmark].centroid
+        if relation == "down":
+            ref = chair
+        else:
+            ref = Pose2D(lc[0], lc[1], math.atan2(lc[1] - chair.y, lc[0] - chair.x))
+    loc = ref.inverse_transform_points(f[None])[0]
+    d, b = float(np.hypot(*loc)), math.atan2(loc[1], loc[0])
+    q = math.pi / 4
+    if relation == "near" or relation == "next_to":
+        return d <= 6.0
+    if relation == "away":
+        return d > 6.0
+    if relation == "front":
+        return abs(b) < q
+    if relation == "behind":
+        return abs(b) > 3 * q
+    if relation == "left":
+        return q <= b <= 3 * q
+    if relation == "right":
+        return -3 * q <= b <= -q
+    if relation == "down":
+        hall = world.rooms[landmark] if landmark in world.rooms else None
+        if hall is None or hall.polygon is None:
+            return d > 6.0
+        pts = np.asarray(hall.polygon)
+        ext = pts.max(0) - pts.min(0)
+        ax = 0 if ext[0] >= ext[1] else 1
+        return abs(f[ax] - (chair.x, chair.y)[ax]) > 6.0
+    return d > 6.0
+
+
+def truth_answer(
+    world, figure: str, relation: str, landmark: str, chair: Pose2D, rng, wrong_rate: float
+) -> str:
+    """The simulated guide's answer: the truth, flipped with probability ``wrong_rate``."""
+    ok = truth_relation(world, figure, relation, landmark, chair)
+    if wrong_rate > 0 and rng.random() < wrong_rate:
+        ok = not ok
+    return "yes" if ok else "no"
+
+
+def seed000_office() -> TourPlan:
+    """Seed 000's three descriptions in the built-in office world."""
+    from ...sim.world import builtin_world_path, load_world
+
+    world = load_world(builtin_world_path("office"))
+    stops = ["lab", "cubicle", "kitchen", "lounge", "reading room", (30.0, 13.25),
+             "copy room", "conference room", "elevator lobby"]  # fmt: skip
+    tagged = {"lab", "cubicle", "kitchen", "reading room", "copy room", "conference room"}
+    says = [
+        Say(0, 0.2, "lounge", "down", "hallway"),
+        Say(5, 0.6, "lounge", "behind", "robot"),
+        Say(6, 0.1, "elevator lobby", "down", "hallway"),
+    ]
+    return TourPlan("seed000_office", world, stops, tagged, says)
+
+
+def _chair_in_hall(world, xy) -> bool:
+    r = world.room_at(float(xy[0]), float(xy[1]))
+    return r is not None and r.type == "corridor"
+
+
+def procedural_tour(seed: int, n_rooms: int = 8, n_described: int = 3) -> TourPlan:
+    """A tour of procedural floor ``seed``: ``n_rooms`` rooms visited in a random order
+    (roughly along the hallway and back), ``n_described`` of them described from afar with a
+    relation true at that moment, the others tagged."""
+    world = procedural_world(seed)
+    rng = np.random.default_rng(seed + 7919)
+    rooms = [r for r in world.rooms.values() if r.type != "corridor"]
+    pick = [rooms[i] for i in rng.choice(len(rooms), size=min(n_rooms, len(rooms)), replace=False)]
+    pick.sort(key=lambda r: r.centroid[0] + rng.normal(0, 6))
+    if rng.random() < 0.5:  # out along one side, back along the other
+        pick = [r for r in pick if r.centroid[1] < world.start.y] + [
+            r for r in reversed(pick) if r.centroid[1] >= world.start.y
+        ]
+    names = [r.name for r in pick]
+    described = set(rng.choice(names[1:], size=min(n_described, len(names) - 1), replace=False))
+    plan = TourPlan(
+        f"procedural_{seed}", world, list(names), {n for n in names if n not in described}
+    )
+    return plan
+
+
+def _path(world, start: Pose2D, stops) -> tuple[np.ndarray, list[int]]:
+    """Dense path (0.25 m steps, K×2) and the index where each stop's leg begins."""
+    pts = [np.array([start.x, start.y])]
+    begins = []
+    cur = (start.x, start.y)
+    for s in stops:
+        goal = world.rooms[s].goal if isinstance(s, str) else (float(s[0]), float(s[1]))
+        leg = world.plan(cur, goal, clearance=0.4)
+        begins.append(len(pts) - 1)
+        for a, b in zip(leg[:-1], leg[1:], strict=True):
+            n = max(1, int(np.hypot(*(b - a)) / 0.25))
+            for t in np.linspace(0, 1, n + 1)[1:]:
+                pts.append(a + t * (b - a))
+        cur = goal
+    return np.array(pts), begins
+
+
+def _auto_says(plan: TourPlan, path: np.ndarray, begins: list[int], rng) -> list[Say]:
+    """Descriptions of the untagged rooms, each said at a path point where it is distant
+    (> 8 m) and a relation holds: "down the hallway" from the hallway when true, else the
+    direction that holds, else "away"."""
+    world = plan.world
+    says = []
+    for s in plan.stops:
+        if not isinstance(s, str) or s in plan.tagged:
+            continue
+        f = np.array(world.rooms[s].centroid)
+        options = []
+        for k in range(0, len(path) - 1, 4):
+            d = float(np.hypot(*(path[k] - f)))
+            if d < 8.0 or d > 30.0:
+                continue
+            options.append(k)
+        if not options:
+            continue
+        k = int(options[int(rng.integers(len(options)))])
+        nxt = path[min(k + 1, len(path) - 1)]
+        chair = Pose2D(path[k][0], path[k][1], math.atan2(*(nxt - path[k])[::-1]))
+        if _chair_in_hall(world, path[k]) and truth_relation(world, s, "down", "hallway", chair):
+            rel, lm = "down", "hallway"
+        else:
+            rel, lm = "away", "robot"
+            for r in ("behind", "front", "left", "right"):
+                if truth_relation(world, s, r, "robot", chair):
+                    rel = r
+                    break
+        stop = max(i for i, b in enumerate(begins) if b <= k)
+        end = begins[stop + 1] if stop + 1 < len(begins) else len(path)
+        frac = (k - begins[stop]) / max(1, end - begins[stop])
+        says.append(Say(stop, frac, s, rel, lm))
+    return says
+
+
+@dataclass
+class TourResult:
+    """Per description: figure, entropies (nats) and top-1 without/with questions, questions
+    asked; label accuracies; timings (s)."""
+
+    name: str
+    rows: list[dict] = field(default_factory=list)
+    label_acc: dict[str, float] = field(default_factory=dict)
+    graph_times: list[float] = field(default_factory=list)
+    select_times: list[float] = field(default_factory=list)
+
+
+def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -> TourResult:
+    """Drive ``plan``; see the module docstring."""
+    from ..questions.plugin import QuestionsPlugin
+
+    world = plan.world
+    start = plan.start or world.start
+    path, begins = _path(world, start, plan.stops)
+    rng = np.random.default_rng(seed)
+    says = plan.says or _auto_says(plan, path, begins, np.random.default_rng(seed + 1))
+    grounding = GroundingPlugin(config)
+    grounding.rng = rng
+    questions = QuestionsPlugin(config, grounding=grounding)
+    answer_rng = np.random.default_rng(seed + 2)
+    said_at = {}
+    for s in says:
+        end = begins[s.stop + 1] if s.stop + 1 < len(begins) else len(path)
+        said_at.setdefault(int(begins[s.stop] + s.fraction * (end - begins[s.stop])), []).append(s)
+    tagged_done: set[str] = set()
+    fig_of: dict[int, str] = {}
+    t = 0.0
+    for k in range(len(path)):
+        xy = path[k]
+        nxt = (
+            path[min(k + 1, len(path) - 1)]
+            if k + 1 < len(path)
+            else path[k] + (path[k] - path[k - 1])
+        )
+        pose = Pose2D(float(xy[0]), float(xy[1]), math.atan2(nxt[1] - xy[1], nxt[0] - xy[0]))
+        t += 0.25
+        added = False
+        g = grounding.graph
+        if (
+            g is None
+            or g._last_xy is None
+            or math.hypot(xy[0] - g._last_xy[0], xy[1] - g._last_xy[1]) >= 1.0
+        ):
+            added = grounding.observe_profile(t, pose, cast_profile(world, pose.x, pose.y))
+        room = world.room_at(pose.x, pose.y)
+        if added and room is not None and grounding.graph is not None:
+            label = room.name if room.type != "corridor" else "hallway"
+            if (label in plan.tagged or label == "hallway") and label not in tagged_done:
+                inside = np.mean([world.room_at(*grounding.graph._xy[-1]) is room])
+                if inside:
+                    tagged_done.add(label)
+                    grounding.add_tag(label)
+        for s in said_at.get(k, []):
+            did = grounding.describe(SpatialDescription(s.figure, s.relation, s.landmark, t, pose))
+            fig_of[did] = s.figure
+        if k % 4 == 0 and grounding.graph is not None:
+            q = questions.select(t, pose)
+            if q is not None:
+                ans = truth_answer(
+                    world, q.figure, q.relation, q.landmark, pose, answer_rng, wrong_rate
+                )
+                questions.answer(q, ans, t)
+                t += 4.0  # the chair waits for the answer (stay-in-place)
+    return _score(plan, grounding, questions, fig_of)
+
+
+def _truth_rooms(world, graph, regions) -> list[str]:
+    out = []
+    for pts in regions.points:
+        names = []
+        for x, y in pts:
+            r = world.room_at(float(x), float(y))
+            names.append("" if r is None else ("hallway" if r.type == "corridor" else r.name))
+        out.append(Counter(names).most_common(1)[0][0])
+    return out
+
+
+def _score(plan: TourPlan, grounding: GroundingPlugin, questions, fig_of) -> TourResult:
+    res = TourResult(plan.name)
+    world = plan.world
+    graph = grounding.graph
+    res.graph_times = list(grounding.timings)
+    res.select_times = list(questions.timings)
+    if graph is None:
+        return res
+    best = graph.best()
+    saved = {d.id: list(d.answers) for d in grounding.descriptions.values()}
+    settings = {}
+    for mode in ("q", "noq"):
+        for d in grounding.descriptions.values():
+            d.answers = saved[d.id] if mode == "q" else []
+        regions, dists = grounding.particle_groundings(best)
+        truth = _truth_rooms(world, graph, regions)
+        settings[mode] = (regions, dists, truth, grounding.region_labels())
+    for d in grounding.descriptions.values():
+        d.answers = saved[d.id]
+    for did, fig in fig_of.items():
+        row = {"tour": plan.name, "figure": fig, "description": grounding.descriptions[did].sdc.relation,
+               "questions": grounding.descriptions[did].asked}  # fmt: skip
+        for mode in ("noq", "q"):
+            regions, dists, truth, _ = settings[mode]
+            p = dists.get(did)
+            if p is None:
+                row[f"H_{mode}"], row[f"top1_{mode}"] = float("nan"), 0.0
+                continue
+            row[f"H_{mode}"] = entropy(p)
+            row[f"top1_{mode}"] = float(truth[int(np.argmax(p))] == fig)
+        res.rows.append(row)
+    named = set(plan.tagged) | set(fig_of.values()) | {"hallway"}
+    for mode, key in (("q", "questions"), ("noq", "language")):
+        regions, _, truth, labels = settings[mode]
+        idx = [k for k in range(len(regions)) if truth[k] in named]
+        ok = [labels[int(regions.ids[k])] == truth[k] for k in idx]
+        res.label_acc[key] = float(np.mean(ok)) if ok else float("nan")
+    regions, _, truth, _ = settings["q"]
+    idx = [k for k in range(len(regions)) if truth[k] in named]
+    none_labels = [
+        "hallway" if regions.type_prob("corridor")[k] > 0.5 else "" for k in range(len(regions))
+    ]
+    res.label_acc["none"] = (
+        float(np.mean([none_labels[k] == truth[k] for k in idx])) if idx else float("nan")
+    )
+    return res
+
+
+def _summary(results: list[TourResult], prefix: str = "") -> dict[str, float]:
+    rows = [r for res in results for r in res.rows]
+    out: dict[str, float] = {}
+    if not rows:
+        return out
+    out[f"{prefix}descriptions"] = float(len(rows))
+    out[f"{prefix}ground_top1_q"] = float(np.mean([r["top1_q"] for r in rows]))
+    out[f"{prefix}ground_top1_noq"] = float(np.mean([r["top1_noq"] for r in rows]))
+    out[f"{prefix}questions_per_description"] = float(np.mean([r["questions"] for r in rows]))
+    out[f"{prefix}entropy_noq"] = float(np.nanmean([r["H_noq"] for r in rows]))
+    out[f"{prefix}entropy_q"] = float(np.nanmean([r["H_q"] for r in rows]))
+    for key in ("none", "language", "questions"):
+        vals = [res.label_acc.get(key, float("nan")) for res in results]
+        out[f"{prefix}label_acc_{key}"] = float(np.nanmean(vals))
+    return out
+
+
+def _timing(results: list[TourResult]) -> dict[str, float]:
+    g = np.array([t for r in results for t in r.graph_times]) * 1000
+    s = np.array([t for r in results for t in r.select_times]) * 1000
+    out = {}
+    if len(g):
+        out["graph_update_ms_median"] = float(np.median(g))
+        out["graph_update_ms_p99"] = float(np.percentile(g, 99))
+    if len(s):
+        out["question_select_ms_median"] = float(np.median(s))
+        out["question_select_ms_p99"] = float(np.percentile(s, 99))
+    return out
+
+
+def grounding_bench(
+    quick: bool = False, config: dict | None = None, verbose: bool = False
+) -> dict[str, float]:
+    """The issue-9 figures (``tourguide bench`` STANDALONE entry "grounding").
+
+    Seed 000's three descriptions in the office (entropies per description), then
+    procedural tours (30; 6 with ``quick``) with truthful answers and with 10% wrong ones.
+    """
+    from ...config import default_config
+
+    cfg = config or default_config()
+    out: dict[str, float] = {}
+    t0 = _time.perf_counter()
+    office = run_tour(seed000_office(), cfg, seed=0)
+    for i, r in enumerate(office.rows):
+        out[f"seed000_{i + 1}_entropy_noq"] = r["H_noq"]
+        out[f"seed000_{i + 1}_entropy_q"] = r["H_q"]
+        out[f"seed000_{i + 1}_questions"] = float(r["questions"])
+        out[f"seed000_{i + 1}_top1_q"] = r["top1_q"]
+    if verbose:
+        for r in office.rows:
+            print(r)
+    n = 6 if quick else 30
+    truthful, noisy = [], []
+    for s in range(n):
+        plan = procedural_tour(100 + s)
+        truthful.append(run_tour(plan, cfg, seed=s))
+        noisy.append(run_tour(plan, cfg, seed=s, wrong_rate=0.1))
+        if verbose:
+            for r in truthful[-1].rows:
+                print(r)
+            print(truthful[-1].label_acc)
+    out.update(_summary(truthful))
+    out.update(_summary(noisy, prefix="noisy10_"))
+    out.update(_timing([office] + truthful))
+    out["tours"] = float(n)
+    out["wall_s"] = _time.perf_counter() - t0
+    return out
+
+
+def scene_bench(quick: bool = False) -> dict[str, float]:
+    """Accuracy of the laser scene classifier on held-out procedural floors (seeds 500+)."""
+    from .scene import default_classifier, sample_training_data
+
+    clf = default_classifier()
+    rng = np.random.default_rng(500)
+    worlds = [procedural_world(500 + i) for i in range(3 if quick else 10)]
+    prof, types = sample_training_data(worlds, 8, rng)
+    out = {"scene_accuracy": clf.accuracy(prof, types), "scene_samples": float(len(types))}
+    for t in ("corridor", "room", "open"):
+        m = types == t
+        if m.any():
+            pred = np.array(["corridor", "room", "open"])[np.argmax(clf.predict_proba(prof[m]), 1)]
+            out[f"scene_recall_{t}"] = float(np.mean(pred == t))
+    return out

@@ -1,0 +1,239 @@
+"""Grounding spatial description clauses over a set of regions (seed 000 §IV.B, Eqs. 1-3, 9).
+
+A description "F is SR L" (figure F, spatial relation SR, landmark L) grounds to a
+distribution over which region is F:
+
+- Eq. 1, the landmark: p(γ_l = R_j) = p(φ^l_Rj = T) / Σ_j p(φ^l_Rj = T), where
+  p(φ^l_Rj = T) is the probability that region R_j carries the label L (from the region's
+  label distribution; for type words such as "hallway", its type distribution). Egocentric
+  landmarks ("robot", "guide") are the chair's pose when the words were said.
+- Eq. 2, the figure likelihood marginalized over landmarks:
+  p(φ^f_Ri = T) = Σ_j p(φ^f_Ri = T | γ_l = R_j, SR) p(γ_l = R_j), with the relation models of
+  ``relations.py``, times a compatibility factor: a region whose label (from tags) is
+  already another place, or a hallway when F is not one, is unlikely to be F.
+- Eq. 9, answers: each (question, answer) pair multiplies p(z | a, R_i) in.
+- Eq. 3: normalize over the candidate regions.
+
+Entropies are in nats (seed 000 Table I prints −H).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...robot.messages import Pose2D
+from .relations import Axis, RelationParams, landmark_frame, relation_likelihood
+
+__all__ = [
+    "EGOCENTRIC",
+    "CORRIDOR_WORDS",
+    "RegionSet",
+    "Answer",
+    "AnswerModel",
+    "landmark_distribution",
+    "relation_to_landmark",
+    "figure_likelihood",
+    "ground",
+    "entropy",
+]
+
+#: Landmark words that mean the chair (descriptions are in the robot's frame, seed 000 fn. 2).
+EGOCENTRIC = {"robot", "guide", "me", "you", "us"}
+#: Labels that are region types rather than names: they ground through the type distribution.
+CORRIDOR_WORDS = {"hallway", "hall", "corridor"}
+TYPE_WORDS = {"hallway": "corridor", "hall": "corridor", "corridor": "corridor"}
+
+
+@dataclass
+class RegionSet:
+    """The regions of one semantic-graph sample, as the grounding sees them.
+
+    ``ids`` (K ints), ``centroids`` (K×2 m, map frame), ``points`` (per region the node
+    positions, n×2), ``labels`` (per region a dict label → evidence weight from *tags*),
+    ``described`` (per region label → grounding mass from descriptions), ``types`` (K×T
+    probabilities over ``type_names``).
+    """
+
+    ids: np.ndarray
+    centroids: np.ndarray
+    points: list[np.ndarray]
+    labels: list[dict[str, float]]
+    types: np.ndarray
+    type_names: tuple[str, ...]
+    described: list[dict[str, float]] = field(default_factory=list)
+    _axes: dict[int, Axis] = field(default_factory=dict, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def index(self, region_id: int) -> int:
+        return int(np.flatnonzero(self.ids == region_id)[0])
+
+    def axis(self, k: int) -> Axis:
+        """The principal axis of region k's nodes (cached)."""
+        if k not in self._axes:
+            self._axes[k] = Axis.from_points(self.points[k])
+        return self._axes[k]
+
+    def type_prob(self, type_name: str) -> np.ndarray:
+        if type_name not in self.type_names or len(self) == 0:
+            return np.zeros(len(self))
+        return self.types[:, self.type_names.index(type_name)]
+
+    def tag_label_prob(self, label: str, prior: float = 1.0) -> np.ndarray:
+        """p(label(R) = ``label``) from tags: evidence / (total evidence + ``prior``)."""
+        out = np.zeros(len(self))
+        for k, ev in enumerate(self.labels):
+            tot = sum(ev.values())
+            if tot > 0:
+                out[k] = ev.get(label, 0.0) / (tot + prior)
+        return out
+
+    def label_prob(self, label: str, prior: float = 1.0) -> np.ndarray:
+        """p(label(R) = ``label``) from tags, descriptions and (for type words) types."""
+        out = np.zeros(len(self))
+        for k in range(len(self)):
+            ev = dict(self.labels[k])
+            if self.described:
+                for lab, m in self.described[k].items():
+                    ev[lab] = ev.get(lab, 0.0) + m
+            tot = sum(ev.values())
+            if tot > 0:
+                out[k] = ev.get(label, 0.0) / (tot + prior)
+        type_name = TYPE_WORDS.get(label)
+        if type_name is not None:
+            out = np.maximum(out, self.type_prob(type_name))
+        return out
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A question and its answer: the ``relation``, the ``landmark`` ("robot" or a label),
+    the chair's ``pose`` when asked (map frame) and the ``answer`` ("yes", "no", "invalid")."""
+
+    relation: str
+    landmark: str
+    pose: Pose2D
+    answer: str
+
+
+@dataclass
+class AnswerModel:
+    """p(z | a, R) of Eq. 9: a guide answers "invalid" with probability ``invalid_rate`` and
+    otherwise says the truth with probability 1 − ``error_rate``: p(yes | a, R) =
+    (1 − ι)(ε + (1 − 2ε) r(R)) with r the relation model."""
+
+    error_rate: float = 0.1
+    invalid_rate: float = 0.05
+
+    def likelihood(self, answer: str, r: np.ndarray) -> np.ndarray:
+        e, inv = self.error_rate, self.invalid_rate
+        if answer == "yes":
+            return (1 - inv) * (e + (1 - 2 * e) * r)
+        if answer == "no":
+            return (1 - inv) * (e + (1 - 2 * e) * (1 - r))
+        return np.full_like(np.asarray(r, dtype=float), inv)
+
+
+def landmark_distribution(regions: RegionSet, landmark: str) -> np.ndarray:
+    """Eq. 1: p(γ_l = R_j) for every region (zeros when no region can be the landmark)."""
+    phi = regions.label_prob(landmark)
+    s = float(phi.sum())
+    return phi / s if s > 0 else phi
+
+
+def relation_to_landmark(
+    regions: RegionSet,
+    relation: str,
+    landmark: str,
+    pose: Pose2D,
+    params: RelationParams,
+    exclude_self: bool = True,
+) -> tuple[np.ndarray, bool]:
+    """Eq. 2 without the compatibility factor: for each region R_i the likelihood that the
+    relation holds with the landmark, marginalized over the landmark's grounding.
+
+    ``pose`` is the chair's pose when the words were said. Returns (likelihoods, grounded):
+    ``grounded`` is False when the landmark has no candidate region yet (the description
+    stays pending)."""
+    n = len(regions)
+    if n == 0:
+        return np.zeros(0), False
+    fig = regions.centroids
+    if landmark in EGOCENTRIC:
+        return relation_likelihood(relation, fig, pose, params, viewer=pose), True
+    p_l = landmark_distribution(regions, landmark)
+    if p_l.sum() <= 0:
+        return np.zeros(n), False
+    out = np.zeros(n)
+    for j in np.flatnonzero(p_l > 1e-3):
+        cj = regions.centroids[j]
+        axis = regions.axis(j) if relation in ("down", "across") else None
+        if relation == "down":
+            ref = pose
+        else:
+            ref = landmark_frame(pose, (cj[0], cj[1]))
+        r = relation_likelihood(relation, fig, ref, params, axis=axis, viewer=pose)
+        if exclude_self:
+            r = r.copy()
+            r[j] = 0.0
+        out += p_l[j] * r
+    return out, True
+
+
+def figure_likelihood(
+    regions: RegionSet,
+    figure: str,
+    relation: str,
+    landmark: str,
+    pose: Pose2D,
+    params: RelationParams,
+) -> tuple[np.ndarray, bool]:
+    """Eq. 2 with the compatibility factor (module docstring); (likelihoods, grounded)."""
+    lik, ok = relation_to_landmark(regions, relation, landmark, pose, params)
+    if not ok:
+        return lik, False
+    compat = np.ones(len(regions))
+    for k, ev in enumerate(regions.labels):
+        tot = sum(ev.values())
+        if tot > 0:
+            other = (tot - ev.get(figure, 0.0)) / (tot + 1.0)
+            compat[k] = 1.0 - other
+    if figure not in CORRIDOR_WORDS:
+        compat *= 1.0 - 0.9 * regions.type_prob("corridor")
+    return lik * compat, True
+
+
+def ground(
+    regions: RegionSet,
+    figure: str,
+    relation: str,
+    landmark: str,
+    pose: Pose2D,
+    params: RelationParams,
+    answers: list[tuple[Answer, np.ndarray]] | None = None,
+) -> np.ndarray | None:
+    """Eqs. 2, 9 and 3: the normalized distribution over regions of the figure, with the
+    answer likelihoods (``answers``: (answer, p(z | a, R_i) per region)) multiplied in.
+    None while the description cannot be grounded (no landmark or no candidate)."""
+    lik, ok = figure_likelihood(regions, figure, relation, landmark, pose, params)
+    if not ok:
+        return None
+    for _ans, like in answers or []:
+        lik = lik * like
+    s = float(lik.sum())
+    if s <= 1e-12:
+        return None
+    return lik / s
+
+
+def entropy(p: np.ndarray) -> float:
+    """Shannon entropy (nats) of a distribution (zeros ignored)."""
+    q = np.asarray(p, dtype=float)
+    q = q[q > 0]
+    if len(q) == 0:
+        return 0.0
+    q = q / q.sum()
+    return float(-(q * np.log(q)).sum())

@@ -1,0 +1,286 @@
+"""The grounding plug-in: semantic graph from the frames, descriptions, answers, groundings.
+
+Hooks: ``tourguide_session_start`` (read ``[grounding]``, take the session's generator),
+``tourguide_frame_processed`` (a node every ``node_spacing`` m with the scans' range
+profile), ``tourguide_event_raised`` (TAG_RECORDED place labels become egocentric language
+observations on the nearest node), ``tourguide_grounding_describe`` and
+``tourguide_grounding_distribution``. The question plug-in reads the same state through
+``grounding_for(body)`` (the plug-ins of one session share its body).
+
+Groundings are computed per particle and cached by the particle's version: they are
+re-evaluated whenever the particle's regions change (a split, a merge, a resampling, moved
+nodes), a tag arrives or an answer is integrated. A description whose landmark or figure
+has no candidate region yet stays pending (``None``) until one appears.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...robot.messages import Event, EventKind, LaserScan, Pose2D, SpatialDescription
+from ..manager import hookimpl
+from .grounding import Answer, AnswerModel, RegionSet, entropy, ground, relation_to_landmark
+from .relations import RelationParams
+from .scene import PROFILE_BINS, profile_from_points
+from .semantic_graph import GraphParams, Particle, SemanticGraph
+
+__all__ = ["Description", "GroundingPlugin", "make_plugin", "grounding_for", "profile_from_scans"]
+
+_BY_BODY: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def grounding_for(body: Any) -> GroundingPlugin | None:
+    """The grounding plug-in of the session whose body is ``body`` (None if none started)."""
+    try:
+        return _BY_BODY.get(body)
+    except TypeError:
+        return None
+
+
+@dataclass
+class Description:
+    """A recorded description: its ``id``, the clause, the answers to questions about it,
+    how many questions were asked about it and when the last was (s)."""
+
+    id: int
+    sdc: SpatialDescription
+    answers: list[Answer] = field(default_factory=list)
+    asked: int = 0
+    last_asked: float | None = None
+
+    @property
+    def pose(self) -> Pose2D:
+        return self.sdc.pose or Pose2D()
+
+
+def profile_from_scans(pose: Pose2D, scans: tuple[LaserScan, ...], max_range: float) -> np.ndarray:
+    """The range profile (map-frame bearings) around the chair at ``pose`` from its scans."""
+    pts = [s.points_robot() for s in scans]
+    if not pts:
+        return np.full(PROFILE_BINS, max_range)
+    robot = np.vstack(pts)
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    rel = robot @ np.array([[c, s], [-s, c]])  # rotate robot-frame points to map axes
+    return profile_from_points(rel, max_range)
+
+
+class GroundingPlugin:
+    """Semantic graph + SDC grounding (see the module docstring)."""
+
+    def __init__(self, config: dict[str, Any], classify=None):
+        section = dict(config.get("grounding", {}))
+        self.section = section
+        self.enabled = bool(section.get("enabled", True))
+        self.graph_params = GraphParams.from_config(section)
+        self.relation_params = RelationParams.from_config(section)
+        self.answer_model = AnswerModel(
+            float(section.get("answer_error_rate", 0.1)),
+            float(section.get("answer_invalid_rate", 0.05)),
+        )
+        self.max_range = float(section.get("max_range", 30.0))
+        self._classify = classify
+        self.rng = np.random.default_rng(int(config.get("loop", {}).get("seed", 0)))
+        self.graph: SemanticGraph | None = None
+        self.descriptions: dict[int, Description] = {}
+        self._next_id = 1
+        self._cache: dict[int, tuple[Particle, tuple, RegionSet, dict[int, np.ndarray | None]]] = {}
+        self.pending_tags: list[tuple[str, float | None, float | None]] = []
+        self.timings: list[float] = []
+
+    # ------------------------------------------------------------------ set-up
+    def _ensure_graph(self) -> SemanticGraph:
+        if self.graph is None:
+            classify = self._classify
+            if classify is None:
+                from .scene import default_classifier
+
+                classify = default_classifier().predict_proba
+            self.graph = SemanticGraph(self.graph_params, classify, self.rng)
+        return self.graph
+
+    @hookimpl
+    def tourguide_session_start(self, config, clock, rng, body) -> None:
+        self.rng = rng
+        if self.graph is not None:
+            self.graph.rng = rng
+        try:
+            _BY_BODY[body] = self
+        except TypeError:  # a body that cannot be weakly referenced: no sharing
+            pass
+
+    # ------------------------------------------------------------------ observations
+    def observe(self, time: float, pose: Pose2D, scans: tuple[LaserScan, ...]) -> bool:
+        """One pose (map frame) and its scans; adds a node every ``node_spacing`` m.
+        Returns True when a node was added."""
+        if not self.enabled:
+            return False
+        graph = self._ensure_graph()
+        last = graph._last_xy
+        if (
+            last is not None
+            and math.hypot(pose.x - last[0], pose.y - last[1]) < graph.params.node_spacing
+        ):
+            return False
+        return self.observe_profile(time, pose, profile_from_scans(pose, scans, self.max_range))
+
+    def observe_profile(self, time: float, pose: Pose2D, profile: np.ndarray) -> bool:
+        """Like ``observe`` with the node's range profile already computed."""
+        import time as _t
+
+        graph = self._ensure_graph()
+        t0 = _t.perf_counter()
+        node = graph.maybe_add_node(time, pose, profile)
+        if node is not None:
+            while self.pending_tags:
+                self.add_tag(*self.pending_tags.pop(0))
+            self.timings.append(_t.perf_counter() - t0)
+        return node is not None
+
+    @hookimpl
+    def tourguide_frame_processed(self, frame, tracking, slam) -> None:
+        pose = slam.pose if slam is not None else frame.odometry.pose
+        scans = tracking.scans_without_guide if tracking is not None else frame.scans
+        self.observe(frame.time, pose, tuple(scans or frame.scans))
+
+    def add_tag(self, label: str, x: float | None = None, y: float | None = None) -> None:
+        """An egocentric label at map point (x, y) (default: the chair's newest node)."""
+        graph = self._ensure_graph()
+        if graph.add_tag(label, x, y) is None:
+            self.pending_tags.append((label, x, y))
+
+    @hookimpl
+    def tourguide_event_raised(self, event: Event) -> None:
+        if event.kind != EventKind.TAG_RECORDED or event.data.get("kind", "place") != "place":
+            return
+        pose = event.data.get("pose")
+        if pose is not None:
+            self.add_tag(event.message, float(pose[0]), float(pose[1]))
+        else:
+            self.add_tag(event.message)
+
+    # ------------------------------------------------------------------ descriptions
+    def describe(self, description: SpatialDescription) -> int:
+        did = self._next_id
+        self._next_id += 1
+        self.descriptions[did] = Description(did, description)
+        return did
+
+    @hookimpl
+    def tourguide_grounding_describe(self, description: SpatialDescription) -> int | None:
+        return self.describe(description) if self.enabled else None
+
+    def add_answer(self, description_id: int, answer: Answer, time: float) -> None:
+        """Integrate a question's answer into a description's grounding (Eq. 9)."""
+        d = self.descriptions[description_id]
+        d.answers.append(answer)
+
+    # ------------------------------------------------------------------ groundings
+    def particle_groundings(self, p: Particle) -> tuple[RegionSet, dict[int, np.ndarray | None]]:
+        """The regions of particle ``p`` and each description's distribution over them
+        (None: pending), recomputed only when something they depend on changed."""
+        graph = self._ensure_graph()
+        key = (
+            p.version,
+            len(graph.nodes),
+            tuple((d.id, len(d.answers)) for d in self.descriptions.values()),
+        )
+        hit = self._cache.get(id(p))
+        if hit is not None and hit[0] is p and hit[1] == key:
+            return hit[2], hit[3]
+        regions = graph.region_set(p)
+        out: dict[int, np.ndarray | None] = {}
+        for d in self.descriptions.values():
+            out[d.id] = self._ground(regions, d)
+        # the semantic layer: a grounded figure lends its label to the regions (landmarks of
+        # other descriptions use it), then ground again once with those labels
+        regions.described = [dict() for _ in range(len(regions))]
+        for d in self.descriptions.values():
+            dist = out[d.id]
+            if dist is not None:
+                for k, m in enumerate(dist):
+                    regions.described[k][d.sdc.figure] = regions.described[k].get(
+                        d.sdc.figure, 0.0
+                    ) + float(m)
+        for d in self.descriptions.values():
+            out[d.id] = self._ground(regions, d)
+        self._cache[id(p)] = (p, key, regions, out)
+        if len(self._cache) > 4 * len(graph.particles):
+            live = {id(q) for q in graph.particles}
+            self._cache = {k: v for k, v in self._cache.items() if k in live}
+        return regions, out
+
+    def answer_likelihoods(
+        self, regions: RegionSet, answers: list[Answer]
+    ) -> list[tuple[Answer, np.ndarray]]:
+        """p(z | a, R_i) for each stored answer, from the current geometry (Eq. 9)."""
+        out = []
+        for a in answers:
+            r, ok = relation_to_landmark(
+                regions, a.relation, a.landmark, a.pose, self.relation_params
+            )
+            if not ok:
+                continue
+            out.append((a, self.answer_model.likelihood(a.answer, r)))
+        return out
+
+    def _ground(self, regions: RegionSet, d: Description) -> np.ndarray | None:
+        s = d.sdc
+        return ground(
+            regions,
+            s.figure,
+            s.relation,
+            s.landmark,
+            d.pose,
+            self.relation_params,
+            self.answer_likelihoods(regions, d.answers),
+        )
+
+    def distribution(self, description_id: int) -> dict[int, float] | None:
+        """The best particle's distribution of the description over region ids."""
+        if description_id not in self.descriptions or self.graph is None:
+            return None
+        regions, out = self.particle_groundings(self.graph.best())
+        dist = out.get(description_id)
+        if dist is None:
+            return None
+        return {int(rid): float(pr) for rid, pr in zip(regions.ids, dist, strict=True)}
+
+    @hookimpl
+    def tourguide_grounding_distribution(self, description_id: int) -> dict[int, float] | None:
+        return self.distribution(description_id)
+
+    def entropy(self, description_id: int) -> float | None:
+        dist = self.distribution(description_id)
+        return None if dist is None else entropy(np.array(list(dist.values())))
+
+    def region_labels(self, min_mass: float = 0.5) -> dict[int, str]:
+        """The final semantic map's label of each region of the best particle: the label with
+        the most evidence (tags count 1, a description its grounding mass) when that reaches
+        ``min_mass``; else "hallway" when the region is classified a corridor; else ""."""
+        if self.graph is None or not self.graph.nodes:
+            return {}
+        regions, _ = self.particle_groundings(self.graph.best())
+        out = {}
+        for k, rid in enumerate(regions.ids):
+            ev = dict(regions.labels[k])
+            for lab, m in (regions.described[k] if regions.described else {}).items():
+                ev[lab] = ev.get(lab, 0.0) + m
+            label = ""
+            if ev:
+                lab, m = max(ev.items(), key=lambda kv: kv[1])
+                if m >= min_mass:
+                    label = lab
+            if not label and regions.type_prob("corridor")[k] > 0.5:
+                label = "hallway"
+            out[int(rid)] = label
+        return out
+
+
+def make_plugin(config: dict[str, Any]) -> GroundingPlugin:
+    """The default grounding plug-in (``[grounding]`` of the configuration)."""
+    return GroundingPlugin(config)

@@ -1,0 +1,381 @@
+"""The semantic graph and the particle filter over its topology (seed 000 §IV.A, Algorithm 1).
+
+Nodes. The chair's trajectory is sampled every ``node_spacing`` m (1 m). A node keeps its
+map-frame pose, its range profile (``scene.profile_from_points``: what the lidars saw around
+it), the scene classifier's type probabilities and the place labels the guide gave there
+(egocentric tags: "we are in the kitchen").
+
+Regions. Each particle segments the nodes online. The newest nodes form the *open* region;
+when a node arrives, the last ``window`` nodes of the open region are split in two by
+spectral clustering (the sign of the Fiedler vector of the normalized Laplacian) of the
+co-visibility similarity
+
+    W_ij = v_ij · exp(−d_ij / visibility_scale),  v_ij = ½ (sees(i→j) + sees(j→i)),
+
+where node i sees node j when i's profile in the bearing of j reaches j (line of sight). The
+part without the newest node is detached as a closed region with probability
+σ((ncut_threshold − ncut) / ncut_softness) (normalized cut of the split) when both parts have
+at least ``min_region_nodes`` nodes; the newest part stays open. Each step the open region
+is also merged into a closed region that it sees well (mean co-visibility of its nodes with
+that region's nodes within 8 m above ``merge_threshold``, again sampled): revisiting the
+hallway after a room re-joins the hallway region. Splits and merges are drawn from the
+session's generator, so particles are different topology samples (Algorithm 1, 1a-1c).
+Region edges join regions split apart or visited one after the other.
+
+Weights (Algorithm 1, 4; 2). A particle's log-likelihood is the semantic evidence for its
+segmentation: per region, the Dirichlet-multinomial marginal likelihood of its nodes'
+classified types (coherent regions score high), and a penalty ``log(conflict_penalty)``
+for each extra distinct label tagged inside one region. Weights are multiplied by the change
+of that likelihood, normalized, and resampled (systematic) when the effective sample size
+falls below half the particles.
+
+Poses. The particles share the pose estimate SLAM gives (``slam.pose`` per frame); node
+poses are not re-sampled per particle (a loop closure moves them for all particles).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+from scipy.special import gammaln
+from threadpoolctl import threadpool_limits
+
+from ...robot.messages import Pose2D
+from .grounding import RegionSet
+from .relations import sigmoid
+from .scene import PROFILE_BINS, TYPE_NAMES
+
+__all__ = ["GraphParams", "Node", "Particle", "SemanticGraph"]
+
+
+@dataclass
+class GraphParams:
+    """Semantic graph parameters (the ``[grounding]`` keys of the same names)."""
+
+    node_spacing: float = 1.0
+    particles: int = 10
+    window: int = 30
+    min_region_nodes: int = 3
+    ncut_threshold: float = 0.35
+    ncut_softness: float = 0.05
+    merge_threshold: float = 0.6
+    merge_softness: float = 0.05
+    visibility_scale: float = 25.0
+    conflict_penalty: float = 0.05
+
+    @classmethod
+    def from_config(cls, section: dict[str, Any]) -> GraphParams:
+        out = {}
+        for f in fields(cls):
+            if f.name in section:
+                out[f.name] = (
+                    int(section[f.name]) if f.type in ("int", int) else float(section[f.name])
+                )
+        return cls(**out)
+
+
+@dataclass
+class Node:
+    """A trajectory node: ``id``, ``time`` (s), map-frame ``pose``, range ``profile``
+    (PROFILE_BINS m), ``types`` (probabilities over TYPE_NAMES) and place ``tags``."""
+
+    id: int
+    time: float
+    pose: Pose2D
+    profile: np.ndarray
+    types: np.ndarray
+    tags: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Particle:
+    """One semantic-graph sample: node → region, region → nodes, the open region, edges,
+    its log-likelihood and weight, and ``version`` (bumped when its regions change)."""
+
+    region_of: list[int] = field(default_factory=list)
+    regions: dict[int, list[int]] = field(default_factory=dict)
+    open_region: int = -1
+    edges: set[tuple[int, int]] = field(default_factory=set)
+    next_id: int = 1
+    log_lik: float = 0.0
+    weight: float = 1.0
+    version: int = 0
+
+
+class SemanticGraph:
+    """Nodes shared by all particles, and the particles (see the module docstring).
+
+    ``classify(profiles) -> M×T`` gives type probabilities (the scene classifier);
+    ``rng`` is the session's generator.
+    """
+
+    def __init__(self, params: GraphParams, classify, rng: np.random.Generator):
+        self.params = params
+        self.classify = classify
+        self.rng = rng
+        self.nodes: list[Node] = []
+        self._xy = np.zeros((0, 2))
+        self._profiles = np.zeros((0, PROFILE_BINS))
+        self.particles = [Particle() for _ in range(max(1, int(params.particles)))]
+        for p in self.particles:
+            p.weight = 1.0 / len(self.particles)
+        self._last_xy: tuple[float, float] | None = None
+        self.pending_tags: list[tuple[float, str]] = []
+
+    # ------------------------------------------------------------------ nodes
+    def maybe_add_node(self, time: float, pose: Pose2D, profile: np.ndarray) -> Node | None:
+        """Add a node when the chair moved ``node_spacing`` m since the last one (or for the
+        first pose); returns it, or None."""
+        if self._last_xy is not None:
+            if (
+                math.hypot(pose.x - self._last_xy[0], pose.y - self._last_xy[1])
+                < self.params.node_spacing
+            ):
+                return None
+        return self.add_node(time, pose, profile)
+
+    def add_node(self, time: float, pose: Pose2D, profile: np.ndarray) -> Node:
+        """Add a node now and update every particle (Algorithm 1, step 1).
+
+        The small eigenproblems run with one BLAS thread: with a multi-threaded BLAS on a
+        busy machine a 30×30 ``eigh`` takes 20 ms instead of 0.3 ms."""
+        with threadpool_limits(1, "blas"):
+            return self._add_node(time, pose, profile)
+
+    def _add_node(self, time: float, pose: Pose2D, profile: np.ndarray) -> Node:
+        prof = np.asarray(profile, dtype=float).reshape(PROFILE_BINS)
+        types = np.asarray(self.classify(prof[None]), dtype=float).reshape(len(TYPE_NAMES))
+        node = Node(len(self.nodes), float(time), pose, prof, types)
+        # tags said before the first node (or between nodes) attach to this node
+        self.nodes.append(node)
+        self._xy = np.vstack([self._xy, [pose.x, pose.y]])
+        self._profiles = np.vstack([self._profiles, prof[None]])
+        self._last_xy = (pose.x, pose.y)
+        for p in self.particles:
+            self._propagate(p, node.id)
+        self._reweight()
+        return node
+
+    def add_tag(self, label: str, x: float | None = None, y: float | None = None) -> Node | None:
+        """An egocentric place label: attach it to the node nearest (x, y) (default: the
+        newest node). Returns that node (None before any node)."""
+        if not self.nodes:
+            return None
+        if x is None or y is None:
+            node = self.nodes[-1]
+        else:
+            k = int(np.argmin(np.hypot(self._xy[:, 0] - x, self._xy[:, 1] - y)))
+            node = self.nodes[k]
+        node.tags.append(label)
+        for p in self.particles:
+            p.version += 1
+        self._reweight()
+        return node
+
+    def update_poses(self, poses: dict[int, Pose2D]) -> None:
+        """Move nodes (after a loop closure): node id → new map-frame pose."""
+        for nid, pose in poses.items():
+            self.nodes[nid].pose = pose
+            self._xy[nid] = (pose.x, pose.y)
+        for p in self.particles:
+            p.version += 1
+
+    # ------------------------------------------------------------------ visibility
+    def _sees(self, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+        """|src|×|dst| booleans: node src[i]'s profile reaches node dst[j]."""
+        d = self._xy[dst][None, :, :] - self._xy[src][:, None, :]
+        dist = np.hypot(d[..., 0], d[..., 1])
+        ang = np.arctan2(d[..., 1], d[..., 0])
+        k = np.clip(
+            ((ang + math.pi) / (2 * math.pi) * PROFILE_BINS).astype(int), 0, PROFILE_BINS - 1
+        )
+        reach = np.take_along_axis(self._profiles[src], k, axis=1)
+        return reach >= dist - 0.4
+
+    def covisibility(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """|a|×|b| co-visibility v_ij in {0, ½, 1}."""
+        return 0.5 * (self._sees(a, b).astype(float) + self._sees(b, a).T.astype(float))
+
+    def similarity(self, ids: np.ndarray) -> np.ndarray:
+        v = self.covisibility(ids, ids)
+        d = self._xy[ids][:, None, :] - self._xy[ids][None, :, :]
+        w = v * np.exp(-np.hypot(d[..., 0], d[..., 1]) / self.params.visibility_scale)
+        np.fill_diagonal(w, 1.0)
+        return w
+
+    # ------------------------------------------------------------------ particles
+    def _propagate(self, p: Particle, nid: int) -> None:
+        prm = self.params
+        if p.open_region < 0:
+            p.open_region = p.next_id
+            p.next_id += 1
+            p.regions[p.open_region] = []
+        p.regions[p.open_region].append(nid)
+        p.region_of.append(p.open_region)
+        changed = self._maybe_merge(p)
+        members = p.regions[p.open_region]
+        if len(members) >= 2 * prm.min_region_nodes:
+            changed |= self._maybe_split(p, members)
+        if changed:
+            p.version += 1
+
+    def _maybe_split(self, p: Particle, members: list[int]) -> bool:
+        prm = self.params
+        win = np.array(members[-prm.window :])
+        w = self.similarity(win)
+        deg = w.sum(axis=1)
+        dinv = 1.0 / np.sqrt(deg)
+        lap = np.eye(len(win)) - dinv[:, None] * w * dinv[None, :]
+        _vals, vecs = np.linalg.eigh(lap)
+        fiedler = vecs[:, 1] * dinv
+        newest = fiedler[-1] >= 0
+        in_b = (fiedler >= 0) == newest  # the newest node's side
+        nb, na = int(in_b.sum()), int((~in_b).sum())
+        if na < prm.min_region_nodes or nb < prm.min_region_nodes:
+            return False
+        cut = float(w[np.ix_(in_b, ~in_b)].sum())
+        ncut = cut / float(deg[in_b].sum()) + cut / float(deg[~in_b].sum())
+        p_split = float(sigmoid((prm.ncut_threshold - ncut) / prm.ncut_softness))
+        if self.rng.random() >= p_split:
+            return False
+        a_nodes = set(int(x) for x in win[~in_b])
+        b_nodes = [int(x) for x in win[in_b]]
+        older = [m for m in members if m not in set(win.tolist())]
+        old_id = p.open_region
+        new_id = p.next_id
+        p.next_id += 1
+        if not in_b[0]:  # the oldest window node is detached: A keeps the id, B opens anew
+            keep = older + [m for m in members if m in a_nodes]
+            p.regions[old_id] = keep
+            p.regions[new_id] = b_nodes
+            p.open_region = new_id
+            moved, target = b_nodes, new_id
+        else:  # a middle chunk (a room visited in passing) becomes a closed region
+            p.regions[new_id] = sorted(a_nodes)
+            p.regions[old_id] = [m for m in members if m not in a_nodes]
+            moved, target = sorted(a_nodes), new_id
+        for m in moved:
+            p.region_of[m] = target
+        p.edges.add((min(old_id, new_id), max(old_id, new_id)))
+        return True
+
+    def _ncut(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Normalized cut between node sets ``a`` and ``b`` under ``similarity``."""
+        ids = np.concatenate([a, b])
+        w = self.similarity(ids)
+        in_a = np.arange(len(ids)) < len(a)
+        cut = float(w[np.ix_(in_a, ~in_a)].sum())
+        return cut / float(w[in_a].sum()) + cut / float(w[~in_a].sum())
+
+    def _maybe_merge(self, p: Particle) -> bool:
+        prm = self.params
+        members = p.regions[p.open_region]
+        recent = np.array(members[-10:])
+        if len(p.regions) < 2 or len(recent) < prm.min_region_nodes:
+            return False
+        best, best_score = None, 0.0
+        for rid, nodes in p.regions.items():
+            if rid == p.open_region or not nodes:
+                continue
+            ids = np.array(nodes)
+            d = np.hypot(
+                self._xy[ids][:, None, 0] - self._xy[recent][None, :, 0],
+                self._xy[ids][:, None, 1] - self._xy[recent][None, :, 1],
+            ).min(axis=1)
+            near = ids[d < 8.0][-prm.window :]
+            if len(near) < prm.min_region_nodes:
+                continue
+            score = self._ncut(recent, near)
+            if score > best_score:
+                best, best_score = rid, score
+        if best is None:
+            return False
+        p_merge = float(sigmoid((best_score - prm.merge_threshold) / prm.merge_softness))
+        if self.rng.random() >= p_merge:
+            return False
+        # the open region joins ``best``; ``best`` becomes the open region
+        for m in members:
+            p.region_of[m] = best
+        p.regions[best] = sorted(p.regions[best] + members)
+        old = p.open_region
+        del p.regions[old]
+        p.edges = {(a if a != old else best, b if b != old else best) for a, b in p.edges}
+        p.edges = {(min(a, b), max(a, b)) for a, b in p.edges if a != b}
+        p.open_region = best
+        return True
+
+    def _log_likelihood(self, p: Particle) -> float:
+        ll = 0.0
+        k = len(TYPE_NAMES)
+        for nodes in p.regions.values():
+            if not nodes:
+                continue
+            counts = np.bincount(
+                np.argmax(np.array([self.nodes[n].types for n in nodes]), axis=1), minlength=k
+            )
+            ll += float(gammaln(k) - gammaln(k + counts.sum()) + gammaln(1 + counts).sum())
+            labels = {t for n in nodes for t in self.nodes[n].tags}
+            if len(labels) > 1:
+                ll += (len(labels) - 1) * math.log(self.params.conflict_penalty)
+        return ll
+
+    def _reweight(self) -> None:
+        lls = np.array([self._log_likelihood(p) for p in self.particles])
+        prev = np.array([p.log_lik for p in self.particles])
+        logw = np.log(np.array([max(p.weight, 1e-300) for p in self.particles])) + (lls - prev)
+        logw -= logw.max()
+        w = np.exp(logw)
+        w /= w.sum()
+        for p, wi, ll in zip(self.particles, w, lls, strict=True):
+            p.weight, p.log_lik = float(wi), float(ll)
+        ess = 1.0 / float(np.sum(w**2))
+        if ess < 0.5 * len(self.particles):
+            self._resample(w)
+
+    def _resample(self, w: np.ndarray) -> None:
+        n = len(self.particles)
+        positions = (self.rng.random() + np.arange(n)) / n
+        idx = np.minimum(np.searchsorted(np.cumsum(w), positions), n - 1)
+        new = []
+        for i in idx:
+            q = copy.deepcopy(self.particles[int(i)])
+            q.weight = 1.0 / n
+            q.version += 1
+            new.append(q)
+        self.particles = new
+
+    # ------------------------------------------------------------------ views
+    @property
+    def weights(self) -> np.ndarray:
+        return np.array([p.weight for p in self.particles])
+
+    def best(self) -> Particle:
+        return self.particles[int(np.argmax(self.weights))]
+
+    def region_set(self, p: Particle) -> RegionSet:
+        """The regions of particle ``p`` as the grounding sees them."""
+        ids = sorted(r for r, nodes in p.regions.items() if nodes)
+        pts, labels, types, cents = [], [], [], []
+        for rid in ids:
+            nodes = p.regions[rid]
+            xy = self._xy[nodes]
+            pts.append(xy)
+            cents.append(xy.mean(axis=0))
+            ev: dict[str, float] = {}
+            for n in nodes:
+                for t in self.nodes[n].tags:
+                    ev[t] = ev.get(t, 0.0) + 1.0
+            labels.append(ev)
+            types.append(np.mean([self.nodes[n].types for n in nodes], axis=0))
+        return RegionSet(
+            ids=np.array(ids, dtype=int),
+            centroids=np.array(cents).reshape(-1, 2),
+            points=pts,
+            labels=labels,
+            types=np.array(types).reshape(-1, len(TYPE_NAMES)),
+            type_names=TYPE_NAMES,
+        )

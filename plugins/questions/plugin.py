@@ -1,0 +1,174 @@
+"""The question plug-in: QMDP selection (``qmdp``) over the grounding plug-in's state.
+
+It finds the grounding plug-in of its session through ``grounding_for(body)`` (both get the
+session's body in ``tourguide_session_start``), or is given one (``QuestionsPlugin(config,
+grounding=...)``, for tests and the benchmark).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from ...dialog.replies import RELATION_WORDS, article, describe_phrase
+from ...robot.messages import Pose2D, Question
+from ..grounding.grounding import Answer, entropy
+from ..grounding.plugin import GroundingPlugin, grounding_for
+from ..manager import hookimpl
+from .qmdp import (
+    Candidate,
+    QuestionParams,
+    answer_likelihood_matrix,
+    expected_value,
+    question_cost,
+    situated_relations,
+)
+
+__all__ = ["QuestionsPlugin", "make_plugin", "question_text"]
+
+
+def question_text(figure: str, relation: str, landmark: str, context: str = "") -> str:
+    """The words of a question, e.g. "Is the lounge behind me?"; ``context`` (a description
+    said long ago) is put first: "You said the lounge is down the hallway. Is ...?"."""
+    rel = RELATION_WORDS.get(relation, relation.replace("_", " "))
+    lm = "me" if landmark == "robot" else article(landmark)
+    q = f"Is {article(figure)} {rel} {lm}?"
+    return f"{context} {q}" if context else q
+
+
+class QuestionsPlugin:
+    """QMDP question asking (see ``qmdp``'s docstring)."""
+
+    def __init__(self, config: dict[str, Any], grounding: GroundingPlugin | None = None):
+        self.params = QuestionParams.from_config(config.get("questions", {}))
+        self._grounding = grounding
+        self._body = None
+        self.last_question_time: float | None = None
+        self.last_description: int | None = None
+        self.asked: list[tuple[float, Question]] = []
+        self._poses: dict[str, Pose2D] = {}
+        self.timings: list[float] = []
+
+    @property
+    def grounding(self) -> GroundingPlugin | None:
+        if self._grounding is None and self._body is not None:
+            self._grounding = grounding_for(self._body)
+        return self._grounding
+
+    @hookimpl
+    def tourguide_session_start(self, config, clock, rng, body) -> None:
+        self._body = body
+
+    # ------------------------------------------------------------------ selection
+    def candidates(self, time: float, pose: Pose2D | None) -> list[tuple[Candidate, float]]:
+        """Every valid question with its QMDP value Q̄(a) (Eq. 7), best first."""
+        g = self.grounding
+        prm = self.params
+        if g is None or g.graph is None or not g.descriptions or pose is None:
+            return []
+        particles = g.graph.particles
+        weights = np.array([p.weight for p in particles])
+        weights = weights / weights.sum()
+        totals: dict[Candidate, float] = {}
+        seen: dict[Candidate, float] = {}
+        per_particle = [g.particle_groundings(p) for p in particles]
+        for d in g.descriptions.values():
+            if d.asked >= prm.max_per_description:
+                continue
+            cost = question_cost(prm, time, self.last_question_time, d.last_asked, d.asked)
+            cands = [Candidate(d.id, rel, "robot") for rel in situated_relations()]
+            if prm.non_situated:
+                labels: set[str] = set()
+                for regions, _ in per_particle:
+                    for k in range(len(regions)):
+                        tl = regions.tag_label_prob
+                        for lab in regions.labels[k]:
+                            if lab != d.sdc.figure and tl(lab)[k] >= prm.landmark_confidence:
+                                labels.add(lab)
+                cands += [Candidate(d.id, "near", lab) for lab in sorted(labels)]
+            for c in cands:
+                q = 0.0
+                for w, (regions, dists) in zip(weights, per_particle, strict=True):
+                    p = dists.get(d.id)
+                    value = 0.0
+                    if p is not None and entropy(p) > 1e-6:
+                        m = answer_likelihood_matrix(
+                            regions, c.relation, c.landmark, pose, g.relation_params,
+                            g.answer_model, prm.question_range,
+                        )  # fmt: skip
+                        if m is not None and float(p[m[1]].sum()) >= prm.min_mass:
+                            value = expected_value(p, m[0], prm.info_weight)
+                            seen[c] = seen.get(c, 0.0) + w
+                    q += w * (value - cost)  # Eqs. 4 and 7
+                totals[c] = q
+        ranked = [(c, v) for c, v in totals.items() if seen.get(c, 0.0) > 0]
+        ranked.sort(key=lambda cv: (-cv[1], cv[0].description_id, cv[0].relation, cv[0].landmark))
+        return ranked
+
+    def select(self, time: float, pose: Pose2D | None) -> Question | None:
+        """The best question if it beats following the guide (Q̄(A_F) = −follow_cost)."""
+        if not self.params.enabled:
+            return None
+        t0 = _time.perf_counter()
+        with threadpool_limits(1, "blas"):
+            ranked = self.candidates(time, pose)
+        self.timings.append(_time.perf_counter() - t0)
+        if not ranked or ranked[0][1] <= -self.params.follow_cost:
+            return None
+        c = ranked[0][0]
+        g = self.grounding
+        assert g is not None and pose is not None
+        d = g.descriptions[c.description_id]
+        context = ""
+        if time - d.sdc.time > self.params.context_after or self.last_description != d.id:
+            s = d.sdc
+            context = f"You said {describe_phrase(s.figure, s.relation, s.landmark)}."
+        key = f"{c.description_id}|{c.relation}|{c.landmark}|{len(self.asked)}"
+        self._poses[key] = pose
+        q = Question(
+            text=question_text(d.sdc.figure, c.relation, c.landmark, context),
+            figure=d.sdc.figure,
+            relation=c.relation,
+            landmark=c.landmark,
+            description_id=c.description_id,
+            key=key,
+        )
+        d.asked += 1
+        d.last_asked = time
+        self.last_question_time = time
+        self.last_description = d.id
+        self.asked.append((time, q))
+        return q
+
+    @hookimpl
+    def tourguide_questions_select(self, time: float, pose: Pose2D | None) -> Question | None:
+        return self.select(time, pose)
+
+    # ------------------------------------------------------------------ answers
+    def answer(self, question: Question, answer: str, time: float) -> None:
+        """Couple the answer with its question (§V.A.5) and integrate it by Eq. 9."""
+        g = self.grounding
+        if g is None or question.description_id not in g.descriptions:
+            return
+        pose = self._poses.get(question.key)
+        if pose is None:
+            return  # not one of ours
+        if answer not in ("yes", "no"):
+            return  # "invalid": the question made no sense; nothing learned
+        g.add_answer(
+            question.description_id,
+            Answer(question.relation, question.landmark, pose, answer),
+            time,
+        )
+
+    @hookimpl
+    def tourguide_questions_answer(self, question: Question, answer: str, time: float) -> None:
+        self.answer(question, answer, time)
+
+
+def make_plugin(config: dict[str, Any]) -> QuestionsPlugin:
+    """The default question plug-in (``[questions]`` of the configuration)."""
+    return QuestionsPlugin(config)

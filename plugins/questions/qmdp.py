@@ -1,0 +1,151 @@
+"""QMDP question selection (seed 000 §V.A, Eqs. 4-11).
+
+Actions: follow the guide (A_F), stay in place (A_S; the dialog owns it: it only asks when
+it is free, so selection never runs while an answer is awaited) and templated yes/no
+questions about each recorded description's figure:
+
+- situated: "Is the F <near | away from | in front of | behind | to the left of | to the
+  right of> me?" (landmark: the chair's pose now);
+- non-situated: "Is the F near the L?" for a label L some region confidently carries.
+
+For one particle (a semantic-graph sample) with grounding p(R_i) of the description:
+
+- Eq. 11, transition likelihood: p(z | a) = Σ_i p(z | a, R_i) p(R_i), with p(z | a, R_i)
+  the answer model (``grounding.AnswerModel``) on the relation model;
+- Eq. 9, the posterior after answer z; Eq. 8, the information gain
+  I(a, z) = H(γ_f) − H(γ_f | a, z) (nats);
+- Eq. 10, E[V] = Σ_z F(I(a, z)) p(z | a) with F(I) = ``info_weight`` · I (linear);
+- Eq. 4, Q(a) = γ E[V] − C(a), γ = 1;
+- Eq. 7, QMDP: Q̄(a) = Σ_particles w Q(a); A_F has Q̄ = −``follow_cost`` (no modelled
+  information gain from exploring). The best action wins; a question only when it beats A_F.
+
+Regions farther than ``question_range`` (20 m, §V.A.2) from the question's reference (the
+chair, or the landmark region) are outside the question's meaningful range: their answer
+likelihood is uninformative (the same for yes and no), and a question whose candidate
+regions within range hold less than ``min_mass`` of the grounding is not considered.
+
+The cost of a question (Eq. 6) is linear in documented features:
+
+    C(a) = base_cost + recent_weight · exp(−Δt_last / recent_tau)
+           + grounding_weight · exp(−Δt_description / grounding_tau)
+           + count_weight · n_description
+
+with Δt_last the time since the last question (any), Δt_description since the last question
+about this description and n_description the number of questions already asked about it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from ..grounding.grounding import AnswerModel, RegionSet, entropy, relation_to_landmark
+from ..grounding.relations import SITUATED_RELATIONS, RelationParams
+
+__all__ = ["QuestionParams", "Candidate", "expected_value", "question_cost", "ANSWERS"]
+
+ANSWERS = ("yes", "no", "invalid")
+
+
+@dataclass
+class QuestionParams:
+    """The ``[questions]`` keys (see the module docstring for their meaning)."""
+
+    enabled: bool = True
+    info_weight: float = 1.0
+    follow_cost: float = 0.0
+    base_cost: float = 0.12
+    recent_weight: float = 0.5
+    recent_tau: float = 15.0
+    grounding_weight: float = 0.3
+    grounding_tau: float = 30.0
+    count_weight: float = 0.12
+    max_per_description: int = 3
+    question_range: float = 20.0
+    min_mass: float = 0.2
+    landmark_confidence: float = 0.5
+    context_after: float = 30.0
+    non_situated: bool = True
+
+    @classmethod
+    def from_config(cls, section: dict[str, Any]) -> QuestionParams:
+        out: dict[str, Any] = {}
+        for f in fields(cls):
+            if f.name not in section:
+                continue
+            v = section[f.name]
+            out[f.name] = (
+                bool(v)
+                if f.type in ("bool", bool)
+                else (int(v) if f.type in ("int", int) else float(v))
+            )
+        return cls(**out)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A question: description id, relation, landmark ("robot" or a label)."""
+
+    description_id: int
+    relation: str
+    landmark: str
+
+
+def answer_likelihood_matrix(
+    regions: RegionSet,
+    relation: str,
+    landmark: str,
+    pose,
+    rel_params: RelationParams,
+    model: AnswerModel,
+    question_range: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """(L, in_range): L[z, i] = p(z | a, R_i) for z in ANSWERS (regions beyond the range get
+    an uninformative yes/no), and the boolean in-range mask. None if the landmark is
+    unknown in this particle."""
+    r, ok = relation_to_landmark(regions, relation, landmark, pose, rel_params)
+    if not ok:
+        return None
+    if landmark == "robot":
+        ref = np.array([[pose.x, pose.y]])
+        dist = np.hypot(*(regions.centroids - ref).T)
+    else:
+        p_l = regions.label_prob(landmark)
+        j = int(np.argmax(p_l))
+        dist = np.hypot(*(regions.centroids - regions.centroids[j]).T)
+    in_range = dist <= question_range
+    r = np.where(in_range, r, 0.5)
+    lik = np.vstack([model.likelihood(z, r) for z in ANSWERS])
+    return lik, in_range
+
+
+def expected_value(p: np.ndarray, lik: np.ndarray, info_weight: float) -> float:
+    """Eqs. 8-11 for one particle: Σ_z F(I(a, z)) p(z | a) with F linear."""
+    h0 = entropy(p)
+    pz = lik @ p  # Eq. 11
+    ev = 0.0
+    for z in range(lik.shape[0]):
+        if pz[z] <= 1e-12:
+            continue
+        post = lik[z] * p / pz[z]  # Eq. 9
+        ev += info_weight * (h0 - entropy(post)) * pz[z]  # Eqs. 8, 10
+    return float(ev)
+
+
+def question_cost(
+    prm: QuestionParams, now: float, last_any: float | None, last_desc: float | None, n_desc: int
+) -> float:
+    """Eq. 6: the linear cost of asking (module docstring)."""
+    c = prm.base_cost + prm.count_weight * n_desc
+    if last_any is not None:
+        c += prm.recent_weight * math.exp(-(now - last_any) / prm.recent_tau)
+    if last_desc is not None:
+        c += prm.grounding_weight * math.exp(-(now - last_desc) / prm.grounding_tau)
+    return c
+
+
+def situated_relations() -> tuple[str, ...]:
+    return SITUATED_RELATIONS
