@@ -26,6 +26,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("bench", "run the scenario set and benchmarks; print one table (--json FILE)"),
     "segment": ("segment", "segment a ROS map into named regions and write a map bundle"),
     "eval-segmentation": ("eval_segmentation", "score a map bundle against ground-truth rooms"),
+    "slam": (
+    "eval-relations": (
     "slam": ("slam", "run SLAM offline on a CARMEN log or ROS 1 bag; write maps and trajectory.tum"),
     "eval-relations": ("eval_relations", "score a TUM trajectory against a SLAM benchmark relations file"),
     "track": ("track", "track people offline in a ROS bag or CARMEN log; write t,id,x,y rows"),

@@ -90,6 +90,10 @@ class SlamConfig:
     loop_min_inliers: float = 0.65
     loop_max_rmse_m: float = 0.06
     robust_kernel: str = "huber"
+    robust_kernel_large: str = "huber"
+    loop_small_m: float = 1.0
+    loop_small_rad: float = 0.2
+    loop_confirm_nodes: int = 10
     robust_k: float = 1.0
     grid_resolution_m: float = 0.05
     max_speed_m_s: float = 3.0
@@ -107,10 +111,11 @@ class SlamConfig:
         if unknown:
             raise ValueError(f"[slam]: unknown keys {sorted(unknown)}")
         cfg = SlamConfig(**section)
-        if cfg.robust_kernel not in ("cauchy", "huber", "none"):
-            raise ValueError(
-                f"[slam] robust_kernel must be cauchy, huber or none, got {cfg.robust_kernel!r}"
-            )
+        for key in ("robust_kernel", "robust_kernel_large"):
+            if getattr(cfg, key) not in ("cauchy", "huber", "none"):
+                raise ValueError(
+                    f"[slam] {key} must be cauchy, huber or none, got {getattr(cfg, key)!r}"
+                )
         if cfg.node_distance_m <= 0 or cfg.node_angle_rad <= 0:
             raise ValueError("[slam] node_distance_m and node_angle_rad must be positive")
         return cfg
@@ -152,6 +157,7 @@ class SlamStats:
     marks: int = 0
     loop_attempts: int = 0
     loop_closures: int = 0
+    loop_pending: int = 0
     match_failures: int = 0
     jumps: int = 0
     node_times: list[float] = field(default_factory=list)
@@ -207,6 +213,7 @@ class SlamPlugin:
         self._weak_next = False
         self._jump_delta: Pose2D | None = None
         self._mismatch = 0
+        self._pending: list[tuple[int, int, Pose2D, np.ndarray, Pose2D]] = []
         self._auto_floors = 0
         self._events: list[Event] = []
 
@@ -254,11 +261,12 @@ class SlamPlugin:
         sth = max(0.005, c.odom_sigma_theta_per_rad * abs(rel.theta) + c.odom_sigma_theta_per_m * d)
         return _diag(sxy, sxy, sth)
 
-    def _robust(self, cov: np.ndarray):
+    def _robust(self, cov: np.ndarray, kernel: str | None = None):
+        kernel = kernel or self.cfg.robust_kernel
         base = gtsam.noiseModel.Gaussian.Covariance(cov)
-        if self.cfg.robust_kernel == "none":
+        if kernel == "none":
             return base
-        if self.cfg.robust_kernel == "huber":
+        if kernel == "huber":
             est = gtsam.noiseModel.mEstimator.Huber.Create(self.cfg.robust_k)
         else:
             est = gtsam.noiseModel.mEstimator.Cauchy.Create(self.cfg.robust_k)
@@ -562,17 +570,62 @@ class SlamPlugin:
             return False
         if pose.distance_to(m.pose) > 0.3:
             return False
-        record["accepted"] = True
         record["correction_m"] = guess.distance_to(m.pose)
         cov = m.covariance + np.diag([0.03**2, 0.03**2, 0.01**2])
+        added = self.add_loop_closure(cand, node.id, m.pose, cov)
+        record["accepted"] = added
+        return added
+
+    def add_loop_closure(self, a: int, b: int, rel: Pose2D, cov: np.ndarray) -> bool:
+        """Add a verified closure: node ``b`` at ``rel`` in node ``a``'s frame (3×3 ``cov``).
+
+        A closure that agrees with the current estimate (it moves ``b`` less than
+        ``loop_small_m`` / ``loop_small_rad``) is added at once with the robust kernel
+        ``robust_kernel``. A larger correction is held until a second closure within
+        ``loop_confirm_nodes`` nodes implies the same correction (pairwise consistency); then
+        both are added with ``robust_kernel_large`` (convex, so the graph moves all the way).
+        A lone large closure is never added. Returns whether anything was added.
+        """
+        c = self.cfg
+        est_a, est_b = self._est_cached(a), self._est_cached(b)
+        implied = est_a.compose(rel)
+        move = implied.distance_to(est_b)
+        turn = abs(wrap_angle(implied.theta - est_b.theta))
         graph = gtsam.NonlinearFactorGraph()
-        graph.add(gtsam.BetweenFactorPose2(X(cand), X(node.id), _pose(m.pose), self._robust(cov)))
+        if move <= c.loop_small_m and turn <= c.loop_small_rad:
+            graph.add(gtsam.BetweenFactorPose2(X(a), X(b), _pose(rel), self._robust(cov)))
+        else:
+            correction = implied.compose(est_b.inverse())  # map-frame change of b's region
+            agree = None
+            for k, (_a, pb, _rel, _cov, pcorr) in enumerate(self._pending):
+                d = pcorr.between(correction)
+                if (
+                    abs(pb - b) <= c.loop_confirm_nodes
+                    and math.hypot(d.x, d.y) <= c.loop_small_m
+                    and abs(d.theta) <= c.loop_small_rad
+                ):
+                    agree = k
+                    break
+            if agree is None:
+                self._pending = [p for p in self._pending if b - p[1] <= c.loop_confirm_nodes]
+                self._pending.append((a, b, rel, cov, correction))
+                self.stats.loop_pending += 1
+                return False
+            pa, pb, prel, pcov, _ = self._pending.pop(agree)
+            large = self._robust(cov, c.robust_kernel_large)
+            graph.add(
+                gtsam.BetweenFactorPose2(
+                    X(pa), X(pb), _pose(prel), self._robust(pcov, c.robust_kernel_large)
+                )
+            )
+            graph.add(gtsam.BetweenFactorPose2(X(a), X(b), _pose(rel), large))
+            self.stats.loop_closures += 1
         self.isam.update(graph, gtsam.Values())
         self.isam.update()
         self.isam.update()
         self.stats.loop_closures += 1
         self._est.clear()
-        self.grid_dirty.add(node.floor)
+        self.grid_dirty.add(self.nodes[b].floor)
         return True
 
     # ------------------------------------------------------------------ marks and tags
