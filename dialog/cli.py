@@ -28,8 +28,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "eval-segmentation": ("eval_segmentation", "score a map bundle against ground-truth rooms"),
     "slam": (
     "eval-relations": (
-    "slam": ("slam", "run SLAM offline on a CARMEN log or ROS 1 bag; write maps and trajectory.tum"),
-    "eval-relations": ("eval_relations", "score a TUM trajectory against a SLAM benchmark relations file"),
     "track": ("track", "track people offline in a ROS bag or CARMEN log; write t,id,x,y rows"),
 }
 
