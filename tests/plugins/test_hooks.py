@@ -14,7 +14,7 @@ import pytest
 from tourguide.config import default_config
 from tourguide.dialog.session import Session
 from tourguide.plugins import hookimpl
-from tourguide.plugins.manager import PluginError, make_plugin_manager
+from tourguide.plugins.manager import DEFAULT_PLUGINS, PluginError, make_plugin_manager
 from tourguide.robot.body import TextBody
 from tourguide.robot.mapio import OccupancyGrid
 from tourguide.robot.messages import (
@@ -39,6 +39,7 @@ def utt(intent: str, **slots: str) -> Utterance:
 def make_session(tmp_path: Path, *plugins: object, mode: str = "tour") -> Session:
     config = default_config()
     config["plugins"]["autoload"] = False
+    config["plugins"]["disable"] = list(DEFAULT_PLUGINS)  # only the stand-ins below answer
     config["dialog"]["bundle_dir"] = str(tmp_path / "map")
     config["dialog"]["start_mode"] = mode
     return Session(config, TextBody(), extra_plugins=[(f"p{i}", p) for i, p in enumerate(plugins)])
@@ -388,3 +389,25 @@ def test_autoload_can_be_turned_off_by_the_environment(monkeypatch):
     monkeypatch.setenv(manager.AUTOLOAD_ENV, "0")
     manager.make_plugin_manager(config)
     assert called == ["tourguide"]
+
+
+def test_frame_processed_observes_every_frame_after_tracking_and_slam(tmp_path):
+    seen = []
+
+    class Slam:
+        @hookimpl
+        def tourguide_slam_update(self, frame, tracking):
+            return SlamState(frame.time, Pose2D(frame.time, 0.0, 0.0))
+
+    class Observer:
+        @hookimpl
+        def tourguide_frame_processed(self, frame, tracking, slam):
+            seen.append((frame.time, tracking.guide is not None, slam.pose.x))
+
+    s = make_session(tmp_path, Guide(), Slam(), Observer())
+    s.step()
+    s.hear(utt("init_tracking"))
+    s.step()
+    s.step()
+    assert [t for t, _, _ in seen] == [x for _, _, x in seen] and len(seen) == 3
+    assert [g for _, g, _ in seen] == [False, False, True]  # locked while handling frame 2
