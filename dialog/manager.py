@@ -310,6 +310,15 @@ class DialogManager:
         elif intent == "end_tour":
             self.pending = Pending("end_tour", utterance=utt)
             self.say(replies.CONFIRM_END_TOUR)
+        elif intent == "floor":
+            floor = utt.slots.get("floor", "")
+            if floor:
+                self.floor = floor
+                self.hook.tourguide_slam_set_floor(floor=floor, time=utt.start_time)
+                self._act(f"floor {floor}")
+                self.say(replies.on_floor(floor))
+            else:
+                self.say(replies.SORRY)
         elif intent == "goto":
             self.say(replies.STILL_ON_TOUR)
         elif intent == "where":
@@ -372,7 +381,15 @@ class DialogManager:
         self._save_record()
         self.hook.tourguide_event_raised(
             event=Event(
-                self.now, EventKind.TAG_RECORDED, tag.label, {"kind": kind, "floor": self.floor}
+                self.now,
+                EventKind.TAG_RECORDED,
+                tag.label,
+                {
+                    "kind": kind,
+                    "floor": self.floor,
+                    # where the tag lies (map frame, m, rad); None before SLAM gives a pose
+                    "pose": None if pose is None else list(pose.as_tuple()),
+                },
             )
         )
         self.say(replies.tag_recorded(tag.label, kind))

@@ -130,6 +130,10 @@ def did_you_say(text: str) -> str:
     return f"Did you say: {text}?"
 
 
+def on_floor(floor: str) -> str:
+    return f"Okay, we are on floor {floor}."
+
+
 def going_to(label: str) -> str:
     return f"Going to {article(label)}?"
 

@@ -101,6 +101,30 @@ lists:
         out: both
       - in: "you"
         out: robot
+  floor_ord:                 # floors of a multi-floor tour (seed 001: elevator transits)
+    values:
+      - in: "(first|ground)"
+        out: "1"
+      - in: "second"
+        out: "2"
+      - in: "third"
+        out: "3"
+      - in: "fourth"
+        out: "4"
+      - in: "fifth"
+        out: "5"
+  floor_num:
+    values:
+      - in: "one"
+        out: "1"
+      - in: "two"
+        out: "2"
+      - in: "three"
+        out: "3"
+      - in: "four"
+        out: "4"
+      - in: "five"
+        out: "5"
   ego_adv:                   # relations to "here" (landmark: robot)
     values:
       - in: "(ahead|straight ahead|up ahead|in front|just ahead|right ahead|further ahead|ahead of here)"
@@ -256,6 +280,15 @@ intents:
           - "<polite> (turn on|switch on) (listening|the microphone|your microphone|yourself)"
           - "listen up"
           - "(i am|i'm|we are|we're) back"
+
+  floor:
+    # A floor change (the SLAM plug-in starts or resumes that floor's map).
+    data:
+      - sentences:
+          - "[now] (we are|we're|i am|i'm|you are|you're) [now] (on|at) the {floor_ord:floor} floor [now]"
+          - "[now] (we are|we're|i am|i'm|you are|you're) [now] (on|at) floor {floor_num:floor} [now]"
+          - "(this is|here is|welcome to|we have arrived on|we've arrived on|we arrived on) the {floor_ord:floor} floor"
+          - "(this is|here is|welcome to) floor {floor_num:floor}"
 
   tag_place:
     # Slots given in a data block are defaults: a list captured in the sentence overrides them.
