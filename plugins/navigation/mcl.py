@@ -16,7 +16,9 @@ estimate is tracked with a short and a long exponential average (augmented MCL, 
 w_slow). When the fast average falls well below the slow one — or below an absolute floor —
 for ``lost_updates`` updates in a row, the filter restarts with ``global_particles`` poses
 drawn uniformly over the traversable cells, and shrinks back to ``particles`` once the
-cloud has converged. ``uncertain`` is true while the estimate's spread exceeds
+cloud has converged (spread below ``converged_spread`` with a scan fit of at least
+``converged_fit``; a tight cloud that fits badly sits on a look-alike place and restarts
+again). ``uncertain`` is true while the estimate's spread exceeds
 ``uncertain_spread`` (m) or after a restart until convergence: navigation pauses then.
 
 All randomness comes from the generator given at construction.
@@ -59,10 +61,11 @@ class MCLParams:
     alpha_slow: float = 0.02
     alpha_fast: float = 0.3
     lost_ratio: float = 0.4
-    lost_floor: float = 0.15
+    lost_floor: float = 0.3
     lost_updates: int = 6
     uncertain_spread: float = 0.5
     converged_spread: float = 0.3
+    converged_fit: float = 0.5
     clearance: float = 0.3
 
 
@@ -237,12 +240,12 @@ class MonteCarloLocalizer:
         self._last_update_time = time
         self.updates += 1
         ll = self.scan_loglik(beams)
-        # scan fit: mean per-beam likelihood (0..1) at the particles, weight-averaged
-        prior = self.weights()
-        per_beam = np.exp(ll / len(beams))
-        self.fit = float(prior @ per_beam)
         self.logw = self.logw + p.beam_weight * ll
         self.logw -= self.logw.max()
+        # scan fit: mean per-beam likelihood (0..1) of the scan, averaged over the weighted
+        # cloud (how well the estimate explains what the lidars see)
+        per_beam = np.exp(ll / len(beams))
+        self.fit = float(self.weights() @ per_beam)
         self._track_health()
         w = self.weights()
         n_eff = 1.0 / float(np.sum(w**2))
@@ -269,12 +272,16 @@ class MonteCarloLocalizer:
         n = len(w)
         if self._global:
             spread = self.spread()
-            if spread < p.converged_spread:
+            if spread < p.converged_spread and self.fit >= p.converged_fit:
                 self._global = False
                 n = p.particles
                 self.w_slow = self.w_fast = 0.0
+            elif spread < p.converged_spread:
+                # converged on a pose that does not explain the scan: a look-alike place
+                self.init_global()
+                return
             else:
-                n = max(p.particles, int(n * 0.7))
+                n = max(p.particles, int(n * 0.8))
         else:
             n = p.particles
         # low-variance resampling

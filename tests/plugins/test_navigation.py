@@ -1,0 +1,238 @@
+"""Navigation core: cost map inflation, cost-to-goal planning, MCL, destination resolver.
+
+All on constructed grids; scans are ray-cast against the grid with the simulator's caster.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tourguide.robot.body import Footprint
+from tourguide.robot.mapio import OccupancyGrid
+from tourguide.robot.messages import LaserScan, Pose2D, Tag
+from tourguide.robot.semantic_map import Region, SemanticMap
+from tourguide.plugins.navigation.costmap import CostMap
+from tourguide.plugins.navigation.mcl import MCLParams, MonteCarloLocalizer
+from tourguide.plugins.navigation.planner import (
+    PlanError,
+    cost_to_goal,
+    extract_path,
+    path_length,
+    shortcut,
+)
+from tourguide.plugins.navigation.resolver import (
+    DestinationResolver,
+    DestinationsError,
+    load_destinations,
+    normalize,
+)
+
+RES = 0.05
+
+
+def room_grid(w: float = 12.0, h: float = 8.0) -> OccupancyGrid:
+    """Walls around a w×h m box, a wall across the middle with a 1.2 m door near the top,
+    and an L-shaped block (breaks the symmetry for localization)."""
+    data = np.zeros((int(h / RES), int(w / RES)))
+    data[:4, :] = data[-4:, :] = 1.0
+    data[:, :4] = data[:, -4:] = 1.0
+    mid = int(6.0 / RES)
+    data[:, mid - 2 : mid + 2] = 1.0
+    data[int(5.6 / RES) : int(6.8 / RES), mid - 2 : mid + 2] = 0.0  # the door
+    data[int(1.0 / RES) : int(2.0 / RES), int(2.0 / RES) : int(4.0 / RES)] = 1.0
+    data[int(1.0 / RES) : int(3.5 / RES), int(8.5 / RES) : int(9.0 / RES)] = 1.0
+    return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
+
+
+def scan_at(grid: OccupancyGrid, pose: Pose2D, n: int = 181, rng=None) -> LaserScan:
+    """A 360° scan (one sensor at the axle) ray-marched from ``pose`` in 1 cm steps."""
+    blocked = ~grid.free()
+    angles = -math.pi + 2 * math.pi * np.arange(n) / n
+    t = np.arange(0.0, 15.0, 0.01)
+    xs = pose.x + np.cos(angles + pose.theta)[:, None] * t[None, :]
+    ys = pose.y + np.sin(angles + pose.theta)[:, None] * t[None, :]
+    rows = np.clip((ys / RES).astype(int), 0, grid.height - 1)
+    cols = np.clip((xs / RES).astype(int), 0, grid.width - 1)
+    hit = blocked[rows, cols]
+    first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(t) - 1)
+    r = t[first]
+    if rng is not None:
+        r = r + rng.normal(0.0, 0.01, n)
+    return LaserScan(0.0, r, -math.pi, 2 * math.pi / n, 0.02, 30.0)
+
+
+# ----------------------------------------------------------------------------- cost map
+
+
+def test_inflation_keeps_the_chair_centre_half_a_width_from_walls():
+    grid = room_grid()
+    cm = CostMap(grid, Footprint())
+    assert cm.inscribed == pytest.approx(0.4)
+    assert cm.resolution == pytest.approx(0.1)
+    assert not cm.traversable_at((0.5, 4.0))  # 0.3 m from the outer wall
+    assert cm.traversable_at((1.0, 4.0))
+    assert not cm.traversable_at((6.0, 3.0))  # in the middle wall
+    assert cm.traversable_at((6.0, 6.2))  # the middle of the door
+    # cost grows toward walls, 1 in open space
+    assert cm.cost[int(4.0 / 0.1), int(3.0 / 0.1)] == pytest.approx(1.0)
+    near = cm.cost[int(4.0 / 0.1), int(0.75 / 0.1)]
+    assert 1.0 < near < math.inf
+
+
+def test_dynamic_obstacles_block_and_expire():
+    cm = CostMap(room_grid())
+    assert cm.traversable_at((3.0, 5.0))
+    assert cm.add_obstacles(np.array([[3.0, 5.0], [0.1, 0.1]]), time=1.0) == 1
+    assert not cm.traversable_at((3.0, 5.0))
+    assert not cm.traversable_at((3.3, 5.0))
+    cm.expire(1.0 + cm.params.dynamic_timeout_s + 0.1)
+    assert cm.traversable_at((3.0, 5.0))
+
+
+# ----------------------------------------------------------------------------- planner
+
+
+def test_path_goes_through_the_door_and_is_near_shortest():
+    cm = CostMap(room_grid())
+    start, goal = (3.0, 4.0), (9.5, 5.0)
+    field = cost_to_goal(cm, goal)
+    raw = extract_path(field, start)
+    path = shortcut(cm, raw, cm.inscribed + 0.1)
+    assert np.allclose(path[0], start) and np.allclose(path[-1], goal)
+    # every segment keeps the inscribed clearance
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        t = np.linspace(0, 1, 50)[:, None]
+        assert np.all(cm.clearance_at(a + t * (b - a)) >= cm.inscribed)
+    # it passes the door (the only way through the middle wall)
+    crossing = [p for p in path if abs(p[0] - 6.0) < 0.6]
+    assert crossing and all(5.6 < p[1] < 6.8 for p in crossing)
+    # geodesic lower bound: start → door centre → goal
+    lower = math.dist(start, (6.0, 6.2)) + math.dist((6.0, 6.2), goal)
+    assert lower * 0.95 <= path_length(path) <= lower * 1.2
+    # cost-to-goal decreases along the cell path
+    costs = [field.cost_at(tuple(p)) for p in raw[1:-1]]
+    assert all(b <= a + 1e-9 for a, b in zip(costs[:-1], costs[1:], strict=True))
+
+
+def test_goal_in_obstacle_and_unreachable_goal_raise():
+    cm = CostMap(room_grid())
+    with pytest.raises(PlanError, match="inside an obstacle"):
+        cost_to_goal(cm, (6.0, 2.0))
+    with pytest.raises(PlanError, match="off the map"):
+        cost_to_goal(cm, (60.0, 2.0))
+    # close the door with a dynamic obstacle: the other room is unreachable
+    cm.add_obstacles(np.array([[6.0, y] for y in np.arange(5.6, 6.9, 0.05)]), 0.0)
+    field = cost_to_goal(cm, (9.5, 5.0))
+    assert not field.reachable((3.0, 4.0))
+    with pytest.raises(PlanError):
+        extract_path(field, (3.0, 4.0))
+
+
+# ----------------------------------------------------------------------------- MCL
+
+
+def test_mcl_tracks_a_moving_chair_with_noisy_odometry():
+    grid = room_grid()
+    rng = np.random.default_rng(1)
+    mcl = MonteCarloLocalizer(grid, MCLParams(particles=200), rng)
+    truth = Pose2D(2.0, 5.0, 0.0)
+    odom = Pose2D()
+    mcl.init_pose(Pose2D(2.15, 4.9, 0.05), odom)
+    errs = []
+    for k in range(60):  # 3 m forward then a turn, odometry 5 % long and drifting
+        step = Pose2D(0.05, 0.0, 0.0) if k < 50 else Pose2D(0.0, 0.0, 0.08)
+        truth = truth.compose(step)
+        odom = odom.compose(Pose2D(step.x * 1.05, 0.0, step.theta + 0.004))
+        mcl.update(k * 0.1, odom, [scan_at(grid, truth, rng=rng)])
+        est = mcl.estimate()
+        errs.append(math.hypot(est.x - truth.x, est.y - truth.y))
+    assert max(errs[10:]) < 0.15
+    assert abs(math.remainder(mcl.estimate().theta - truth.theta, 2 * math.pi)) < 0.08
+    assert not mcl.uncertain
+
+
+def test_mcl_relocalizes_a_kidnapped_chair():
+    grid = room_grid()
+    rng = np.random.default_rng(2)
+    params = MCLParams(particles=200, global_particles=6000, lost_updates=3)
+    mcl = MonteCarloLocalizer(grid, params, rng)
+    odom = Pose2D()
+    mcl.init_pose(Pose2D(2.0, 5.0, 0.0), odom)
+    truth = Pose2D(9.0, 6.0, 2.0)  # kidnapped to the other room
+    recovered_at = None
+    for k in range(80):
+        truth = truth.compose(Pose2D(0.0, 0.0, 0.06))  # turning in place
+        odom = odom.compose(Pose2D(0.0, 0.0, 0.06))
+        mcl.update(k * 0.5, odom, [scan_at(grid, truth, rng=rng)])
+        est = mcl.estimate()
+        if not mcl.uncertain and math.hypot(est.x - truth.x, est.y - truth.y) < 0.3:
+            recovered_at = k
+            break
+    assert mcl.restarts >= 1
+    assert recovered_at is not None and recovered_at < 60
+
+
+# ----------------------------------------------------------------------------- resolver
+
+
+def two_floor_maps() -> list[SemanticMap]:
+    grid = room_grid()
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    labels[grid.free()] = 1
+    labels[:, int(6.0 / RES) :][grid.free()[:, int(6.0 / RES) :]] = 2
+    tv = Tag("television", "object", "both", "at", 0.0, Pose2D(10.0, 6.0))
+    f1 = SemanticMap(
+        grid,
+        labels,
+        [
+            Region(1, "kitchen", "room", (3.0, 4.0), 40.0, goal=(3.0, 5.0)),
+            Region(2, "lounge", "room", (9.0, 4.0), 40.0, goal=(9.5, 5.0), objects=[tv]),
+        ],
+        "1",
+    )
+    f2 = SemanticMap(
+        grid,
+        labels.copy(),
+        [
+            Region(1, "kitchen", "room", (3.0, 4.0), 40.0, goal=(3.0, 5.0)),
+            Region(2, "restroom", "room", (9.0, 4.0), 40.0, goal=(9.5, 5.0)),
+        ],
+        "2",
+    )
+    return [f1, f2]
+
+
+def test_resolver_labels_synonyms_types_objects_activities_and_floors():
+    maps = two_floor_maps()
+    res = DestinationResolver()
+    here = Pose2D(2.0, 4.0)
+
+    def ask(text: str) -> list[tuple[str, str]]:
+        return [(r.label, m.floor) for r, m in res.resolve(text, maps, here, "1")]
+
+    assert normalize("Wheelchair, take me to the TV room!") == "tv room"
+    assert ask("the lounge") == [("lounge", "1")]
+    assert ask("the sitting room") == [("lounge", "1")]  # synonym
+    assert ask("the television") == [("lounge", "1")]  # object → its region
+    assert ask("I want to watch television") == [("lounge", "1")]  # activity
+    assert ask("a bathroom") == [("restroom", "2")]  # type, only on floor 2
+    assert ask("the kitchen") == [("kitchen", "1"), ("kitchen", "2")]  # ambiguous: floors
+    assert ask("the swimming pool") == []
+
+
+def test_user_destinations_file_is_merged_and_checked(tmp_path):
+    f = tmp_path / "dest.toml"
+    f.write_text('[activities]\n"cook" = ["kitchen"]\n', encoding="utf-8")
+    d = load_destinations(f)
+    assert d.activities["cook"] == ["kitchen"]
+    assert "watch television" in d.activities  # built-in entries stay
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[activities]\n"cook" = "kitchen"\n', encoding="utf-8")
+    with pytest.raises(DestinationsError, match=r"bad.toml: activities.cook"):
+        load_destinations(bad)
+    bad.write_text("[places]\n", encoding="utf-8")
+    with pytest.raises(DestinationsError, match="unknown tables"):
+        load_destinations(bad)
