@@ -99,7 +99,7 @@ def sim_speed(quick: bool) -> dict[str, float]:
         t0 = time.perf_counter()
         for _ in range(n):
             body.read()
-            body.send(oracle.command(body.pose, guide, body.bumped))
+            body.send(oracle.command(body.pose, guide, body.bumped, body.world))
         wall = time.perf_counter() - t0
         factors.append(n * body.dt / wall)
         frame_ms.append(wall / n * 1000)

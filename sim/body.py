@@ -48,9 +48,9 @@ class SimSettings:
     max_acc_v: float = 0.8
     max_acc_w: float = 1.5
     odom_scale_sigma: float = 0.02
-    odom_drift_deg_per_m: float = 1.0
+    odom_drift_deg_per_m: float = 0.2
     odom_noise_dist: float = 0.01
-    odom_noise_heading_deg: float = 0.5
+    odom_noise_heading_deg: float = 1.0
     odom_noise_rot: float = 0.01
     range_noise: float = 0.01
     dropout_rate: float = 0.002

@@ -55,7 +55,7 @@ def care_home_plan() -> FloorPlan:
     for x in (19.0, 29.0):
         p.door((x, 11), vertical=False, width=1.6)
     p.door((36, 11), vertical=False, width=1.2)
-    p.door((32, 6), vertical=True, width=1.2)  # kitchen to dining room
+    p.door((32, 6), vertical=True, width=1.8)  # kitchen to dining room
     p.door((46, 11), vertical=False, width=1.6)
     p.door((57, 11), vertical=False, width=1.6)
     p.door((67, 11), vertical=False, width=1.2)
@@ -128,7 +128,7 @@ def office_plan() -> FloorPlan:
     p.door((15, 12), vertical=False, width=1.6)
     p.opening((24.0, 11.8, 36.0, 12.2))  # cubicles open onto the hallway
     p.door((42, 12), vertical=False, width=1.4)
-    p.door((46, 6), vertical=True, width=1.4)  # kitchen to lounge
+    p.door((46, 6), vertical=True, width=1.8)  # kitchen to lounge
     p.door((51, 12), vertical=False, width=1.6)
     p.door((5, 14.5), vertical=False, width=1.6)
     p.door((29, 14.5), vertical=False, width=1.2)

@@ -90,9 +90,23 @@ class OracleFollower:
     def __init__(self, standoff: float = 2.0, max_v: float = 1.0, max_w: float = 1.0):
         self.standoff, self.max_v, self.max_w = standoff, max_v, max_w
         self.trail: list[tuple[float, float]] = []
+        self._backoff = 0
 
-    def command(self, chair: Pose2D, guide: Agent, bumped: bool = False) -> VelocityCommand:
-        if bumped:  # back off a bump
+    def command(
+        self, chair: Pose2D, guide: Agent, bumped: bool = False, world=None
+    ) -> VelocityCommand:
+        if bumped:  # back off a bump, then take a planned path instead of the guide's trail
+            self._backoff = 20
+            if world is not None:
+                for clearance in (0.5, 0.42):
+                    try:
+                        path = world.plan((chair.x, chair.y), (guide.x, guide.y), clearance)
+                        self.trail = [tuple(p) for p in path[1:]]
+                        break
+                    except ValueError:
+                        continue
+        if self._backoff > 0:
+            self._backoff -= 1
             return VelocityCommand(-0.2, 0.0, "oracle back off")
         if (
             not self.trail
@@ -262,7 +276,7 @@ def run_tour(
             if guide.phase in ("lead", "finish", "done") and not following:
                 following = True
             cmd = (
-                oracle.command(body.pose, guide, body.bumped)
+                oracle.command(body.pose, guide, body.bumped, body.world)
                 if following
                 else VelocityCommand.stop()
             )

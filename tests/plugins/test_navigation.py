@@ -10,10 +10,6 @@ import math
 import numpy as np
 import pytest
 
-from tourguide.robot.body import Footprint
-from tourguide.robot.mapio import OccupancyGrid
-from tourguide.robot.messages import LaserScan, Pose2D, Tag
-from tourguide.robot.semantic_map import Region, SemanticMap
 from tourguide.plugins.navigation.costmap import CostMap
 from tourguide.plugins.navigation.mcl import MCLParams, MonteCarloLocalizer
 from tourguide.plugins.navigation.planner import (
@@ -29,6 +25,10 @@ from tourguide.plugins.navigation.resolver import (
     load_destinations,
     normalize,
 )
+from tourguide.robot.body import Footprint
+from tourguide.robot.mapio import OccupancyGrid
+from tourguide.robot.messages import LaserScan, Pose2D, Tag
+from tourguide.robot.semantic_map import Region, SemanticMap
 
 RES = 0.05
 
