@@ -29,6 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "slam": (
     "eval-relations": (
     "track": ("track", "track people offline in a ROS bag or CARMEN log; write t,id,x,y rows"),
+    "navigate": ("navigate", "navigation mode from a saved map bundle: take me to the lounge"),
 }
 
 
