@@ -212,6 +212,7 @@ class Session:
             tracking = TrackingResult(frame.time, scans_without_guide=frame.scans)
         slam = self.hook.tourguide_slam_update(frame=frame, tracking=tracking)
         self.last_tracking, self.last_slam = tracking, slam
+        self.hook.tourguide_frame_processed(frame=frame, tracking=tracking, slam=slam)  # grounding
         self.dialog.on_frame(frame.time, tracking, slam, frame.odometry.pose)
         for event in tracking.events:
             self._event(event)

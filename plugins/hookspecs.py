@@ -239,3 +239,19 @@ def tourguide_robot_said(text: str, time: float) -> None:
 @hookspec
 def tourguide_event_raised(event: Event) -> None:
     """Any event the dialog manager handled (tags recorded, guide lost ...). Broadcast."""
+
+
+@hookspec
+def tourguide_frame_processed(
+    frame: SensorFrame, tracking: TrackingResult, slam: SlamState | None
+) -> None:
+    """One frame went through tracking and SLAM (called by the Session right after
+    ``tourguide_slam_update``, before the dialog handles utterances). Broadcast.
+
+    For observers that build their own representation from the frames (the grounding
+    plug-in's semantic graph: trajectory nodes every 1 m with their scans). ``frame``: the
+    body's frame (odometry frame, robot-frame scans); ``tracking``: the tracker's result
+    (``scans_without_guide``: the scans with the guide's legs removed); ``slam``: SLAM's answer
+    (``slam.pose``: the chair's map-frame pose) or None when no SLAM runs (then the odometry
+    pose stands in for the map pose). Must not modify its arguments; return value ignored.
+    """

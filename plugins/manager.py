@@ -39,6 +39,8 @@ DEFAULT_PLUGINS: dict[str, str] = {
     "tourguide.following": "tourguide.plugins.following:make_plugin",
     "tourguide.slam": "tourguide.plugins.slam:make_plugin",
     "tourguide.segmentation": "tourguide.plugins.segmentation:make_plugin",
+    "tourguide.grounding": "tourguide.plugins.grounding:make_plugin",
+    "tourguide.questions": "tourguide.plugins.questions:make_plugin",
     "tourguide.navigation": "tourguide.plugins.navigation:make_plugin",
 }
 

@@ -144,8 +144,10 @@ class GroundingPlugin:
     @hookimpl
     def tourguide_frame_processed(self, frame, tracking, slam) -> None:
         pose = slam.pose if slam is not None else frame.odometry.pose
-        scans = tracking.scans_without_guide if tracking is not None else frame.scans
-        self.observe(frame.time, pose, tuple(scans or frame.scans))
+        scans = tuple((tracking.scans_without_guide if tracking is not None else ()) or frame.scans)
+        if not scans:
+            return  # a body without lidars (text console, transcripts): no semantic graph
+        self.observe(frame.time, pose, scans)
 
     def add_tag(self, label: str, x: float | None = None, y: float | None = None) -> None:
         """An egocentric label at map point (x, y) (default: the chair's newest node)."""

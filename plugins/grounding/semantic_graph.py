@@ -10,7 +10,7 @@ when a node arrives, the last ``window`` nodes of the open region are split in t
 spectral clustering (the sign of the Fiedler vector of the normalized Laplacian) of the
 co-visibility similarity
 
-    W_ij = v_ij · exp(−d_ij / visibility_scale),  v_ij = ½ (sees(i→j) + sees(j→i)),
+    W_ij = (v_ij + 10⁻³) · exp(−d_ij / visibility_scale),  v_ij = ½ (sees(i→j) + sees(j→i)),
 
 where node i sees node j when i's profile in the bearing of j reaches j (line of sight). The
 part without the newest node is detached as a closed region with probability
@@ -59,11 +59,13 @@ class GraphParams:
     node_spacing: float = 1.0
     particles: int = 10
     window: int = 30
-    min_region_nodes: int = 3
-    ncut_threshold: float = 0.35
-    ncut_softness: float = 0.05
-    merge_threshold: float = 0.6
+    min_region_nodes: int = 4
+    ncut_threshold: float = 0.3
+    ncut_softness: float = 0.03
+    merge_threshold: float = 0.7
     merge_softness: float = 0.05
+    merge_radius: float = 10.0
+    merge_max_open: int = 12
     visibility_scale: float = 25.0
     conflict_penalty: float = 0.05
 
@@ -203,7 +205,8 @@ class SemanticGraph:
     def similarity(self, ids: np.ndarray) -> np.ndarray:
         v = self.covisibility(ids, ids)
         d = self._xy[ids][:, None, :] - self._xy[ids][None, :, :]
-        w = v * np.exp(-np.hypot(d[..., 0], d[..., 1]) / self.params.visibility_scale)
+        # a small floor keeps the graph connected, so the Fiedler vector is well defined
+        w = (v + 1e-3) * np.exp(-np.hypot(d[..., 0], d[..., 1]) / self.params.visibility_scale)
         np.fill_diagonal(w, 1.0)
         return w
 
@@ -274,8 +277,10 @@ class SemanticGraph:
     def _maybe_merge(self, p: Particle) -> bool:
         prm = self.params
         members = p.regions[p.open_region]
-        recent = np.array(members[-10:])
-        if len(p.regions) < 2 or len(recent) < prm.min_region_nodes:
+        if len(p.regions) < 2 or len(members) > prm.merge_max_open:
+            return False  # only a young open region (just entered) can re-join an old one
+        recent = np.array(members[-prm.min_region_nodes :])
+        if len(recent) < prm.min_region_nodes:
             return False
         best, best_score = None, 0.0
         for rid, nodes in p.regions.items():
@@ -286,10 +291,10 @@ class SemanticGraph:
                 self._xy[ids][:, None, 0] - self._xy[recent][None, :, 0],
                 self._xy[ids][:, None, 1] - self._xy[recent][None, :, 1],
             ).min(axis=1)
-            near = ids[d < 8.0][-prm.window :]
+            near = ids[d < prm.merge_radius]
             if len(near) < prm.min_region_nodes:
                 continue
-            score = self._ncut(recent, near)
+            score = float(self.covisibility(recent, near).mean())
             if score > best_score:
                 best, best_score = rid, score
         if best is None:

@@ -1,0 +1,116 @@
+"""The semantic graph's online segmentation, particle filter and the frame hook."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+
+from tourguide.config import default_config
+from tourguide.dialog.session import Session
+from tourguide.plugins import hookimpl
+from tourguide.plugins.grounding.plugin import GroundingPlugin
+from tourguide.plugins.grounding.scene import cast_profile, laser_features
+from tourguide.plugins.grounding.semantic_graph import GraphParams, SemanticGraph
+from tourguide.plugins.manager import DEFAULT_PLUGINS
+from tourguide.robot.body import TextBody
+from tourguide.robot.messages import Pose2D
+from tourguide.sim.floorplan import FloorPlan
+
+
+def _world():
+    p = FloorPlan(30.0, 20.0, name="two_rooms")
+    p.corridor("hallway", (0, 8, 30, 11))
+    p.room("kitchen", (4, 0, 14, 8))
+    p.room("lounge", (16, 11, 26, 20))
+    p.door((9, 8), vertical=False, width=1.2)
+    p.door((21, 11), vertical=False, width=1.2)
+    return p.to_world((1.0, 9.5, 0.0))
+
+
+def _classify(profiles: np.ndarray) -> np.ndarray:
+    """Corridor when the narrowest diameter is small and the widest large (feature 15/16)."""
+    f = laser_features(profiles)
+    corr = (f[:, 15] < 3.6) & (f[:, 16] > 12.0)
+    return np.column_stack([corr * 0.9 + 0.05, ~corr * 0.9 + 0.05, np.full(len(f), 0.05)])
+
+
+def _drive(world, stops):
+    pts, cur = [np.array([world.start.x, world.start.y])], (world.start.x, world.start.y)
+    for name in stops:
+        goal = world.rooms[name].goal if isinstance(name, str) else name
+        leg = world.plan(cur, goal, clearance=0.4)
+        for a, b in zip(leg[:-1], leg[1:], strict=True):
+            n = max(1, int(np.hypot(*(b - a)) / 0.25))
+            pts.extend(a + t * (b - a) for t in np.linspace(0, 1, n + 1)[1:])
+        cur = goal
+    return np.array(pts)
+
+
+def test_rooms_visited_from_a_hallway_become_regions():
+    world = _world()
+    path = _drive(world, ["kitchen", "lounge", (28.0, 9.5)])
+    g = SemanticGraph(GraphParams(particles=5), _classify, np.random.default_rng(3))
+    for k, xy in enumerate(path):
+        d = path[min(k + 1, len(path) - 1)] - xy
+        g.maybe_add_node(k * 0.25, Pose2D(xy[0], xy[1], math.atan2(d[1], d[0])),
+                         cast_profile(world, float(xy[0]), float(xy[1])))  # fmt: skip
+    assert len(g.nodes) > 30
+    assert np.isclose(g.weights.sum(), 1.0)
+    best = g.best()
+    majority = []
+    for nodes in best.regions.values():
+        names = [world.room_at(*g._xy[n]).name if world.room_at(*g._xy[n]) else "" for n in nodes]
+        name, count = Counter(names).most_common(1)[0]
+        majority.append(name)
+        assert count >= 0.6 * len(nodes)  # regions are mostly one room
+    assert {"kitchen", "lounge", "hallway"} <= set(majority)
+    # the hallway walked before and after the rooms is one region again
+    assert majority.count("hallway") == 1
+
+
+def test_same_seed_same_graph_samples():
+    world = _world()
+    path = _drive(world, ["kitchen", (28.0, 9.5)])
+
+    def run(seed):
+        g = SemanticGraph(GraphParams(particles=4), _classify, np.random.default_rng(seed))
+        for k, xy in enumerate(path):
+            g.maybe_add_node(k * 0.25, Pose2D(xy[0], xy[1], 0.0), cast_profile(world, *xy))
+        return [sorted(map(len, p.regions.values())) for p in g.particles]
+
+    assert run(1) == run(1)
+
+
+def test_session_calls_tourguide_frame_processed_each_frame(tmp_path):
+    seen = []
+
+    class Observer:
+        @hookimpl
+        def tourguide_frame_processed(self, frame, tracking, slam):
+            seen.append((frame.time, tracking is not None, slam))
+
+    config = default_config()
+    config["plugins"]["autoload"] = False
+    config["plugins"]["disable"] = list(DEFAULT_PLUGINS)
+    config["dialog"]["bundle_dir"] = str(tmp_path / "map")
+    s = Session(config, TextBody(), extra_plugins=[("obs", Observer())])
+    s.step()
+    s.step()
+    assert len(seen) == 2 and all(t for _, t, _ in seen) and seen[0][2] is None
+
+
+def test_tag_events_with_a_pose_attach_to_the_nearest_node():
+    from tourguide.robot.messages import Event, EventKind
+
+    g = GroundingPlugin({"grounding": {"particles": 2}}, classify=_classify)
+    world = _world()
+    for i in range(10):
+        g.observe_profile(float(i), Pose2D(1.0 + i, 9.5, 0.0), cast_profile(world, 1.0 + i, 9.5))
+    g.tourguide_event_raised(
+        event=Event(
+            5.0, EventKind.TAG_RECORDED, "hallway", {"kind": "place", "pose": [3.1, 9.5, 0]}
+        )
+    )
+    assert g.graph.nodes[2].tags == ["hallway"]

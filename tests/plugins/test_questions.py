@@ -1,0 +1,122 @@
+"""QMDP question selection (seed 000 Eqs. 4-11) and answer integration (Eq. 9)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tourguide.plugins.grounding.plugin import GroundingPlugin
+from tourguide.plugins.grounding.scene import PROFILE_BINS
+from tourguide.plugins.questions.plugin import QuestionsPlugin, question_text
+from tourguide.plugins.questions.qmdp import QuestionParams, expected_value, question_cost
+from tourguide.robot.messages import Pose2D, SpatialDescription
+
+
+def test_expected_value_is_zero_for_an_uninformative_question_and_positive_otherwise():
+    p = np.array([0.5, 0.5])
+    flat = np.array([[0.45, 0.45], [0.45, 0.45], [0.1, 0.1]])
+    assert expected_value(p, flat, 1.0) == pytest.approx(0.0, abs=1e-12)
+    sharp = np.array([[0.95, 0.0], [0.0, 0.95], [0.05, 0.05]])
+    # a perfect yes/no question about two equally likely regions gains ln 2 with p = 0.95
+    assert expected_value(p, sharp, 1.0) == pytest.approx(0.95 * np.log(2), rel=1e-6)
+    assert expected_value(p, sharp, 2.0) == pytest.approx(2 * 0.95 * np.log(2), rel=1e-6)
+
+
+def test_question_cost_is_linear_in_its_features():
+    prm = QuestionParams()
+    base = question_cost(prm, 100.0, None, None, 0)
+    assert base == pytest.approx(prm.base_cost)
+    assert question_cost(prm, 100.0, None, None, 2) == pytest.approx(base + 2 * prm.count_weight)
+    just = question_cost(prm, 100.0, 100.0, 100.0, 0)
+    assert just == pytest.approx(base + prm.recent_weight + prm.grounding_weight)
+    later = question_cost(prm, 100.0, 40.0, None, 0)
+    assert base < later < base + prm.recent_weight
+
+
+def test_question_wording_with_and_without_context():
+    assert question_text("lounge", "behind", "robot") == "Is the lounge behind me?"
+    assert question_text("lounge", "near", "conference room") == (
+        "Is the lounge near the conference room?"
+    )
+    assert question_text("lounge", "left", "robot", "You said x.").startswith("You said x. Is")
+
+
+def _profile_in_box(x: float, x0: float, x1: float, half_y: float = 1.5) -> np.ndarray:
+    """The range profile at (x, 0) inside the box [x0, x1] × [-half_y, half_y] (m)."""
+    a = -np.pi + (np.arange(PROFILE_BINS) + 0.5) * 2 * np.pi / PROFILE_BINS
+    c, s = np.cos(a), np.sin(a)
+    with np.errstate(divide="ignore"):
+        tx = np.where(c > 0, (x1 - x) / c, np.where(c < 0, (x0 - x) / c, np.inf))
+        ty = np.where(s != 0, half_y / np.abs(s), np.inf)
+    return np.minimum(np.minimum(tx, ty), 30.0)
+
+
+def _two_candidates():
+    """A graph with a hallway region (tagged) and two untagged rooms: one ahead, one behind.
+    Each node sees exactly its own box (a room or the hallway)."""
+    classify = lambda prof: np.tile([0.1, 0.85, 0.05], (len(prof), 1))  # noqa: E731
+    cfg = {"grounding": {"particles": 2, "min_region_nodes": 3}, "loop": {"seed": 0}}
+    g = GroundingPlugin(cfg, classify=classify)
+    boxes = [(-14, -8), (-4, 4), (8, 14)]
+    i = 0
+    for x0, x1 in boxes:
+        for x in range(x0, x1 + 1):
+            prof = _profile_in_box(float(x), x0 - 0.5, x1 + 0.5)
+            g.observe_profile(float(i), Pose2D(float(x), 0.0, 0.0), prof)
+            i += 1
+    g.add_tag("hallway", 0.0, 0.0)
+    return g
+
+
+def test_select_asks_the_question_that_splits_two_candidates_and_the_answer_settles_it():
+    g = _two_candidates()
+    assert len(g.graph.best().regions) == 3
+    did = g.describe(SpatialDescription("lounge", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    dist = g.distribution(did)
+    assert dist is not None and entropy_of(dist) > 0.6
+    q = QuestionsPlugin({"questions": {"non_situated": False}}, grounding=g)
+    question = q.select(10.0, Pose2D(0.0, 0.0, 0.0))
+    assert question is not None and question.relation in ("front", "behind")
+    assert question.text.endswith("me?") and question.description_id == did
+    q.answer(question, "yes" if question.relation == "front" else "no", 11.0)
+    after = g.distribution(did)
+    assert entropy_of(after) < 0.35
+    ahead = max(after, key=after.get)
+    assert (
+        g.graph.region_set(g.graph.best()).centroids[
+            list(g.graph.region_set(g.graph.best()).ids).index(ahead)
+        ][0]
+        > 5
+    )
+
+
+def test_no_question_when_certain_invalid_answers_change_nothing_and_the_cap_holds():
+    g = _two_candidates()
+    did = g.describe(SpatialDescription("lounge", "behind", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    q = QuestionsPlugin({"questions": {"non_situated": False}}, grounding=g)
+    # "behind" already picks one region: nothing worth asking right away
+    assert entropy_of(g.distribution(did)) < 0.2
+    assert q.select(5.0, Pose2D(0.0, 0.0, 0.0)) is None
+    did2 = g.describe(SpatialDescription("chapel", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    before = g.distribution(did2)
+    capped = QuestionsPlugin(
+        {"questions": {"non_situated": False, "max_per_description": 1, "recent_weight": 0.0}},
+        grounding=g,
+    )
+    first = capped.select(50.0, Pose2D(0.0, 0.0, 0.0))
+    assert first is not None and first.description_id == did2
+    capped.answer(first, "invalid", 51.0)
+    assert g.distribution(did2) == pytest.approx(before)
+    assert capped.select(200.0, Pose2D(0.0, 0.0, 0.0)) is None  # one question per description
+
+
+def test_default_plugins_include_grounding_and_questions():
+    from tourguide.plugins.manager import DEFAULT_PLUGINS
+
+    assert DEFAULT_PLUGINS["tourguide.grounding"].endswith("grounding:make_plugin")
+    assert DEFAULT_PLUGINS["tourguide.questions"].endswith("questions:make_plugin")
+
+
+def entropy_of(dist: dict[int, float]) -> float:
+    p = np.array([v for v in dist.values() if v > 0])
+    return float(-(p * np.log(p)).sum())
