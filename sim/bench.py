@@ -41,8 +41,11 @@ TOUR_METRICS: dict[str, str] = {
 #: name → "module:function(quick: bool) -> dict[str, float]"
 STANDALONE: dict[str, str] = {
     "sim_speed": "tourguide.sim.bench:sim_speed",
+    "grounding": "tourguide.plugins.grounding.bench:grounding_bench",
+    "scene": "tourguide.plugins.grounding.bench:scene_bench",
     "tracking_bag": "tourguide.plugins.tracking.bench:bag_clear_mot",
     "tracking_corridor": "tourguide.plugins.tracking.bench:corridor_follow",
+    "navigation": "tourguide.plugins.navigation.bench:nav_bench",
     "grammar": "tourguide.grammars.bench:grammar_bench",
     "seg_maps": "tourguide.plugins.segmentation.bench:dataset_benchmark",
     "seg_worlds": "tourguide.plugins.segmentation.bench:worlds_benchmark",
