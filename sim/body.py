@@ -32,7 +32,7 @@ import numpy as np
 from ..robot.body import Footprint, LidarMount, RobotBody
 from ..robot.messages import LaserScan, Odometry, Pose2D, SensorFrame, VelocityCommand, wrap_angle
 from .people import Agent, SimContext
-from .raycast import cast_circles, cast_rays, compact_distance
+from .raycast import cast_circles_fan, cast_rays, compact_distance
 from .world import World, load_world
 
 __all__ = ["SimSettings", "SimBody", "Collision", "default_lidars"]
@@ -311,7 +311,8 @@ class SimBody(RobotBody):
         ranges = cast_rays(self._dist_cells, u0, v0, angles, m.range_max / g.resolution)
         ranges *= g.resolution
         if len(self._circles):
-            cast_circles(sensor.x, sensor.y, angles, self._circles, ranges)
+            a0 = m.angle_min + sensor.theta
+            cast_circles_fan(sensor.x, sensor.y, a0, m.angle_increment, self._circles, ranges)
         nomax = ranges < m.range_max
         gauss, drop = noise
         if gauss is not None:

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["cast_rays", "cast_circles", "compact_distance"]
+__all__ = ["cast_rays", "cast_circles", "cast_circles_fan", "compact_distance"]
 
 _SAFE = 1.5  # cells: distance below which the traversal walks cell by cell
 
@@ -130,6 +130,62 @@ def cast_rays(
     """
     out = np.empty(len(angles))
     return _cast_grid(dist_cells, float(u0), float(v0), angles, float(max_cells), out)
+
+
+@njit(cache=True)
+def _cast_circles_fan(x0, y0, a0, inc, n, cx, cy, cr, out):  # pragma: no cover - compiled
+    for k in range(cx.shape[0]):
+        ox = cx[k] - x0
+        oy = cy[k] - y0
+        d = math.hypot(ox, oy)
+        r = cr[k]
+        if d <= r:
+            lo, hi = 0, n - 1  # inside the circle: every beam starts at 0
+        else:
+            phi = math.atan2(oy, ox)
+            half = math.asin(r / d)
+            rel = phi - a0
+            rel = rel - 2.0 * math.pi * math.floor(rel / (2.0 * math.pi))  # in [0, 2 pi)
+            lo = int(math.floor((rel - half) / inc))
+            hi = int(math.ceil((rel + half) / inc))
+            if hi < 0 or lo > n - 1:
+                if rel + half - 2.0 * math.pi < 0.0:
+                    continue
+                lo = int(math.floor((rel - half - 2.0 * math.pi) / inc))
+                hi = int(math.ceil((rel + half - 2.0 * math.pi) / inc))
+            lo = max(lo, 0)
+            hi = min(hi, n - 1)
+        for i in range(lo, hi + 1):
+            ang = a0 + inc * i
+            dx = math.cos(ang)
+            dy = math.sin(ang)
+            b = ox * dx + oy * dy
+            if b <= 0.0 and d > r:
+                continue
+            c = ox * ox + oy * oy - r * r
+            disc = b * b - c
+            if disc < 0.0:
+                continue
+            t = b - math.sqrt(disc)
+            if t < 0.0:
+                t = 0.0
+            if t < out[i]:
+                out[i] = t
+    return out
+
+
+def cast_circles_fan(
+    x0: float, y0: float, a0: float, inc: float, circles: np.ndarray, ranges: np.ndarray
+) -> np.ndarray:
+    """Like ``cast_circles`` for evenly spaced beams (angle of beam i = a0 + i·inc): only the
+    beams within each circle's angular extent are tested."""
+    if len(circles) == 0:
+        return ranges
+    c = np.ascontiguousarray(circles, dtype=float)
+    return _cast_circles_fan(
+        float(x0), float(y0), float(a0), float(inc), len(ranges),
+        c[:, 0].copy(), c[:, 1].copy(), c[:, 2].copy(), ranges,
+    )  # fmt: skip
 
 
 def cast_circles(

@@ -112,3 +112,17 @@ def test_walking_gait_legs_alternate():
         leads.append(legs[0, 0] > legs[1, 0])
     assert 0.1 <= min(seps) and max(seps) <= 0.4
     assert any(leads) and not all(leads)  # each leg leads in turn
+
+
+def test_fan_circle_test_matches_the_full_test():
+    from tourguide.sim.raycast import cast_circles_fan
+
+    rng = np.random.default_rng(4)
+    a0, inc, n = 2.5, math.radians(0.25), 1081  # a fan that wraps past +pi
+    angles = a0 + inc * np.arange(n)
+    circles = np.column_stack(
+        [rng.uniform(-6, 6, 40), rng.uniform(-6, 6, 40), rng.uniform(0.05, 0.3, 40)]
+    )
+    full = cast_circles(0.1, -0.2, angles, circles, np.full(n, 30.0))
+    fan = cast_circles_fan(0.1, -0.2, a0, inc, circles, np.full(n, 30.0))
+    assert np.allclose(full, fan, atol=1e-9)
