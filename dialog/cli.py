@@ -22,12 +22,14 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "transcript": ("transcript", "run scripted dialog transcripts and check the replies"),
     "parse": ("parse", "parse text with the grammars: one JSON object per input"),
     "plugins": ("plugins", "list the loaded plug-ins and the hooks each implements"),
+    "listen": ("listen", "recognize speech (mic, wav:FILE, text): print intent, slots, confidence"),
+    "tour": ("tour", "run a tour with any speech input and body (--mic sim-audio --body sim)"),
     "sim": ("sim", "play a simulated tour headless (sim run TOUR.yaml -o RUNDIR); worlds; show"),
     "bench": ("bench", "run the scenario set and benchmarks; print one table (--json FILE)"),
     "segment": ("segment", "segment a ROS map into named regions and write a map bundle"),
     "eval-segmentation": ("eval_segmentation", "score a map bundle against ground-truth rooms"),
-    "slam": (
-    "eval-relations": (
+    "slam": ("slam", "SLAM offline on a CARMEN log or ROS 1 bag: maps and trajectory.tum"),
+    "eval-relations": ("eval_relations", "score a TUM trajectory against a relations file"),
     "track": ("track", "track people offline in a ROS bag or CARMEN log; write t,id,x,y rows"),
     "navigate": ("navigate", "navigation mode from a saved map bundle: take me to the lounge"),
 }
