@@ -40,6 +40,7 @@ Per control cycle:
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -58,7 +59,14 @@ from ..robot.messages import (
 from . import hookimpl
 from .tracking.tracker import scan_points
 
-__all__ = ["FollowingParams", "Follower", "FollowingPlugin", "make_plugin", "bucket_scores"]
+__all__ = [
+    "FollowingParams",
+    "Follower",
+    "FollowingPlugin",
+    "make_plugin",
+    "bucket_scores",
+    "moving_average",
+]
 
 
 @dataclass(frozen=True)
@@ -85,6 +93,12 @@ class FollowingParams:
     person_box_length: float = 1.0
     too_far: float = 5.0
     scan_timeout_s: float = 0.2
+    goal: str = "trail"
+    trail_spacing: float = 0.2
+    trail_lookahead: float = 1.5
+    max_decel: float = 0.8
+    max_rot_decel: float = 1.5
+    latency_s: float = 0.1
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -100,6 +114,10 @@ class FollowingParams:
             raise ValueError(
                 f"[following] expansion: {params.expansion!r} is not 'radius' or 'half_width'"
             )
+        if params.goal not in ("guide", "trail"):
+            raise ValueError(f"[following] goal: {params.goal!r} is not 'guide' or 'trail'")
+        if params.max_decel <= 0 or params.max_rot_decel <= 0:
+            raise ValueError("[following] max_decel, max_rot_decel: must be positive")
         if params.bucket_deg <= 0 or 360.0 % params.bucket_deg > 1e-9:
             raise ValueError("[following] bucket_deg: must divide 360")
         return params
@@ -112,12 +130,15 @@ def bucket_scores(
     expand: float,
     lookahead: float,
     smoothing: int,
+    circular: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-bucket collision-free distance D_CF (m), score D_CF / (1 + D_G²) and its circular
-    moving average over ``smoothing`` buckets on each side.
+    """Per-bucket collision-free distance D_CF (m), score D_CF / (1 + D_G²) and its moving
+    average over ``smoothing`` buckets on each side.
 
     ``points`` are obstacles (N×2, robot frame), ``goal`` the goal point P_G (2,), ``angles``
-    the bucket headings (B,), ``expand`` the obstacle expansion radius (m)."""
+    the bucket headings (B,), ``expand`` the obstacle expansion radius (m). ``circular``:
+    the buckets cover 360° and the average wraps around; otherwise they are a contiguous
+    window and the ``smoothing`` buckets at each end (incomplete averages) get -inf."""
     u = np.column_stack([np.cos(angles), np.sin(angles)])  # B×2
     dcf = np.full(len(angles), lookahead)
     if len(points):
@@ -126,8 +147,11 @@ def bucket_scores(
             # thin to one point per 5 cm cell (its centre); the expansion grows by the cell's
             # half diagonal so the thinned obstacles never shrink
             cell = 0.05
-            keys = np.unique(np.floor(near / cell).astype(np.int64), axis=0)
-            near = (keys + 0.5) * cell
+            ij = np.floor(near / cell).astype(np.int64)
+            key = np.unique((ij[:, 0] << 32) + (ij[:, 1] & 0xFFFFFFFF))
+            kx = key >> 32
+            ky = ((key & 0xFFFFFFFF) ^ 0x80000000) - 0x80000000  # back to signed
+            near = (np.column_stack([kx, ky]) + 0.5) * cell
             expand = expand + cell * math.sqrt(0.5)
         if len(near):
             along = u @ near.T  # B×N
@@ -139,14 +163,21 @@ def bucket_scores(
     pcf = u * dcf[:, None]
     dg = np.hypot(pcf[:, 0] - goal[0], pcf[:, 1] - goal[1])
     score = dcf / (1.0 + dg**2)
-    k = int(smoothing)
-    if k > 0:
-        padded = np.concatenate([score[-k:], score, score[:k]])
-        kernel = np.ones(2 * k + 1) / (2 * k + 1)
-        avg = np.convolve(padded, kernel, mode="valid")
-    else:
-        avg = score.copy()
-    return dcf, score, avg
+    return dcf, score, moving_average(score, int(smoothing), circular)
+
+
+def moving_average(values: np.ndarray, k: int, circular: bool = True) -> np.ndarray:
+    """Mean over ``k`` neighbours on each side (2k + 1 values). ``circular`` wraps around;
+    otherwise the k values at each end, whose window is incomplete, get -inf."""
+    if k <= 0:
+        return values.astype(float, copy=True)
+    kernel = np.ones(2 * k + 1) / (2 * k + 1)
+    if circular:
+        return np.convolve(np.concatenate([values[-k:], values, values[:k]]), kernel, "valid")
+    out = np.full(len(values), -np.inf)
+    if len(values) > 2 * k:
+        out[k:-k] = np.convolve(values, kernel, "valid")
+    return out
 
 
 class Follower:
@@ -157,9 +188,17 @@ class Follower:
         self.footprint = footprint or Footprint()
         n = int(round(360.0 / params.bucket_deg))
         self.angles = np.radians(-180.0 + params.bucket_deg * np.arange(n))
+        # half-width (in buckets) of the window evaluated around the guide's bearing: the
+        # selectable ±max_away_deg plus the smoothing buckets on each side
+        self._half = min(
+            n // 2 - 1,
+            int(math.ceil(params.max_away_deg / params.bucket_deg)) + params.smoothing_buckets,
+        )
         self.last_scan_time: float | None = None
         self._active: set[EventKind] = set()
         self.last_debug: dict[str, float] = {}
+        self.trail: list[tuple[float, float]] = []  # the guide's path, odometry frame (m)
+        self._trail_guide: int | None = None
 
     # ---------------------------------------------------------------- helpers
     @property
@@ -176,16 +215,64 @@ class Follower:
         elif not cond:
             self._active.discard(kind)
 
+    def _rect_distance(self, local: np.ndarray) -> np.ndarray:
+        """Distance (m) of robot-frame points (…×2) to the footprint rectangle (0 inside)."""
+        fp = self.footprint
+        front, back, half = fp.center_x + fp.length / 2, fp.center_x - fp.length / 2, fp.width / 2
+        dx = np.maximum(np.maximum(back - local[..., 0], local[..., 0] - front), 0.0)
+        dy = np.maximum(np.abs(local[..., 1]) - half, 0.0)
+        return np.hypot(dx, dy)
+
     def footprint_hit(self, points: np.ndarray) -> bool:
-        """Any obstacle point within footprint_margin of the footprint rectangle."""
+        """Any obstacle point inside the footprint rectangle (contact: stop whatever the
+        command)."""
         if len(points) == 0:
             return False
-        fp, m = self.footprint, self.p.footprint_margin
-        front = fp.center_x + fp.length / 2 + m
-        back = fp.center_x - fp.length / 2 - m
-        half = fp.width / 2 + m
-        inside = (points[:, 0] <= front) & (points[:, 0] >= back) & (np.abs(points[:, 1]) <= half)
-        return bool(inside.any())
+        return bool((self._rect_distance(points) <= 1e-9).any())
+
+    def swept_clearance(self, points: np.ndarray, v: float, w: float, horizon: float) -> float:
+        """How far (m of travel, or rad of turn when v = 0) the chair can move along the arc
+        of (v, w) before an obstacle point comes within ``footprint_margin`` of the footprint
+        **and closer than it is now**; ``horizon`` when nothing does. Points that are already
+        close do not block motions that keep or increase their distance (driving along a
+        wall, turning away from it), so the chair never locks itself in."""
+        m = self.p.footprint_margin
+        if len(points) == 0 or horizon <= 0:
+            return horizon
+        r_max = self.footprint.radius + m + (horizon if abs(v) > 1e-6 else 0.0)
+        pts = points[np.hypot(points[:, 0], points[:, 1]) <= r_max]
+        if len(pts) == 0:
+            return horizon
+        rotate = abs(v) <= 1e-6
+        step = 0.05
+        k = max(1, int(math.ceil(horizon / step)))
+        s = np.minimum(step * np.arange(1, k + 1), horizon)  # travel (m) or turn (rad)
+        if rotate:
+            th = math.copysign(1.0, w) * s
+            x = np.zeros(k)
+            y = np.zeros(k)
+        else:
+            kappa = w / v
+            th = kappa * s * math.copysign(1.0, v)
+            sv = math.copysign(1.0, v) * s
+            if abs(kappa) < 1e-6:
+                x, y = sv, np.zeros(k)
+            else:
+                x = np.sin(th) / kappa
+                y = (1.0 - np.cos(th)) / kappa
+        c, sn = np.cos(th), np.sin(th)
+        dx = pts[None, :, 0] - x[:, None]
+        dy = pts[None, :, 1] - y[:, None]
+        local = np.stack(
+            [c[:, None] * dx + sn[:, None] * dy, -sn[:, None] * dx + c[:, None] * dy], -1
+        )
+        d0 = self._rect_distance(pts)
+        dk = self._rect_distance(local)
+        bad = ((dk < m) & (dk < d0[None, :] - 1e-3)).any(axis=1)
+        if not bad.any():
+            return horizon
+        first = int(np.argmax(bad))
+        return float(s[first - 1]) if first > 0 else 0.0
 
     def radius_hit(self, points: np.ndarray) -> bool:
         """Any obstacle point within the footprint radius + radius_margin (turn-in-place check)."""
@@ -218,6 +305,43 @@ class Follower:
                 return True
         return False
 
+    def _target_bearing(self, frame: SensorFrame, guide) -> float:
+        """Bearing (rad, robot frame) of the point the chair steers for: the guide itself
+        (``goal = "guide"``, thesis) or, with ``goal = "trail"``, the first point of the
+        guide's recent path (kept in the odometry frame every ``trail_spacing`` m) that lies
+        at least ``trail_lookahead`` m away, so the chair goes through doors and around
+        corners where the guide went instead of cutting toward the guide."""
+        p = self.p
+        bearing = guide.bearing
+        if p.goal != "trail" or frame.odometry is None:
+            return bearing
+        pose = frame.odometry.pose
+        if guide.id != self._trail_guide:
+            self.trail, self._trail_guide = [], guide.id
+        gw = pose.transform_points(np.array([[guide.x, guide.y]]))[0]
+        if self.trail and math.hypot(gw[0] - self.trail[-1][0], gw[1] - self.trail[-1][1]) > 1.0:
+            self.trail = []  # the estimate jumped (a new lock or re-association): start over
+        if not self.trail or math.hypot(gw[0] - self.trail[-1][0], gw[1] - self.trail[-1][1]) > (
+            p.trail_spacing
+        ):
+            self.trail.append((float(gw[0]), float(gw[1])))
+        local = pose.inverse_transform_points(np.asarray(self.trail))
+        dist = np.hypot(local[:, 0], local[:, 1])
+        # drop the points the chair has reached (or passed: behind its axle and near)
+        reached = (dist < 0.6) | ((local[:, 0] < 0.0) & (dist < 1.5))
+        last = int(np.flatnonzero(reached)[-1]) + 1 if reached.any() else 0
+        if last:
+            self.trail = self.trail[last:]
+            local, dist = local[last:], dist[last:]
+        if len(self.trail) > 400:  # bound the memory; a straight guide leaves few points
+            self.trail = self.trail[-400:]
+            local, dist = local[-400:], dist[-400:]
+        far = np.flatnonzero(dist >= min(p.trail_lookahead, guide.distance))
+        if far.size == 0:
+            return bearing
+        tx, ty = local[int(far[0])]
+        return math.atan2(ty, tx)
+
     # ---------------------------------------------------------------- control
     def command(self, frame: SensorFrame, tracking: TrackingResult) -> ControlOutput:
         p = self.p
@@ -236,64 +360,66 @@ class Follower:
 
         scans: tuple[LaserScan, ...] = tracking.scans_without_guide or tuple(frame.scans)
         points = scan_points(scans)[0]
+        if len(points):
+            points = points[np.hypot(points[:, 0], points[:, 1]) <= p.lookahead + 1.5]
 
         hit = self.footprint_hit(points)
-        self._raise(
-            EventKind.COLLISION_STOP, hit, t, "I stopped: something is too close to me", events
-        )
         if hit:
+            self._raise(
+                EventKind.COLLISION_STOP, True, t, "I stopped: something is too close to me", events
+            )
             return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
 
         guide = tracking.guide
         if guide is None:
+            self._raise(EventKind.COLLISION_STOP, False, t, "", events)
             return ControlOutput(VelocityCommand.stop("no guide"), tuple(events))
         d = guide.distance
         bearing = guide.bearing
         self._raise(EventKind.GUIDE_TOO_FAR, d > p.too_far, t, "Please slow down", events)
+        target = self._target_bearing(frame, guide)
 
         if d < p.personal_zone:
-            return ControlOutput(VelocityCommand.stop("personal zone"), tuple(events))
+            return self._safe(frame, points, 0.0, 0.0, "personal zone", events)
         if d < p.intermediate_zone:
             if abs(bearing) < math.radians(p.face_deadband_deg):
-                return ControlOutput(VelocityCommand.stop("facing guide"), tuple(events))
+                return self._safe(frame, points, 0.0, 0.0, "facing guide", events)
             if self.radius_hit(points):
-                return ControlOutput(VelocityCommand.stop("no room to turn"), tuple(events))
-            return ControlOutput(VelocityCommand(0.0, self._rv(bearing), "rotate"), tuple(events))
+                return self._safe(frame, points, 0.0, 0.0, "no room to turn", events)
+            return self._safe(frame, points, 0.0, self._rv(bearing), "rotate", events)
 
-        goal = p.lookahead * np.array([math.cos(bearing), math.sin(bearing)])
-        dcf, _score, avg = bucket_scores(
-            points, goal, self.angles, self.expand, p.lookahead, p.smoothing_buckets
-        )
-        diff = np.angle(np.exp(1j * (self.angles - bearing)))
-        away = np.abs(diff) > math.radians(p.max_away_deg)
+        goal = p.lookahead * np.array([math.cos(target), math.sin(target)])
+        n = len(self.angles)
+        centre = int(round((bearing + math.pi) / math.radians(p.bucket_deg))) % n
+        idx = (centre + np.arange(-self._half, self._half + 1)) % n
+        angles = self.angles[idx]
         k = p.smoothing_buckets
-        dcf_avg = (
-            np.convolve(
-                np.concatenate([dcf[-k:], dcf, dcf[:k]]),
-                np.ones(2 * k + 1) / (2 * k + 1),
-                mode="valid",
-            )
-            if k
-            else dcf
+        dcf, _score, avg = bucket_scores(
+            points, goal, angles, self.expand, p.lookahead, k, circular=False
         )
+        diff = np.angle(np.exp(1j * (angles - bearing)))
+        away = np.abs(diff) > math.radians(p.max_away_deg)
+        dcf_avg = moving_average(dcf, k, circular=False)
         avg = np.where(away, -np.inf, avg)
         best = int(np.argmax(avg))
         no_path = not np.isfinite(avg[best]) or dcf_avg[best] <= 0.05
         self._raise(EventKind.NO_PATH, no_path, t, "I cannot find a way to follow you", events)
         if no_path:
-            return ControlOutput(VelocityCommand.stop("no path"), tuple(events))
-        heading = float(self.angles[best])
+            return self._safe(frame, points, 0.0, 0.0, "no path", events)
+        heading = float(angles[best])
         if self.person_in_path(tracking, heading):
-            return ControlOutput(VelocityCommand.stop("person in path"), tuple(events))
+            return self._safe(frame, points, 0.0, 0.0, "person in path", events)
 
         rv = self._rv(heading)
-        r_ad = max(0.0, 1.0 - abs(bearing) / math.radians(p.bias_deg))
+        aim = target if p.goal == "trail" else bearing
+        r_ad = max(0.0, 1.0 - abs(aim) / math.radians(p.bias_deg))
         r_do = min(float(dcf_avg[best]) / p.lookahead, 1.0)
         r_so = min(self.side_gap(points) / p.side_gap_ref, 1.0)
         r_gap = min(max((d - p.standoff) / p.standoff_ramp, 0.0), 1.0)
         tv = r_so * r_do * r_ad * r_gap * p.max_trans_vel
         self.last_debug = {
             "heading": heading,
+            "target": target,
             "r_ad": r_ad,
             "r_do": r_do,
             "r_so": r_so,
@@ -301,9 +427,58 @@ class Follower:
         }
         if abs(heading) > math.radians(p.turn_in_place_deg):
             if not self.radius_hit(points):
-                return ControlOutput(VelocityCommand(0.0, rv, "turn in place"), tuple(events))
-            return ControlOutput(VelocityCommand(tv, rv, "follow (no room to turn)"), tuple(events))
-        return ControlOutput(VelocityCommand(tv, rv, "follow"), tuple(events))
+                return self._safe(frame, points, 0.0, rv, "turn in place", events)
+            return self._safe(frame, points, tv, rv, "follow (no room to turn)", events)
+        return self._safe(frame, points, tv, rv, "follow", events)
+
+    def _safe(
+        self,
+        frame: SensorFrame,
+        points: np.ndarray,
+        v: float,
+        w: float,
+        reason: str,
+        events: list[Event],
+    ) -> ControlOutput:
+        """The footprint check of every cycle: the chair must be able to stop (at
+        ``max_decel``, after ``latency_s``) before the footprint, swept along the arc of the
+        command, comes within ``footprint_margin`` of an obstacle. The speed is capped to
+        what the free arc allows; when the wanted motion is not possible at all the chair
+        stops and COLLISION_STOP goes to the dialog (once per episode)."""
+        p = self.p
+        t = frame.time
+        odo = frame.odometry
+        v_now = abs(odo.v) if odo is not None else 0.0
+        w_now = abs(odo.w) if odo is not None else 0.0
+        blocked = False
+        if abs(v) > 1e-6:
+            speed = max(abs(v), v_now)
+            horizon = speed * speed / (2 * p.max_decel) + speed * p.latency_s + 0.05
+            free = self.swept_clearance(points, v, w, horizon)
+            if free < horizon:
+                room = max(0.0, free - 0.05)
+                # v²/(2a) + v·latency <= room
+                a, lat = p.max_decel, p.latency_s
+                cap = -a * lat + math.sqrt((a * lat) ** 2 + 2 * a * room)
+                if cap < 0.05:
+                    blocked = True
+                    v = 0.0
+                else:
+                    v = math.copysign(min(abs(v), cap), v)
+        if abs(w) > 1e-6 and abs(v) <= 1e-6:
+            turn = max(abs(w), w_now)
+            horizon = turn * turn / (2 * p.max_rot_decel) + turn * p.latency_s + 0.05
+            if self.swept_clearance(points, 0.0, w, horizon) < horizon:
+                blocked = True
+                w = 0.0
+        self._raise(
+            EventKind.COLLISION_STOP, blocked, t, "I stopped: something is too close to me", events
+        )
+        if blocked and v == 0.0 and w == 0.0:
+            return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
+        if blocked:
+            reason = f"{reason} (slowed)"
+        return ControlOutput(VelocityCommand(v, w, reason), tuple(events))
 
     def _rv(self, angle: float) -> float:
         q = math.pi / 4
@@ -316,18 +491,24 @@ class FollowingPlugin:
     def __init__(self, config: dict[str, Any]) -> None:
         self.params = FollowingParams.from_config(config)
         self.follower = Follower(self.params)
+        #: (frame time s, wall ms, command reason) of every call, for the benchmarks
+        self.log: list[tuple[float, float, str]] = []
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
         self.params = FollowingParams.from_config(config)
         footprint = getattr(body, "footprint", None) if body is not None else None
         self.follower = Follower(self.params, footprint)
+        self.log = []
 
     @hookimpl
     def tourguide_following_command(
         self, frame: SensorFrame, tracking: TrackingResult
     ) -> ControlOutput:
-        return self.follower.command(frame, tracking)
+        t0 = time.perf_counter()
+        out = self.follower.command(frame, tracking)
+        self.log.append((frame.time, (time.perf_counter() - t0) * 1e3, out.command.reason))
+        return out
 
 
 def make_plugin(config: dict[str, Any]) -> FollowingPlugin:

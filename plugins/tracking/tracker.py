@@ -48,6 +48,7 @@ Methods (``[tracking] method``):
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -76,6 +77,7 @@ __all__ = [
     "TrackingPlugin",
     "make_plugin",
     "METHODS",
+    "TrackingLog",
 ]
 
 METHODS = ("thesis", "cv")
@@ -643,6 +645,29 @@ class PeopleTracker:
 # --------------------------------------------------------------------------- plug-in
 
 
+@dataclass
+class TrackingLog:
+    """What the plug-in reports, kept for the benchmarks (one row per frame):
+    ``times`` (s), ``people`` ((id, x, y) tuples, robot frame, m), ``guide`` (the guide's id
+    or None), ``ms`` (wall ms of the update), ``locks`` ((time, success) per lock request),
+    ``frames`` (the SensorFrames when recording is on)."""
+
+    times: list[float] = field(default_factory=list)
+    people: list[tuple[tuple[int, float, float], ...]] = field(default_factory=list)
+    guide: list[int | None] = field(default_factory=list)
+    ms: list[float] = field(default_factory=list)
+    locks: list[tuple[float, bool]] = field(default_factory=list)
+    frames: list[SensorFrame] = field(default_factory=list)
+
+    def add(self, result: TrackingResult, ms: float, frame: SensorFrame | None = None) -> None:
+        self.times.append(result.time)
+        self.people.append(tuple((p.id, p.x, p.y) for p in result.people))
+        self.guide.append(result.guide.id if result.guide is not None else None)
+        self.ms.append(ms)
+        if frame is not None:
+            self.frames.append(frame)
+
+
 class TrackingPlugin:
     """The default ``tourguide.tracking`` plug-in: a PeopleTracker per session."""
 
@@ -651,21 +676,32 @@ class TrackingPlugin:
         seed = int((config or {}).get("loop", {}).get("seed", 0))
         self.tracker = PeopleTracker(self.params, np.random.default_rng(seed))
         self.last_ms: float = 0.0
+        self.log = TrackingLog()
+        #: set True (before the session starts) to keep every frame in ``log.frames``
+        #: for replay benchmarks (about 35 kB per frame with two 1081-beam lidars)
+        self.record_frames = False
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
         self.params = TrackingParams.from_config(config)
         self.tracker = PeopleTracker(self.params, rng)
+        self.log = TrackingLog()
 
     @hookimpl
     def tourguide_tracking_update(self, frame: SensorFrame) -> TrackingResult:
         odom: Odometry | None = frame.odometry
         pose = odom.pose if odom is not None else None
-        return self.tracker.update(frame.time, pose, tuple(frame.scans))
+        t0 = time.perf_counter()
+        result = self.tracker.update(frame.time, pose, tuple(frame.scans))
+        self.last_ms = (time.perf_counter() - t0) * 1e3
+        self.log.add(result, self.last_ms, frame if self.record_frames else None)
+        return result
 
     @hookimpl
     def tourguide_tracking_lock_guide(self, time: float) -> PersonEstimate | None:
-        return self.tracker.lock_guide(time)
+        guide = self.tracker.lock_guide(time)
+        self.log.locks.append((time, guide is not None))
+        return guide
 
     @hookimpl
     def tourguide_tracking_guide(self) -> PersonEstimate | None:

@@ -52,7 +52,8 @@ def step(f: Follower, guide, points=(), people=(), t=0.0, scans=True):
 
 @pytest.fixture
 def follower():
-    return Follower(FollowingParams(), Footprint())
+    """The thesis' controller: steer for the guide itself (the trail goal is tested below)."""
+    return Follower(FollowingParams(goal="guide"), Footprint())
 
 
 # --------------------------------------------------------------------------- buckets

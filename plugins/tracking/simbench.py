@@ -1,0 +1,344 @@
+"""Tracking and following measured on the simulator (``tourguide.sim``).
+
+- :func:`tour_metrics` (``TOUR_METRICS["tracking"]``): from one finished ``TourRun`` —
+  collisions, guide losses per km, tour time relative to the guide alone, mean distance to
+  the guide while following, per-scan cost of tracking + following inside the run, and
+  CLEAR-MOT of the tracker against the simulator's ground truth.
+- :func:`record_stretch`: play the first ``seconds`` of a tour with only the tracking and
+  following stages (SLAM, segmentation and navigation do not change what the chair does in
+  tour mode, so they are disabled) and keep every frame; used by the scenario tests and the
+  replay timing.
+- :func:`replay_timing`: tracker + follower replayed in a tight loop on a recorded stretch
+  (same frames, same guide locks): the per-scan cost without the simulator and the rest of
+  the program competing for the core (``STANDALONE["tracking_replay"]``).
+
+Frames: ground truth is in the map frame; every ground-truth person is brought into the
+chair's true robot frame of the same step before it is compared with the tracker's
+robot-frame estimates.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import statistics
+import time as _time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...robot.messages import EventKind, Pose2D
+from ..following import Follower
+from .clearmot import DEFAULT_GATE, ClearMot
+from .tracker import PeopleTracker
+
+__all__ = [
+    "tour_metrics",
+    "guide_alone_time",
+    "clear_mot_on_groundtruth",
+    "record_stretch",
+    "Stretch",
+    "replay_timing",
+    "replay_benchmark",
+    "SCORE_RADIUS",
+]
+
+#: people are scored within this distance (m) of the chair (the tracker's track_radius)
+SCORE_RADIUS = 3.0
+#: stages that do not influence the chair in tour mode (disabled for fast stretches)
+TOUR_ONLY_DISABLE = ["tourguide.slam", "tourguide.segmentation", "tourguide.navigation"]
+
+
+def _plugin(run, name: str):
+    session = getattr(run, "session", None)
+    if session is None:
+        return None
+    return session.pm.get_plugin(name)
+
+
+def guide_alone_time(run) -> tuple[float, float]:
+    """(chair tour time, guide-alone time), s, from the ground-truth log.
+
+    The chair's tour time runs from the guide's first "follow me" (the first step in phase
+    ``lead``) to the finishing line (or the end of the run). The guide walking the same
+    route alone would not have spent the steps in which it waited for the chair (activity
+    ``waiting``: the chair fell more than 4 m behind, or had not come close at a stop) nor
+    the steps in which it walked back to the chair and announced itself again after the
+    chair lost it (phases ``approach``/``announce`` after the first lead); everything else
+    (walking, its scripted pauses, speaking, dwelling, answering) it would have done too.
+    """
+    gt = run.body.groundtruth
+    dt = 1.0 / run.body.settings.rate_hz
+    start = None
+    lost = 0
+    for rec in gt:
+        g = rec.get("guide")
+        if g is None:
+            continue
+        if start is None:
+            if g["phase"] == "lead":
+                start = rec["t"]
+            continue
+        if g["activity"] == "waiting" or g["phase"] in ("approach", "announce"):
+            lost += 1
+    if start is None:
+        return 0.0, 0.0
+    done = run.guide.done_since()
+    end = done if done is not None else run.sim_time
+    total = max(0.0, end - start)
+    return total, max(1e-9, total - lost * dt)
+
+
+def _visible(world, chair: Pose2D, mounts, xy: np.ndarray) -> bool:
+    """Whether a straight line from either lidar to ``xy`` (map frame) stays in free space."""
+    for m in mounts:
+        s = chair.compose(m)
+        if world.segment_clear(np.array([s.x, s.y]), xy, 0.02):
+            return True
+    return False
+
+
+def clear_mot_on_groundtruth(run, radius: float = SCORE_RADIUS) -> dict[str, float]:
+    """CLEAR-MOT (gate 0.75 m) of the tracker's reported people against every simulated
+    person (guide, pedestrians, standing people; other wheelchairs are not people and are
+    left out) within ``radius`` of the chair and in a lidar's line of sight, in the chair's
+    true robot frame, one scored frame per step. Hypotheses matched to a person beyond
+    ``radius`` and unmatched hypotheses beyond ``radius`` are "don't care" (the guide's
+    track lives to 8 m). Also the guide alone (``mota_guide``): the tracker's guide against
+    the true guide while the chair follows (any distance, in sight)."""
+    tp = _plugin(run, "tourguide.tracking")
+    if tp is None or not tp.log.times:
+        return {}
+    log = tp.log
+    gt = {round(r["t"], 4): r for r in run.body.groundtruth}
+    mounts = [m.pose for m in run.body.lidars]
+    world = run.world
+    following = _following_times(run)
+    every = ClearMot(DEFAULT_GATE)
+    guide_sc = ClearMot(DEFAULT_GATE)
+    for t, people, gid in zip(log.times, log.people, log.guide, strict=True):
+        rec = gt.get(round(t, 4))
+        if rec is None:
+            continue
+        chair = Pose2D(rec["x"], rec["y"], rec["theta"])
+        objs: dict[int, tuple[float, float]] = {}
+        far: dict[int, tuple[float, float]] = {}
+        agents = []
+        if "guide" in rec:
+            agents.append((0, rec["guide"]["x"], rec["guide"]["y"]))
+        for i, p in enumerate(rec.get("people", ()), start=1):
+            if p["kind"] != "wheelchair":
+                agents.append((i, p["x"], p["y"]))
+        for i, x, y in agents:
+            local = chair.inverse_transform_points(np.array([[x, y]]))[0]
+            d = float(np.hypot(*local))
+            if d > 8.5 or not _visible(world, chair, mounts, np.array([x, y])):
+                continue
+            (objs if d <= radius else far)[i] = (float(local[0]), float(local[1]))
+        hyps = {pid: (x, y) for pid, x, y in people}
+        # don't-care: hypotheses beyond the radius, and those tracking a person beyond it
+        keep = {}
+        for pid, (x, y) in hyps.items():
+            if math.hypot(x, y) > radius + 0.3:
+                continue
+            d_far = min((math.hypot(x - a, y - b) for a, b in far.values()), default=math.inf)
+            d_in = min((math.hypot(x - a, y - b) for a, b in objs.values()), default=math.inf)
+            if d_far <= DEFAULT_GATE and d_far < d_in:
+                continue
+            keep[pid] = (x, y)
+        every.add(objs, keep)
+        if t in following and 0 in (objs | far):
+            g = (objs | far)[0]
+            hyp = {gid: hyps[gid]} if gid is not None and gid in hyps else {}
+            guide_sc.add({0: g}, hyp)
+    r = every.result()
+    out = {
+        "mota": r.mota,
+        "motp_m": r.motp,
+        "id_switches": float(r.id_switches),
+        "mot_misses": float(r.misses),
+        "mot_false_positives": float(r.false_positives),
+        "mot_objects": float(r.objects),
+    }
+    g = guide_sc.result()
+    if g.objects:
+        out.update(
+            mota_guide=g.mota,
+            motp_m_guide=g.motp,
+            id_switches_guide=float(g.id_switches),
+        )
+    return out
+
+
+def _following_times(run) -> set[float]:
+    fp = _plugin(run, "tourguide.following")
+    if fp is None:
+        return set()
+    return {t for t, _ms, _why in fp.log}
+
+
+def tour_metrics(run) -> dict[str, float]:
+    """The issue's tracking/following metrics of one finished simulated tour (see the module
+    docstring and docs/tracking.md, "Simulator figures")."""
+    body = run.body
+    out: dict[str, float] = {}
+    out["collisions"] = float(len(body.collisions))
+    gt = body.groundtruth
+    moving = 0
+    by_t = {round(r["t"], 4): r for r in gt}
+    for c in body.collisions:
+        prev = by_t.get(round(c.time - body.dt, 4))
+        if prev is not None and (abs(prev["v"]) > 0.02 or abs(prev["w"]) > 0.02):
+            moving += 1
+    out["collisions_while_moving"] = float(moving)
+    session = run.session
+    losses = 0
+    stops = 0
+    if session is not None:
+        losses = sum(e.kind == EventKind.GUIDE_LOST for e in session.events)
+        stops = sum(e.kind == EventKind.COLLISION_STOP for e in session.events)
+    km = body.distance_travelled / 1000.0
+    out["guide_losses"] = float(losses)
+    out["guide_losses_per_km"] = losses / km if km > 0 else float("nan")
+    out["collision_stops"] = float(stops)
+    total, alone = guide_alone_time(run)
+    out["tour_time_ratio"] = total / alone if alone > 1e-6 else float("nan")
+    following = _following_times(run)
+    dists = [
+        math.hypot(r["guide"]["x"] - r["x"], r["guide"]["y"] - r["y"])
+        for r in gt
+        if "guide" in r and round(r["t"], 4) in following and r["guide"]["phase"] == "lead"
+    ]
+    out["follow_distance_mean_m"] = float(np.mean(dists)) if dists else float("nan")
+    tp = _plugin(run, "tourguide.tracking")
+    fp = _plugin(run, "tourguide.following")
+    if tp is not None and fp is not None and tp.log.ms:
+        track_ms = dict(zip(tp.log.times, tp.log.ms, strict=True))
+        per_scan = [track_ms.get(t, 0.0) + ms for t, ms, _why in fp.log]
+        if per_scan:
+            out["scan_ms_p50"] = float(np.median(per_scan))
+            out["scan_ms_p99"] = float(np.percentile(per_scan, 99))
+    out.update(clear_mot_on_groundtruth(run))
+    return out
+
+
+# --------------------------------------------------------------------------- stretches
+
+
+@dataclass
+class Stretch:
+    """A recorded stretch of a simulated tour: the TourRun-like pieces the metrics need
+    (``body``, ``guide``, ``session``, ``tour``, ``sim_time``) and the frames."""
+
+    tour: Any
+    body: Any
+    guide: Any
+    session: Any
+    seconds: float
+    wall_time: float
+    frames: list = field(default_factory=list)
+
+    @property
+    def world(self):
+        return self.tour.world
+
+    @property
+    def sim_time(self) -> float:
+        return self.body.time
+
+
+def record_stretch(
+    tour: Any = "care_home",
+    seconds: float = 40.0,
+    method: str = "thesis",
+    config: dict[str, Any] | None = None,
+    seed: int | None = None,
+    record_frames: bool = False,
+) -> Stretch:
+    """Play the first ``seconds`` of ``tour`` (name, path or TourScript) through a Session
+    with only the tracking and following stages (and the dialog); ``method`` selects the
+    tracker. Returns a Stretch that :func:`tour_metrics` accepts."""
+    from ...config import default_config
+    from ...dialog.session import Session
+    from ...robot.clock import VirtualClock
+    from ...sim.guide import GuidePlugin, SimGuideSource
+    from ...sim.scenario import build_sim
+    from ...sim.tour import TourScript, load_tour
+
+    if not isinstance(tour, TourScript):
+        tour = load_tour(tour)
+    cfg = copy.deepcopy(config) if config is not None else default_config()
+    cfg.setdefault("tracking", {})["method"] = method
+    plugins = cfg.setdefault("plugins", {})
+    plugins["disable"] = sorted(set(plugins.get("disable", [])) | set(TOUR_ONLY_DISABLE))
+    seed = tour.seed if seed is None else int(seed)
+    body, guide = build_sim(tour, cfg, np.random.default_rng(seed))
+    cfg.setdefault("loop", {})["seed"] = seed
+    session = Session(
+        cfg,
+        body,
+        source=SimGuideSource(guide),
+        clock=VirtualClock(),
+        rng=np.random.default_rng(seed + 1),
+        extra_plugins=[("sim.guide", GuidePlugin(guide))],
+    )
+    tp = session.pm.get_plugin("tourguide.tracking")
+    tp.record_frames = record_frames
+    w0 = _time.perf_counter()
+    while body.time < seconds:
+        if not session.step():
+            break
+    wall = _time.perf_counter() - w0
+    return Stretch(tour, body, guide, session, seconds, wall, list(tp.log.frames))
+
+
+def replay_timing(stretch: Stretch, repeats: int = 5) -> dict[str, float]:
+    """Replay the recorded frames through a fresh tracker and follower (same parameters,
+    same guide lock times, the follower called on the frames where the session followed),
+    timing tracking + following per frame; medians over ``repeats`` of the per-run p50 and
+    p99 (ms)."""
+    if not stretch.frames:
+        raise ValueError("record_stretch(..., record_frames=True) keeps no frames otherwise")
+    session = stretch.session
+    tp = session.pm.get_plugin("tourguide.tracking")
+    fp = session.pm.get_plugin("tourguide.following")
+    locks = [t for t, ok in tp.log.locks if ok]
+    follow_t = {t for t, _ms, _why in fp.log}
+    p50, p99 = [], []
+    for rep in range(repeats):
+        tracker = PeopleTracker(tp.params, np.random.default_rng(rep))
+        follower = Follower(fp.params, stretch.body.footprint)
+        pending = list(locks)
+        ms = []
+        for frame in stretch.frames:
+            odo = frame.odometry
+            t0 = _time.perf_counter()
+            res = tracker.update(frame.time, odo.pose if odo else None, tuple(frame.scans))
+            if pending and frame.time >= pending[0]:
+                pending.pop(0)
+                tracker.lock_guide(frame.time)
+            if frame.time in follow_t:
+                follower.command(frame, res)
+                ms.append((_time.perf_counter() - t0) * 1e3)
+        if ms:
+            p50.append(float(np.median(ms)))
+            p99.append(float(np.percentile(ms, 99)))
+    return {
+        "scan_ms_p50": statistics.median(p50),
+        "scan_ms_p99": statistics.median(p99),
+        "replay_frames": float(len(stretch.frames)),
+    }
+
+
+def replay_benchmark(quick: bool = False) -> dict[str, float]:
+    """STANDALONE ``tracking_replay``: the per-scan cost of tracking + following on a
+    recorded 60 s stretch of the care-home tour (30 s when ``quick``), both methods, median
+    over 5 replays (3 when ``quick``)."""
+    out: dict[str, float] = {}
+    for method in ("thesis", "cv"):
+        st = record_stretch("care_home", 30.0 if quick else 60.0, method, record_frames=True)
+        r = replay_timing(st, 3 if quick else 5)
+        out[f"replay_scan_ms_p50_{method}"] = r["scan_ms_p50"]
+        out[f"replay_scan_ms_p99_{method}"] = r["scan_ms_p99"]
+    return out
