@@ -1,0 +1,359 @@
+"""Grammar speech recognition behind one interface: pocketsphinx (default) and vosk.
+
+A :class:`Recognizer` is given grammars (objects with ``to_jsgf()``, ``phrases()`` and
+``words()``, as :mod:`tourguide.grammars` builds them) under a key, one is active at a time, and
+:meth:`Recognizer.recognize` decodes one utterance's samples (16 kHz int16) into a
+:class:`Recognition`: the distinct **in-grammar** hypotheses, best first, each with a
+confidence in [0, 1], or none with the reason for the rejection.
+
+Confidence (pocketsphinx; docs/speech.md has the measurements):
+
+1. every hypothesis is checked with the grammar's FSG (``get_fsg().accept``): the decoder
+   returns partial paths ("we are in the") for audio that does not finish a sentence;
+2. the same audio is decoded a second time with an unconstrained phone loop (the
+   ``en-us-phone.lm.bin`` that ships with the wheel). In-grammar speech scores about as well
+   under the grammar as under the free phone loop; out-of-grammar speech forced through the
+   grammar scores much worse. The per-second log-likelihood ratio ``margin`` (grammar path
+   minus phone loop, about nats per 10 ms frame) goes through a logistic
+   ``1 / (1 + exp(-(margin - margin_mid) / margin_scale))``;
+3. the n-best list (deduplicated, grammar-checked) gives each alternative a posterior by a
+   softmax of its path score (scaled by ``nbest_scale``); the best hypothesis's confidence is
+   the logistic times its posterior, so a near tie halves the confidence and the dialog asks.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from .base import SpeechError, speech_config
+
+__all__ = [
+    "GrammarLike",
+    "Hypothesis",
+    "Recognition",
+    "Recognizer",
+    "PocketsphinxRecognizer",
+    "VoskRecognizer",
+    "make_recognizer",
+    "jsgf_words",
+]
+
+
+class GrammarLike(Protocol):
+    """What a recognizer needs of a grammar (``tourguide.grammars.Grammar`` provides it)."""
+
+    def to_jsgf(self) -> str: ...
+
+    def phrases(self) -> list[str]: ...
+
+    def words(self) -> set[str]: ...
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One in-grammar hypothesis: its words, path score (natural log, relative to the other
+    hypotheses of the same utterance) and confidence in [0, 1]."""
+
+    text: str
+    score: float
+    confidence: float
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """A decoded utterance. ``hypotheses`` is empty when nothing in-grammar was heard;
+    ``rejected`` then says why ("partial path", "low confidence", "no hypothesis").
+    ``raw`` is the decoder's best path, accepted or not; ``decode_s`` the wall time (s) of
+    all passes; ``features`` the numbers the confidence came from."""
+
+    hypotheses: tuple[Hypothesis, ...]
+    rejected: str = ""
+    raw: str = ""
+    decode_s: float = 0.0
+    audio_s: float = 0.0
+    features: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def best(self) -> Hypothesis | None:
+        return self.hypotheses[0] if self.hypotheses else None
+
+
+_TOKEN = re.compile(r"[a-z0-9][a-z0-9'_\-]*")
+
+
+def jsgf_words(jsgf: str) -> set[str]:
+    """The terminal words of a JSGF grammar (rule names, tags and keywords removed)."""
+    body = re.sub(r"//[^\n]*|/\*.*?\*/", " ", jsgf, flags=re.S)
+    body = re.sub(r"#JSGF[^;]*;|grammar\s+[^;]+;|import\s+[^;]+;", " ", body)
+    body = re.sub(r"<[^>]*>", " ", body)  # rule references and definitions
+    body = re.sub(r"\{[^}]*\}", " ", body)  # tags
+    body = re.sub(r"\bpublic\b", " ", body)
+    body = re.sub(r"/[0-9.]+/", " ", body)  # weights
+    return set(_TOKEN.findall(body.lower()))
+
+
+class Recognizer(ABC):
+    """An ASR backend with named grammars; one grammar is active at a time."""
+
+    name: str = "asr"
+
+    @abstractmethod
+    def set_grammar(self, key: str, grammar: GrammarLike) -> None:
+        """Compile ``grammar`` under ``key`` (cached: a key seen before is not recompiled)
+        and make it the active one."""
+
+    @abstractmethod
+    def recognize(self, samples: np.ndarray) -> Recognition:
+        """Decode one utterance (int16, 16 kHz, with some context either side)."""
+
+    def close(self) -> None:
+        """Free the decoder."""
+
+
+def _ln(x: float) -> float:
+    return math.log(x) if x > 0 else -745.0  # exp underflow: as bad as a double can say
+
+
+class PocketsphinxRecognizer(Recognizer):
+    """pocketsphinx 5 with JSGF grammars, grammar-checked n-best and a phone-loop confidence.
+
+    Settings (``[speech]``): ``nbest`` (hypotheses examined), ``margin_mid``/``margin_scale``
+    (the logistic of the grammar-vs-phone-loop margin), ``nbest_scale`` (the softmax
+    temperature of the n-best posteriors), ``reject_below`` (a best hypothesis under this
+    confidence is rejected), ``pocketsphinx_hmm``/``pocketsphinx_dict`` (empty: the wheel's
+    en-us model and cmudict), ``pronounce_voice`` (espeak-ng voice for new words).
+    """
+
+    name = "pocketsphinx"
+    PHONE_SEARCH = "_phone_loop"
+
+    def __init__(self, config: dict[str, Any] | None = None) -> None:
+        try:
+            import pocketsphinx
+        except ImportError as exc:  # pragma: no cover - a dependency of the speech extra
+            raise SpeechError(
+                "pocketsphinx is not installed: pip install 'tourguide[speech]'"
+            ) from exc
+        sc = speech_config(config)
+        self.nbest = int(sc.get("nbest", 10))
+        self.margin_mid = float(sc.get("margin_mid", -3.0))
+        self.margin_scale = float(sc.get("margin_scale", 1.0))
+        self.nbest_scale = float(sc.get("nbest_scale", 1.0))
+        self.reject_below = float(sc.get("reject_below", 0.2))
+        self.pronounce_voice = str(sc.get("pronounce_voice", "en-us"))
+        model = Path(pocketsphinx.get_model_path()) / "en-us"
+        hmm = str(sc.get("pocketsphinx_hmm", "") or model / "en-us")
+        dic = str(sc.get("pocketsphinx_dict", "") or model / "cmudict-en-us.dict")
+        for label, path in (("speech.pocketsphinx_hmm", hmm), ("speech.pocketsphinx_dict", dic)):
+            if not Path(path).exists():
+                raise SpeechError(f"{label}: {path} does not exist")
+        self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL")
+        self._decoder.add_allphone_file(self.PHONE_SEARCH, str(model / "en-us-phone.lm.bin"))
+        self._searches: dict[str, str] = {}
+        self._fsgs: dict[str, Any] = {}
+        self._active: str | None = None
+        self.added_words: dict[str, list[str]] = {}
+
+    # ------------------------------------------------------------------ grammars
+
+    def ensure_words(self, words: set[str]) -> dict[str, list[str]]:
+        """Add every word missing from the dictionary, with a generated pronunciation.
+        Returns the words added (word → phones)."""
+        from .pronounce import generate_pronunciation
+
+        added = {}
+        for w in sorted(words):
+            if self._decoder.lookup_word(w) is None:
+                phones = generate_pronunciation(w, self.pronounce_voice)
+                self._decoder.add_word(w, " ".join(phones), True)
+                added[w] = phones
+        self.added_words.update(added)
+        return added
+
+    def set_grammar(self, key: str, grammar: GrammarLike) -> None:
+        if key not in self._searches:
+            jsgf = grammar.to_jsgf()
+            words = set(grammar.words()) if hasattr(grammar, "words") else jsgf_words(jsgf)
+            self.ensure_words({w.lower() for w in words} | jsgf_words(jsgf))
+            name = f"g{len(self._searches)}"
+            try:
+                self._decoder.add_jsgf_string(name, jsgf)
+            except (ValueError, RuntimeError) as exc:
+                raise SpeechError(f"pocketsphinx rejected grammar {key!r}: {exc}") from exc
+            self._searches[key] = name
+        self._active = key
+        self._decoder.activate_search(self._searches[key])
+        self._fsgs[key] = self._decoder.get_fsg()
+
+    @property
+    def active(self) -> str | None:
+        return self._active
+
+    # ------------------------------------------------------------------ decoding
+
+    def _decode(self, search: str, pcm: bytes) -> tuple[Any, int]:
+        d = self._decoder
+        d.activate_search(search)
+        d.start_utt()
+        d.process_raw(pcm, False, True)
+        d.end_utt()
+        return d.hyp(), d.n_frames()
+
+    def recognize(self, samples: np.ndarray) -> Recognition:
+        if self._active is None:
+            raise SpeechError("no grammar set: call set_grammar() first")
+        t0 = time.perf_counter()
+        pcm = np.asarray(samples, dtype=np.int16).astype("<i2").tobytes()
+        audio_s = len(samples) / 16000.0
+        d = self._decoder
+        fsg = self._fsgs[self._active]
+        hyp, n_frames = self._decode(self._searches[self._active], pcm)
+        raw = hyp.hypstr.strip() if hyp is not None and hyp.hypstr else ""
+        cands: dict[str, float] = {}
+        if raw and fsg.accept(raw):
+            cands[raw] = _ln(hyp.score)
+        for i, nb in enumerate(d.nbest()):
+            if i >= self.nbest:
+                break
+            text = (nb.hypstr or "").strip()
+            if text and text not in cands and fsg.accept(text):
+                cands[text] = _ln(nb.score)
+        posterior = float(d.get_prob()) if raw else 0.0
+        feats: dict[str, float] = {"frames": float(n_frames), "posterior": posterior}
+        if not cands:
+            why = "partial path" if raw else "no hypothesis"
+            d.activate_search(self._searches[self._active])
+            return Recognition((), why, raw, time.perf_counter() - t0, audio_s, feats)
+        phone_hyp, _ = self._decode(self.PHONE_SEARCH, pcm)
+        d.activate_search(self._searches[self._active])
+        phone_ln = _ln(phone_hyp.score) if phone_hyp is not None else -745.0
+        best_text = max(cands, key=cands.get)
+        best_ln = cands[best_text]
+        # hyp scores come back as exp(score) with pocketsphinx's 10-bit acoustic score shift:
+        # 1000 * ln(value) is close to natural-log likelihood units.
+        margin = (best_ln - phone_ln) * 1000.0 / max(1, n_frames)
+        feats.update(margin=margin, grammar_ln=best_ln, phone_ln=phone_ln)
+        accept = 1.0 / (1.0 + math.exp(-(margin - self.margin_mid) / self.margin_scale))
+        ordered = sorted(cands.items(), key=lambda kv: kv[1], reverse=True)
+        lns = np.array([v for _, v in ordered]) * 1000.0 / self.nbest_scale
+        post = np.exp(lns - lns.max())
+        post /= post.sum()
+        feats.update(accept=accept, nbest_posterior=float(post[0]), n_hyps=float(len(ordered)))
+        hyps = tuple(
+            Hypothesis(text, float(score), float(accept * p))
+            for (text, score), p in zip(ordered, post, strict=True)
+        )
+        elapsed = time.perf_counter() - t0
+        if hyps[0].confidence < self.reject_below:
+            return Recognition((), "low confidence", raw, elapsed, audio_s, feats)
+        return Recognition(hyps, "", raw, elapsed, audio_s, feats)
+
+
+class VoskRecognizer(Recognizer):
+    """vosk (Kaldi) in grammar mode: the grammar's phrase list plus ``[unk]`` as the garbage
+    path. The model directory comes from ``speech.vosk_model`` or the environment variable
+    ``TOURGUIDE_VOSK_MODEL``; it must be a model with a dynamic graph (the small en-us models).
+
+    Words outside the model's vocabulary are dropped from the phrase list (vosk would warn and
+    ignore them); hypotheses containing ``[unk]`` or not in the phrase set are rejected.
+    Confidence is the mean word confidence vosk reports (``SetWords``), times the n-best
+    posterior of the alternatives (``SetMaxAlternatives``).
+    """
+
+    name = "vosk"
+    ENV = "TOURGUIDE_VOSK_MODEL"
+
+    def __init__(self, config: dict[str, Any] | None = None) -> None:
+        sc = speech_config(config)
+        path = str(sc.get("vosk_model", "") or os.environ.get(self.ENV, ""))
+        if not path:
+            raise SpeechError(
+                "vosk needs a model directory: set speech.vosk_model in the config or the "
+                f"environment variable {self.ENV} (e.g. an unpacked vosk-model-small-en-us)"
+            )
+        if not Path(path, "am").is_dir() and not Path(path, "final.mdl").exists():
+            raise SpeechError(f"vosk model directory {path!r} is missing or not a vosk model")
+        try:
+            import vosk
+        except ImportError as exc:  # pragma: no cover
+            raise SpeechError("vosk is not installed: pip install 'tourguide[speech]'") from exc
+        vosk.SetLogLevel(-1)
+        try:
+            self._model = vosk.Model(path)
+        except Exception as exc:  # vosk raises a bare Exception
+            raise SpeechError(f"vosk could not load the model in {path!r}: {exc}") from exc
+        self._vosk = vosk
+        self.reject_below = float(sc.get("reject_below", 0.2))
+        self.nbest = int(sc.get("nbest", 10))
+        self._grammars: dict[str, list[str]] = {}
+        self._active: str | None = None
+
+    def set_grammar(self, key: str, grammar: GrammarLike) -> None:
+        if key not in self._grammars:
+            phrases = []
+            for p in grammar.phrases():
+                p = " ".join(p.lower().split())
+                if p and all(self._model.find_word(w) >= 0 for w in p.split()):
+                    phrases.append(p)
+            if not phrases:
+                raise SpeechError(f"grammar {key!r}: no phrase uses only words the model knows")
+            self._grammars[key] = sorted(set(phrases))
+        self._active = key
+
+    def recognize(self, samples: np.ndarray) -> Recognition:
+        if self._active is None:
+            raise SpeechError("no grammar set: call set_grammar() first")
+        t0 = time.perf_counter()
+        phrases = self._grammars[self._active]
+        rec = self._vosk.KaldiRecognizer(self._model, 16000, json.dumps([*phrases, "[unk]"]))
+        rec.SetWords(True)
+        rec.SetMaxAlternatives(self.nbest)
+        rec.AcceptWaveform(np.asarray(samples, dtype=np.int16).astype("<i2").tobytes())
+        result = json.loads(rec.FinalResult())
+        allowed = set(phrases)
+        alts = result.get("alternatives", [result])
+        cands: list[tuple[str, float, float]] = []
+        for alt in alts:
+            text = " ".join(alt.get("text", "").split())
+            words = alt.get("result", [])
+            if not text or "[unk]" in text or text not in allowed:
+                continue
+            conf = float(np.mean([w.get("conf", 1.0) for w in words])) if words else 0.0
+            if text not in [c[0] for c in cands]:
+                cands.append((text, float(alt.get("confidence", 0.0)), conf))
+        raw = " ".join(alts[0].get("text", "").split()) if alts else ""
+        audio_s = len(samples) / 16000.0
+        if not cands:
+            why = "out of grammar" if raw else "no hypothesis"
+            return Recognition((), why, raw, time.perf_counter() - t0, audio_s)
+        scores = np.array([c[1] for c in cands])
+        post = np.exp(scores - scores.max())
+        post /= post.sum()
+        hyps = tuple(
+            Hypothesis(t, s, float(wc * p)) for (t, s, wc), p in zip(cands, post, strict=True)
+        )
+        elapsed = time.perf_counter() - t0
+        feats = {"word_conf": cands[0][2], "nbest_posterior": float(post[0])}
+        if hyps[0].confidence < self.reject_below:
+            return Recognition((), "low confidence", raw, elapsed, audio_s, feats)
+        return Recognition(hyps, "", raw, elapsed, audio_s, feats)
+
+
+def make_recognizer(config: dict[str, Any] | None = None) -> Recognizer:
+    """The backend named by ``speech.asr`` ("pocketsphinx" or "vosk")."""
+    backend = str(speech_config(config).get("asr", "pocketsphinx"))
+    if backend == "pocketsphinx":
+        return PocketsphinxRecognizer(config)
+    if backend == "vosk":
+        return VoskRecognizer(config)
+    raise SpeechError(f"speech.asr: unknown backend {backend!r} (pocketsphinx or vosk)")

@@ -1,0 +1,135 @@
+"""The compact recognition grammar: what pocketsphinx decodes against, per mode.
+
+The parsing grammars of :mod:`tourguide.grammars` accept billions of paraphrases (fillers,
+synonyms, free word order); compiled whole to one FSG they take pocketsphinx 25-140 s per
+utterance on this machine (measured, docs/speech.md). Recognition therefore uses a compact
+grammar close to the seeds' (thesis §3.5.4 and §5.3.2): the core phrasings of every intent,
+with *all* place and object names of the word lists (synonyms included) and the labels learned
+on the tour. Every sentence it accepts is parsed by the full grammar (``parse`` delegates), so
+the meaning comes from the one source of truth; a test checks that the compact language's
+sentences parse to an intent.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+__all__ = ["CompactGrammar", "compact_grammar_provider"]
+
+_TOUR_RULES = """
+<det> = the | a | an | my | our | your;
+<persp> = i am | i'm | we are | we're | you are | you're;
+<posloc> = in | at | inside | entering | going through | going into | facing | approaching | near;
+<posobj> = at | near | next to | facing | approaching | by;
+<rel> = down the hall | behind you | behind me | on your left | on your right | on my left
+    | on my right | on the left | on the right | in front of you | straight ahead | around the corner
+    | next door;
+<relto> = next to | across from | near | behind | past | in front of;
+<init_tracking> = i am in front of you | i'm in front of you;
+<query_tracking> = do you see me | can you see me;
+<follow> = [please] follow me [please] | [please] start following me | come with me;
+<stop> = stop [following [me]] | wait;
+<end_tour> = [we are] done with the tour | that is the end of the tour | the tour is over;
+<stop_listening> = stop listening;
+<resume_listening> = start listening;
+<tag_place> = <persp> [now] <posloc> <det> <place> | (this is | here is) <det> <place>;
+<tag_object> = <persp> [now] <posobj> <det> <object> | (this is | here is) <det> <object>;
+<describe> = <det> <place> is <rel> | <det> <place> is <relto> <det> <place>;
+<answer> = yes [it is] | no [it isn't | it is not] | i don't know;
+public <utterance> = <init_tracking> | <query_tracking> | <follow> | <stop> | <end_tour>
+    | <stop_listening> | <resume_listening> | <tag_place> | <tag_object> | <describe> | <answer>;
+"""
+
+_NAVIGATION_RULES = """
+<det> = the | a | an | my | our;
+<go> = take me | go | drive | bring me | drive me;
+<goto> = <kw> [please] <go> [back] to <det> <place> [please];
+<where> = <kw> where (am i | are we);
+<stop> = [<kw>] stop;
+<answer> = yes | no;
+public <utterance> = <goto> | <where> | <stop> | <answer>;
+"""
+
+_WORD = re.compile(r"^[a-z][a-z' \-]*$")
+
+
+def _alternatives(names: list[str]) -> str:
+    clean = sorted({" ".join(n.lower().split()) for n in names if n and _WORD.match(n.lower())})
+    if not clean:
+        return "<VOID>"
+    return " | ".join(clean)
+
+
+def _spoken_names(grammar: Any, list_name: str, vocab: str) -> list[str]:
+    """Every spoken form (synonyms too) of a word list of a :mod:`tourguide.grammars` grammar;
+    falls back to the canonical labels when the grammar does not expose its lists."""
+    names: list[str] = []
+    lists = getattr(getattr(grammar, "source", None), "lists", None)
+    if lists and list_name in lists:
+        for v in lists[list_name].values:
+            text = str(getattr(v, "text", "") or getattr(v, "out", ""))
+            names.extend(t.strip() for t in text.strip("()").split("|") if t.strip())
+    if not names and hasattr(grammar, "labels"):
+        names = list(grammar.labels(vocab))
+    return names
+
+
+class CompactGrammar:
+    """A small JSGF for one mode over the full grammar's labels; ``parse`` is the full
+    grammar's. ``places``/``objects`` are extra labels (learned on the tour)."""
+
+    def __init__(
+        self,
+        mode: str,
+        full: Any,
+        places: tuple[str, ...] = (),
+        objects: tuple[str, ...] = (),
+        keyword: str = "wheelchair",
+    ) -> None:
+        if mode not in ("tour", "navigation"):
+            raise ValueError(f"unknown mode {mode!r}")
+        self.mode = mode
+        self.full = full
+        self.places = _spoken_names(full, "place", "places") + list(places)
+        self.objects = _spoken_names(full, "object", "objects") + list(objects)
+        self.keyword = keyword
+        self._jsgf: str | None = None
+
+    def to_jsgf(self) -> str:
+        if self._jsgf is None:
+            rules = _TOUR_RULES if self.mode == "tour" else _NAVIGATION_RULES
+            body = [
+                "#JSGF V1.0;",
+                f"grammar {self.mode}_speech;",
+                rules.strip(),
+                f"<place> = {_alternatives(self.places)};",
+            ]
+            if self.mode == "tour":
+                body.append(f"<object> = {_alternatives(self.objects)};")
+            else:
+                body.append(f"<kw> = {self.keyword};")
+            self._jsgf = "\n".join(body) + "\n"
+        return self._jsgf
+
+    def words(self) -> set[str]:
+        from .asr import jsgf_words
+
+        return jsgf_words(self.to_jsgf())
+
+    def phrases(self) -> list[str]:
+        """Not enumerated (vosk uses the full grammar's phrase list)."""
+        return self.full.phrases()
+
+    def parse(self, text: str):
+        return self.full.parse(text)
+
+
+def compact_grammar_provider(mode: str, places: tuple[str, ...], objects: tuple[str, ...]):
+    """Grammar provider for :class:`~tourguide.dialog.speech.pipeline.AudioPipelineSource`."""
+    from ...grammars import load_grammar
+
+    full = load_grammar(mode)
+    if places or objects:
+        full = full.with_labels(places=list(places), objects=list(objects))
+    return CompactGrammar(mode, full, tuple(places), tuple(objects))
