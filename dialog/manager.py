@@ -615,6 +615,9 @@ class DialogManager:
         if self.pending is not None and answer is not None:
             self._resolve_pending(answer)
             return
+        if self.pending is not None and self.pending.kind == "choose" and utt.intent == "floor":
+            self._choose_floor(utt.slots.get("floor", ""))
+            return
         has_keyword = utt.slots.get("keyword") == "yes"
         if not has_keyword:
             return  # keyword spotting: not addressed to the chair
@@ -635,11 +638,14 @@ class DialogManager:
             if not found:
                 self.say(replies.unknown_place(label))
                 return
-            if len(found) > 1:
+            same_place = len({r.label for r, _ in found}) == 1
+            if len(found) > 1 and same_place:
+                # the same named place on several floors: ask which one
                 options = [f"{article_or(r)} on floor {m.floor}" for r, m in found]
                 self.pending = Pending("choose", options=found)
-                self.say(replies.which_one(label, options))
+                self.say(replies.which_one(found[0][0].label or label, options))
                 return
+            # an activity or a type: the resolver's best (the current floor first)
             region, smap = found[0]
             self.pending = Pending("goto", region=region, semantic_map=smap)
             self.say(replies.going_to(region.label or label))
@@ -657,15 +663,33 @@ class DialogManager:
     def resolve(self, label: str) -> list[tuple[Region, SemanticMap]]:
         """Regions named ``label`` (or holding an object so named), one per floor: on the
         current floor the nearest, on other floors the first."""
-        # --- navigation engineer's edit: synonyms, region types ("a bathroom": the nearest),
-        # objects and activities ("watch television") via the navigation resolver
-        # (tourguide.plugins.navigation.resolver, editable destinations.toml).
-        if not hasattr(self, "_destinations"):
-            from ..plugins.navigation.resolver import DestinationResolver
+        found = self.hook.tourguide_navigation_resolve(
+            request=label, semantic_maps=self.semantic_maps, pose=self.pose, floor=self.floor
+        )
+        if found is not None:
+            return list(found)
+        hits: list[tuple[Region, SemanticMap]] = []
+        for smap in self.semantic_maps:
+            regions = smap.find(label)
+            if not regions:
+                continue
+            if self.pose is not None and smap.floor == self.floor:
+                p = self.pose
+                regions.sort(key=lambda r: math.hypot(r.centroid[0] - p.x, r.centroid[1] - p.y))
+            hits.append((regions[0], smap))
+        return hits
 
-            self._destinations = DestinationResolver.from_config(self.config)
-        return self._destinations.resolve(label, self.semantic_maps, self.pose, self.floor)
-        # --- end of the navigation edit
+    def _choose_floor(self, floor: str) -> None:
+        """The answer to "which one ... on floor 1 or floor 2?"."""
+        pending = self.pending
+        assert pending is not None
+        for region, smap in pending.options:
+            if smap.floor == floor:
+                self.pending = Pending("goto", region=region, semantic_map=smap)
+                self.say(replies.going_to(f"{region.label} on floor {floor}"))
+                return
+        floors = " or ".join(sorted({m.floor for _, m in pending.options}))
+        self.say(f"Sorry, it is on floor {floors}. Which floor?")
 
     def _start_navigation(self, region: Region | None, smap: SemanticMap | None) -> None:
         if region is None or smap is None:
@@ -676,8 +700,9 @@ class DialogManager:
         if started is None:
             self.say(replies.NO_NAVIGATION)
             return
-        if not started:
-            self.say(replies.no_way(region.label))
+        if started is not True:
+            reason = started if isinstance(started, str) and started else ""
+            self.say(replies.no_way(region.label, reason))
             return
         self.destination = region
         self.state = "navigating"

@@ -150,7 +150,9 @@ def unknown_place(label: str) -> str:
     return f"I don't know where {article(label)} is."
 
 
-def no_way(label: str) -> str:
+def no_way(label: str, reason: str = "") -> str:
+    if reason:
+        return f"I can't go to {article(label)}: {reason.rstrip('.')}."
     return f"I can't find a way to {article(label)}."
 
 

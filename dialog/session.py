@@ -134,13 +134,15 @@ class Session:
 
     def _mode_changed(self, mode: str, places: list[str], objects: list[str]) -> None:
         self.learned_places, self.learned_objects = list(places), list(objects)
-        for name in ("set_mode", "set_labels"):
-            if self.source is not None and not hasattr(self.source, name):
-                log.debug("source has no %s", name)
         if self.source is not None and hasattr(self.source, "set_labels"):
             self.source.set_labels(places, objects)
         if self.source is not None and hasattr(self.source, "set_mode"):
             self.source.set_mode(mode)
+        if mode == "navigation" and self.dialog.pose is not None:
+            # the tour's last pose seeds localization on the map the tour built
+            self.hook.tourguide_navigation_set_pose(
+                pose=self.dialog.pose, floor=self.dialog.floor, time=self.now
+            )
         self._event(Event(self.now, EventKind.MODE_CHANGED, mode, {"mode": mode}))
 
     # ------------------------------------------------------------------ speech

@@ -9,7 +9,7 @@ A transcript is a mapping with ``turns`` (required, a list) and optionally ``nam
   guide_at: [x, y] | null   put the (text-body) guide at x, y (m, robot frame) or remove them
   pose: [x, y, theta]       set the text body's pose (m, m, rad; odometry/map frame)
   wait: SECONDS             let loop time pass
-  regions: [{label, box: [x0, y0, x1, y1], type, objects: [..]}]  load a semantic map
+  regions: [{label, box: [x0, y0, x1, y1], type, objects: [..], floor}]  load semantic maps
   finish_tour: true         as if the tour ended and was confirmed
 
 and any of these *expectations*, checked against what happened during the turn:
@@ -299,7 +299,12 @@ class TranscriptRunner:
         elif directive == "wait":
             seconds = float(turn["wait"])
         elif directive == "regions":
-            s.dialog.semantic_maps = [semantic_map_from_boxes(_strip_lines(turn["regions"]))]
+            regions = _strip_lines(turn["regions"])
+            floors = sorted({str(r.get("floor", "1")) for r in regions})
+            s.dialog.semantic_maps = [
+                semantic_map_from_boxes([r for r in regions if str(r.get("floor", "1")) == f])
+                for f in floors
+            ]
         elif directive == "finish_tour":
             s.dialog.finish_tour()
         s.advance(seconds)

@@ -5,7 +5,24 @@ language: en
 include:
   - common.yaml
 
+lists:
+  activity:
+    vocab: activities        # vocab/activities.txt ("I want to watch television")
+  floor_ord:
+    values:
+      - in: "(first|ground)"
+        out: "1"
+      - in: "second"
+        out: "2"
+      - in: "third"
+        out: "3"
+      - in: "fourth"
+        out: "4"
+      - in: "fifth"
+        out: "5"
+
 expansion_rules:
+  want: "(i want to|i'd like to|i would like to|i need to|i wanna|i have to|i'd love to|let me|can i|could i|i'm going to|i am going to)"
   dest: "<the> ({place:label}|{object:label})"
   go: "(take me to|take me back to|take us to|go to|go back to|go over to|go into|drive to|drive me to|drive us to|drive over to|bring me to|bring me back to|bring us to|get me to|head to|head over to|head back to|move to|navigate to|return to|wheel me to|roll to|i want to go to|i would like to go to|i'd like to go to|i need to go to|i need to get to|i want to get to|i wanna go to|i'd like to visit|i want to visit|let's go to|let us go to|we are going to|we're going to|can we go to|could we go to|i'm going to|i am going to|i want to be in|i'd like to be in|i would like to be in|i need|i need to use|i have to use|i want)"
 
@@ -17,6 +34,16 @@ intents:
           - "<kw> <polite> (take|bring|drive|get) me (to|over to|back to|into) <dest> [now|please]"
           - "{keyword:keyword} [to] <dest>"
           - "<kw> (the) ({place:label}|{object:label}) [please] {keyword:keyword}"
+      - sentences:   # activities: the resolver maps them to places (destinations.toml)
+          - "<kw> <polite> <want> {activity:label} [now|please] <kw>"
+          - "<kw> <polite> take me (somewhere|where) (i can|to) {activity:label} [please]"
+
+  floor:
+    # the answer to "which floor?" (no keyword needed while the chair waits for it)
+    data:
+      - sentences:
+          - "[<kw>] [(the one|the kitchen|it's|it is)] (on|at) the {floor_ord:floor} floor [please]"
+          - "[<kw>] the {floor_ord:floor} (floor|one) [please]"
 
   where:
     data:

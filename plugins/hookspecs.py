@@ -203,11 +203,29 @@ def tourguide_questions_answer(question: Question, answer: str, time: float) -> 
 
 
 @hookspec(firstresult=True)
+def tourguide_navigation_resolve(
+    request: str, semantic_maps: list[SemanticMap], pose: Pose2D | None, floor: str
+) -> list[tuple[Region, SemanticMap]] | None:
+    """Where a navigation request (the ``label`` slot: a place, an object, a type such as
+    "restroom", an activity such as "watch television") can take the chair: candidate
+    (region, floor map) pairs, best first, at most one per floor (on the current ``floor``
+    the nearest to ``pose``, map frame). Return [] when nothing matches; None lets the dialog
+    fall back to exact labels and objects (``SemanticMap.find``). firstresult."""
+
+
+@hookspec
+def tourguide_navigation_set_pose(pose: Pose2D, floor: str, time: float) -> None:
+    """The chair's map-frame pose is known (the end of the tour: SLAM's last pose, on the
+    map the tour built): seed localization with it. Broadcast."""
+
+
+@hookspec(firstresult=True)
 def tourguide_navigation_start(
     destination: Region, semantic_map: SemanticMap, time: float
-) -> bool | None:
+) -> bool | str | None:
     """Begin driving to ``destination`` on ``semantic_map`` (thesis §3.4.3). Return True when a
-    plan exists; False when not (the plug-in also emits NO_PATH). firstresult."""
+    plan exists; otherwise a short sentence saying why not, which the dialog speaks ("the goal
+    is inside an obstacle"). firstresult."""
 
 
 @hookspec(firstresult=True)

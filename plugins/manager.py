@@ -42,6 +42,7 @@ DEFAULT_PLUGINS: dict[str, str] = {
     "tourguide.grounding": "tourguide.plugins.grounding:make_plugin",
     "tourguide.questions": "tourguide.plugins.questions:make_plugin",
     "tourguide.navigation": "tourguide.plugins.navigation:make_plugin",
+    "tourguide.destinations": "tourguide.plugins.navigation.resolver:make_plugin",
 }
 
 

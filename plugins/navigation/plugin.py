@@ -215,7 +215,7 @@ class NavigationPlugin:
     @hookimpl
     def tourguide_navigation_start(
         self, destination: Region, semantic_map: SemanticMap, time: float
-    ) -> bool:
+    ) -> bool | str:
         self._reset_run(time)
         self.last_failure = ""
         target = self._floor(semantic_map)
@@ -261,11 +261,12 @@ class NavigationPlugin:
         log.info("navigation to %s goal %s state %s", name, self.goal, self.state)
         return True
 
-    def _fail_start(self, reason: str) -> bool:
+    def _fail_start(self, reason: str) -> str:
+        """Give up on a request: the reason is returned for the dialog to speak."""
         self.last_failure = reason
         self.state = "idle"
         log.warning("navigation: %s", reason)
-        return False
+        return reason
 
     def _elevator_region(self) -> Region | None:
         cur = self.current
@@ -276,6 +277,10 @@ class NavigationPlugin:
             if r.label.lower() in labels or r.type.lower() == "elevator":
                 return r
         return None
+
+    @hookimpl
+    def tourguide_navigation_set_pose(self, pose: Pose2D, floor: str, time: float) -> None:
+        self.set_initial_pose(pose, floor)
 
     @hookimpl
     def tourguide_navigation_cancel(self, time: float) -> None:

@@ -30,6 +30,7 @@ from typing import Any
 
 from ...robot.messages import Pose2D
 from ...robot.semantic_map import Region, SemanticMap
+from .. import hookimpl
 
 __all__ = ["DestinationsError", "DestinationResolver", "load_destinations", "normalize"]
 
@@ -182,3 +183,22 @@ class DestinationResolver:
             out.append((regions[0], smap))
         out.sort(key=lambda rm: 0 if rm[1].floor == floor else 1)
         return out
+
+
+class DestinationsPlugin:
+    """The ``tourguide.destinations`` plug-in: answers ``tourguide_navigation_resolve`` with
+    a DestinationResolver (kept apart from driving, so the text body resolves requests the
+    same way as the simulated or real chair)."""
+
+    def __init__(self, config: dict[str, Any]) -> None:
+        self.resolver = DestinationResolver.from_config(config)
+
+    @hookimpl
+    def tourguide_navigation_resolve(
+        self, request: str, semantic_maps: list[SemanticMap], pose: Pose2D | None, floor: str
+    ) -> list[tuple[Region, SemanticMap]]:
+        return self.resolver.resolve(request, semantic_maps, pose, floor)
+
+
+def make_plugin(config: dict[str, Any]) -> DestinationsPlugin:
+    return DestinationsPlugin(config)

@@ -411,3 +411,63 @@ def test_frame_processed_observes_every_frame_after_tracking_and_slam(tmp_path):
     s.step()
     assert [t for t, _, _ in seen] == [x for _, _, x in seen] and len(seen) == 3
     assert [g for _, g, _ in seen] == [False, False, True]  # locked while handling frame 2
+
+
+def test_navigation_resolve_answers_requests_and_none_falls_back_to_labels(tmp_path):
+    grid = _grid()
+    smap = SemanticMap(
+        grid,
+        np.ones(grid.shape, int),
+        [Region(1, "lounge", centroid=(0.0, 0.0)), Region(2, "kitchen")],
+    )
+
+    class Resolver:
+        @hookimpl
+        def tourguide_navigation_resolve(self, request, semantic_maps, pose, floor):
+            if request == "watch television":
+                return [(semantic_maps[0].regions[0], semantic_maps[0])]
+            return None
+
+    s = make_session(tmp_path, Resolver(), mode="navigation")
+    s.dialog.semantic_maps = [smap]
+    assert [r.label for r, _ in s.dialog.resolve("watch television")] == ["lounge"]
+    assert [r.label for r, _ in s.dialog.resolve("kitchen")] == ["kitchen"]  # fallback: labels
+
+
+def test_navigation_set_pose_gets_the_last_tour_pose_and_start_reasons_are_spoken(tmp_path):
+    poses = []
+
+    class Slam:
+        @hookimpl
+        def tourguide_slam_update(self, frame, tracking):
+            return SlamState(frame.time, Pose2D(2.0, 3.0, 0.1), None, "1")
+
+        @hookimpl
+        def tourguide_slam_finalize(self, out_dir):
+            return {"1": _grid()}
+
+    class Seg:
+        @hookimpl
+        def tourguide_segmentation_segment(self, grid, tags, method, floor):
+            return SemanticMap(grid, np.ones(grid.shape, int), [Region(1, "lounge")], floor)
+
+    class Nav:
+        @hookimpl
+        def tourguide_navigation_set_pose(self, pose, floor, time):
+            poses.append((pose, floor))
+
+        @hookimpl
+        def tourguide_navigation_start(self, destination, semantic_map, time):
+            return "the goal is inside an obstacle"
+
+    s = make_session(tmp_path, Slam(), Seg(), Nav())
+    s.step()
+    s.hear(utt("end_tour"))
+    s.hear(utt("answer", value="yes"))
+    s.step()
+    assert poses == [(Pose2D(2.0, 3.0, 0.1), "1")]
+    s.hear(utt("goto", label="lounge", keyword="yes"))
+    s.hear(utt("answer", value="yes"))
+    s.step()
+    assert s.robot_lines()[-1] == "I can't go to the lounge: the goal is inside an obstacle."
+    assert s.dialog.state == "idle"
