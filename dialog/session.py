@@ -54,6 +54,23 @@ class TranscriptLine:
         return f"[{self.time:8.2f}] {self.who:>5}: {self.text}"
 
 
+def _single_threaded_blas() -> None:
+    """Limit BLAS to one thread for the process (see tourguide/__init__.py for why), unless the
+    user asked for more through OPENBLAS_NUM_THREADS/OMP_NUM_THREADS."""
+    import os
+
+    if (
+        os.environ.get("OPENBLAS_NUM_THREADS", "1") != "1"
+        or os.environ.get("OMP_NUM_THREADS", "1") != "1"
+    ):
+        return
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # scikit-learn brings threadpoolctl; without it keep the default
+        return
+    threadpool_limits(limits=1, user_api="blas")
+
+
 class RecordingSpeaker:
     """A silent speaker: speech takes 0.08 s per character of loop time, nothing is played."""
 
@@ -81,6 +98,7 @@ class Session:
         extra_plugins: Iterable[tuple[str, object]] = (),
         realtime: bool = False,
     ) -> None:
+        _single_threaded_blas()
         self.config = config
         self.body = body
         self.source = source
