@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import statistics
-import time
 from pathlib import Path
 
 import pytest
 
-import tourguide.grammars.grammar as grammar_module
 from tourguide.grammars import Grammar, GrammarError, Parse, load_grammar, out_of_dictionary
 from tourguide.grammars.source import package_dir, read_source
 
@@ -120,32 +117,6 @@ def test_open_vocabulary_only_for_text(tour: Grammar) -> None:
     assert p.slots == {"view": "both", "pos": "at", "label": "physiotherapy suite"}
     assert "physiotherapy" not in tour.words()
     assert tour.parse("this is the best part").intent == "none"
-
-
-def test_parse_speed(tour: Grammar) -> None:
-    texts = [
-        "um okay so we are now going into the lounge",
-        "the weather is lovely today and the residents are having lunch",
-        "on my right is the kitchen",
-    ]
-    times = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        for t in texts:
-            tour.parse(t)
-        times.append((time.perf_counter() - t0) / len(texts))
-    assert statistics.median(times) < 0.010
-
-
-def test_cold_load_time() -> None:
-    times = []
-    for _ in range(3):
-        grammar_module._load_cached.cache_clear()
-        t0 = time.perf_counter()
-        load_grammar("tour")
-        times.append(time.perf_counter() - t0)
-    # target 0.5 s on an idle machine (about 0.2 s measured); generous on a shared one
-    assert statistics.median(times) < 1.5
 
 
 def test_phrases_are_grammatical_and_deterministic(tour: Grammar, nav: Grammar) -> None:

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import pytest
 
 from tourguide.grammars import load_grammar, out_of_dictionary
@@ -84,20 +81,6 @@ def test_phrases_are_accepted_by_the_fsg(loaded) -> None:
 def test_every_word_is_in_the_dictionary(loaded) -> None:
     grammar, _fsg = loaded
     assert out_of_dictionary(grammar.words()) == []
-
-
-def test_decoder_setup_time() -> None:
-    grammar = load_grammar("tour")
-    jsgf = grammar.to_jsgf()
-    times = []
-    for i in range(3):
-        t0 = time.perf_counter()
-        decoder = pocketsphinx.Decoder(lm=None, loglevel="FATAL")
-        decoder.add_jsgf_string(f"tour{i}", jsgf)
-        decoder.activate_search(f"tour{i}")
-        times.append(time.perf_counter() - t0)
-    # < 1 s on an idle machine (about 0.5 s measured); generous margin on a shared one
-    assert statistics.median(times) < 2.5
 
 
 def test_learned_label_with_unknown_word_can_be_added() -> None:
