@@ -232,10 +232,11 @@ class Follower:
 
     def swept_clearance(self, points: np.ndarray, v: float, w: float, horizon: float) -> float:
         """How far (m of travel, or rad of turn when v = 0) the chair can move along the arc
-        of (v, w) before an obstacle point comes within ``footprint_margin`` of the footprint
-        **and closer than it is now**; ``horizon`` when nothing does. Points that are already
-        close do not block motions that keep or increase their distance (driving along a
-        wall, turning away from it), so the chair never locks itself in."""
+        of (v, w) before an obstacle point comes within ``footprint_margin`` of the footprint;
+        ``horizon`` when nothing does. When something is already closer than the margin
+        (a door frame, a wall alongside) the limit becomes that distance less 2 cm (range
+        noise), so motions that keep the distance (driving along the wall) or increase it
+        stay possible and the chair never locks itself in."""
         m = self.p.footprint_margin
         if len(points) == 0 or horizon <= 0:
             return horizon
@@ -268,7 +269,11 @@ class Follower:
         )
         d0 = self._rect_distance(pts)
         dk = self._rect_distance(local)
-        bad = ((dk < m) & (dk < d0[None, :] - 1e-3)).any(axis=1)
+        closest = float(d0.min())
+        # already closer than the margin (driving along a wall): the limit is what the chair
+        # has now, less a tolerance for range noise, so it can always drive on or away
+        limit = m if closest >= m else max(0.0, closest - 0.02)
+        bad = ((dk < limit) | (dk <= 0.0)).any(axis=1)  # never into the footprint
         if not bad.any():
             return horizon
         first = int(np.argmax(bad))

@@ -36,6 +36,7 @@ TOUR_METRICS: dict[str, str] = {
     "sim": "tourguide.sim.metrics:tour_metrics",
     "segmentation": "tourguide.plugins.segmentation.bench:tour_metrics",
     "slam": "tourguide.plugins.slam.bench:tour_slam_metrics",
+    "tracking": "tourguide.plugins.tracking.simbench:tour_metrics",
 }
 
 #: name → "module:function(quick: bool) -> dict[str, float]"
@@ -45,6 +46,7 @@ STANDALONE: dict[str, str] = {
     "scene": "tourguide.plugins.grounding.bench:scene_bench",
     "tracking_bag": "tourguide.plugins.tracking.bench:bag_clear_mot",
     "tracking_corridor": "tourguide.plugins.tracking.bench:corridor_follow",
+    "tracking_replay": "tourguide.plugins.tracking.simbench:replay_benchmark",
     "navigation": "tourguide.plugins.navigation.bench:nav_bench",
     "grammar": "tourguide.grammars.bench:grammar_bench",
     "seg_maps": "tourguide.plugins.segmentation.bench:dataset_benchmark",

@@ -258,7 +258,8 @@ def record_stretch(
 ) -> Stretch:
     """Play the first ``seconds`` of ``tour`` (name, path or TourScript) through a Session
     with only the tracking and following stages (and the dialog); ``method`` selects the
-    tracker. Returns a Stretch that :func:`tour_metrics` accepts."""
+    tracker. Ends early 2 s after the guide's finishing line. Returns a Stretch that
+    :func:`tour_metrics` accepts."""
     from ...config import default_config
     from ...dialog.session import Session
     from ...robot.clock import VirtualClock
@@ -288,6 +289,9 @@ def record_stretch(
     w0 = _time.perf_counter()
     while body.time < seconds:
         if not session.step():
+            break
+        done = guide.done_since()
+        if done is not None and body.time >= done + 2.0:
             break
     wall = _time.perf_counter() - w0
     return Stretch(tour, body, guide, session, seconds, wall, list(tp.log.frames))

@@ -103,6 +103,9 @@ class TrackingParams:
     init_structure_radius: float = 0.2
     init_person_radius: float = 0.6
     lost_timeout_s: float = 1.0
+    guide_lost_timeout_s: float = 1.0
+    guide_gate_growth: float = 0.0
+    guide_max_gate: float = 1.2
     track_radius: float = 3.0
     guide_max_range: float = 8.0
     lock_half_angle: float = math.radians(35.0)
@@ -249,17 +252,20 @@ def _pairwise(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
 
 
-def _greedy_pairs(d: np.ndarray, gate: float) -> list[tuple[int, int]]:
-    """Nearest-first one-to-one pairs (row, col) with distance <= gate."""
+def _greedy_pairs(d: np.ndarray, gate: float | np.ndarray) -> list[tuple[int, int]]:
+    """Nearest-first one-to-one pairs (row, col) with distance <= gate (a scalar, or one
+    gate per row)."""
     if d.size == 0:
         return []
+    gates = np.broadcast_to(np.asarray(gate, float), (d.shape[0],))
     order = np.argsort(d, axis=None)
     rows, cols = np.unravel_index(order, d.shape)
     used_r, used_c, pairs = set(), set(), []
+    top = float(gates.max())
     for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
-        if d[r, c] > gate:
+        if d[r, c] > top:
             break
-        if r in used_r or c in used_c:
+        if d[r, c] > gates[r] or r in used_r or c in used_c:
             continue
         used_r.add(r)
         used_c.add(c)
@@ -267,13 +273,15 @@ def _greedy_pairs(d: np.ndarray, gate: float) -> list[tuple[int, int]]:
     return pairs
 
 
-def _hungarian_pairs(d: np.ndarray, gate: float) -> list[tuple[int, int]]:
-    """Minimum-total-distance one-to-one pairs with distance <= gate."""
+def _hungarian_pairs(d: np.ndarray, gate: float | np.ndarray) -> list[tuple[int, int]]:
+    """Minimum-total-distance one-to-one pairs with distance <= gate (scalar or per row)."""
     if d.size == 0:
         return []
-    cost = np.where(d <= gate, d, 1e6)
+    gates = np.broadcast_to(np.asarray(gate, float), (d.shape[0],))
+    ok = d <= gates[:, None]
+    cost = np.where(ok, d, 1e6)
     rows, cols = linear_sum_assignment(cost)
-    return [(r, c) for r, c in zip(rows.tolist(), cols.tolist(), strict=True) if d[r, c] <= gate]
+    return [(r, c) for r, c in zip(rows.tolist(), cols.tolist(), strict=True) if ok[r, c]]
 
 
 def _systematic_resample(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -380,6 +388,19 @@ class PeopleTracker:
         flat[:, :2] = (flat[:, :2] - np.array([delta.x, delta.y])) @ rot
         self.particles = flat.reshape(f, n, self.dim)
 
+    def _gates(self, time: float) -> np.ndarray:
+        """Association gate (m) per filter: ``association_gate``, and for the guide's filter
+        while it is unseen (occluded by a door frame or a passer-by) a gate that grows by
+        ``guide_gate_growth`` m per s unseen up to ``guide_max_gate`` (the guide walks on
+        while the estimate stands still)."""
+        p = self.p
+        gates = np.full(len(self.tracks), p.association_gate)
+        for i, t in enumerate(self.tracks):
+            if t.id == self.guide_id:
+                unseen = max(0.0, time - t.last_seen - 0.1)
+                gates[i] = min(p.guide_max_gate, p.association_gate + p.guide_gate_growth * unseen)
+        return gates
+
     def _measurements(self, legs: np.ndarray) -> np.ndarray:
         if self.p.method == "cv":
             return legs  # legs are fused per track in _associate_cv
@@ -393,7 +414,8 @@ class PeopleTracker:
         joins the measurement. Returns {track index: measurement} and the unused mask."""
         p = self.p
         d = _pairwise(means, legs)
-        pairs = _hungarian_pairs(d, p.association_gate)
+        gates = self._gates(self.prev_time if self.prev_time is not None else 0.0)
+        pairs = _hungarian_pairs(d, gates)
         used = np.zeros(len(legs), bool)
         for _, c in pairs:
             used[c] = True
@@ -404,7 +426,7 @@ class PeopleTracker:
             if cand.size:
                 dl = np.hypot(*(legs[cand] - z).T)
                 dm = d[r, cand]
-                ok = (dl <= p.cv_pair_distance) & (dm <= p.association_gate)
+                ok = (dl <= p.cv_pair_distance) & (dm <= gates[r])
                 if ok.any():
                     j = cand[np.argmin(np.where(ok, dl, np.inf))]
                     used[j] = True
@@ -438,7 +460,7 @@ class PeopleTracker:
             candidates = obs.legs[unused]
         else:
             zs = self._measurements(obs.legs)
-            pairs = _greedy_pairs(_pairwise(means, zs), p.association_gate)
+            pairs = _greedy_pairs(_pairwise(means, zs), self._gates(time))
             meas = {r: zs[c] for r, c in pairs}
             unused = np.ones(len(zs), bool)
             for _, c in pairs:
@@ -486,10 +508,11 @@ class PeopleTracker:
             dist = float(np.hypot(*m))
             is_guide = t.id == self.guide_id
             limit = p.guide_max_range if is_guide else p.track_radius
-            if unseen > p.lost_timeout_s or dist > limit:
+            timeout = p.guide_lost_timeout_s if is_guide else p.lost_timeout_s
+            if unseen > timeout or dist > limit:
                 keep[i] = False
                 if is_guide:
-                    reason = "not seen for 1 s" if unseen > p.lost_timeout_s else "out of range"
+                    reason = f"not seen for {timeout:g} s" if unseen > timeout else "out of range"
                     events.append(
                         Event(
                             time,

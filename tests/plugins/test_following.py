@@ -163,15 +163,24 @@ def test_never_more_than_90_degrees_from_guide():
 
 
 def test_footprint_check_stops_and_says_so_once(follower):
-    out = step(follower, guide_at(3.0, 0), [(0.82, 0.0)])
+    # boxed in: 2 cm ahead of the front and 2 cm beside both sides; nothing may move
+    boxed = [(0.82, 0.0), (0.3, 0.37), (0.3, -0.37)]
+    out = step(follower, guide_at(3.0, 0), boxed)
     assert out.command.is_stop
-    assert [e.kind for e in out.events] == [EventKind.COLLISION_STOP]
-    again = step(follower, guide_at(3.0, 0), [(0.82, 0.0)], t=0.025)
-    assert again.command.is_stop and not again.events
+    # (here R_SO = 0 already asks for no motion, so there is nothing to announce)
+    assert not follower.swept_clearance(np.array(boxed), 0.0, 0.5, 0.5) >= 0.5
     clear = step(follower, guide_at(3.0, 0), t=0.05)
     assert clear.command.v > 0
-    back = step(follower, guide_at(3.0, 0), [(0.5, 0.3)], t=0.075)
+    back = step(follower, guide_at(3.0, 0), [(0.5, 0.3)], t=0.075)  # inside the footprint
+    assert back.command.is_stop
     assert [e.kind for e in back.events] == [EventKind.COLLISION_STOP]
+    again = step(follower, guide_at(3.0, 0), [(0.5, 0.3)], t=0.1)
+    assert again.command.is_stop and not again.events  # said once per episode
+
+
+def test_footprint_check_no_forward_motion_but_turning_away(follower):
+    out = step(follower, guide_at(3.0, 0), [(0.82, 0.0)])  # 2 cm ahead of the front
+    assert out.command.v == 0.0  # never drives into it; turning in place stays allowed
 
 
 def test_person_in_path_pauses(follower):
