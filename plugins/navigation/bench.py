@@ -72,10 +72,13 @@ class NavRun:
         cfg = copy.deepcopy(config or default_config())
         cfg["dialog"]["start_mode"] = "navigation"
         cfg["loop"]["seed"] = seed
-        # navigation from a saved bundle localizes with MCL; no new SLAM map is built
-        cfg["plugins"]["disable"] = sorted(
-            set(cfg["plugins"].get("disable", [])) | {"tourguide.slam"}
-        )
+        # navigation from a saved bundle localizes with MCL; no new SLAM map is built, and
+        # the tour-time stages (segmentation, grounding of descriptions, questions) are idle:
+        # the requests here name labels (the grounding plug-in trains its scene classifier
+        # at its first frame, ~18 s of wall time per run, which would only slow the bench)
+        off = {"tourguide.slam", "tourguide.segmentation", "tourguide.grounding"}
+        off |= {"tourguide.questions"}
+        cfg["plugins"]["disable"] = sorted(set(cfg["plugins"].get("disable", [])) | off)
         self.rng = np.random.default_rng(seed)
         rooms = [r for r in world.rooms.values() if r.type != "corridor"]
         agents = []
@@ -105,6 +108,16 @@ class NavRun:
         self.nav.set_initial_pose(world.start, floor="1")
         self.loc_err2: list[float] = []
         self.costmap = CostMap(world.grid, self.body.footprint)
+
+    def step(self) -> tuple[int, int]:
+        """One session step; returns (new collisions while the chair moved, new contacts
+        while it stood still: a walker stepping into the parked chair)."""
+        b = self.body
+        moving = abs(b.v) > 1e-3 or abs(b.w) > 1e-3 or not b.cmd.is_stop
+        n0 = len(b.collisions)
+        self.session.step()
+        new = len(b.collisions) - n0
+        return (new, 0) if moving else (0, new)
 
     def shortest(self, a: tuple[float, float], b: tuple[float, float]) -> float:
         """Shortest feasible path (m) for the chair: pure distance (no wall cost) on the
@@ -143,11 +156,14 @@ class NavRun:
         n_events = len(s.events)
         dist0 = self.body.distance_travelled
         coll0 = len(self.body.collisions)
+        moving_hits = standing_hits = 0
         wall0 = _time.perf_counter()
         steps = 0
         result = "timeout"
         while s.now - confirm < timeout:
-            s.step()
+            mh, sh = self.step()
+            moving_hits += mh
+            standing_hits += sh
             steps += 1
             if s.dialog.control_state == "navigate":
                 est = self.nav.pose()
@@ -166,7 +182,9 @@ class NavRun:
                 break
         self.last_collisions = self.body.collisions[coll0:]
         for _ in range(60):  # let the chair come to rest
-            s.step()
+            mh, sh = self.step()
+            moving_hits += mh
+            standing_hits += sh
         region = self.smap.find(label)[0]
         goal = self.nav.goal or region.goal
         tp = self.body.pose
@@ -180,7 +198,9 @@ class NavRun:
             "label": label,
             "result": result,
             "success": result == "arrived" and inside and near,
-            "collisions": len(self.body.collisions) - coll0,
+            "collisions": moving_hits,
+            "bumped_standing": standing_hits,
+            "footprint_path": bool(getattr(self.nav, "footprint_path", False)),
             "driven": driven,
             "shortest": shortest,
             "first_motion": (fm - confirm) if fm is not None else math.nan,
@@ -206,7 +226,8 @@ def run_requests(world, n: int, seed: int, pedestrians: int = 4, log=None) -> tu
             log(
                 f"{world.name} #{i}: {label:20s} {r['result']:8s} ok={r['success']} "
                 f"driven={r['driven']:.1f} short={r['shortest']:.1f} fm={r['first_motion']:.2f} "
-                f"coll={r['collisions']} replans={r['replans']} wall={r['wall_time']:.1f}s"
+                f"coll={r['collisions']}/{r['bumped_standing']} replans={r['replans']} "
+                f"fp={r['footprint_path']} sim={r['sim_time']:.0f}s wall={r['wall_time']:.1f}s"
             )
     return out, nr
 
@@ -250,6 +271,35 @@ def kidnap_recovery(world, seed: int = 3, log=None) -> float:
     return math.inf
 
 
+def stop_to_rest(world, max_vel: float | None = None, seed: int = 5) -> float:
+    """Seconds from a spoken "stop" (through the dialog) to the chair at rest (|v| < 0.01
+    m/s), said while the chair drives down the hallway at its top speed; ``max_vel`` (m/s)
+    overrides ``[navigation.drive] max_trans_vel`` (0.4 = the cap near people)."""
+    cfg = default_config()
+    if max_vel is not None:
+        cfg["navigation"].setdefault("drive", {})["max_trans_vel"] = max_vel
+    nr = NavRun(world, seed, pedestrians=0, config=cfg)
+    s = nr.session
+    far = max(
+        (r for r in nr.smap.regions if r.type != "corridor"),
+        key=lambda r: math.hypot(r.goal[0] - world.start[0], r.goal[1] - world.start[1]),
+    )
+    s.hear(Utterance("take me", "goto", {"label": far.label, "keyword": "yes"}, 1, "text", 0, 0))
+    s.step()
+    s.hear(Utterance("yes", "answer", {"value": "yes"}, 1.0, "text", s.now, s.now))
+    top = nr.nav.params.drive.max_trans_vel if max_vel is None else max_vel
+    t_end = s.now + 60.0
+    while s.now < t_end and nr.body.v < 0.95 * top:
+        s.step()
+    s.hear(Utterance("stop", "stop", {"keyword": "yes"}, 1.0, "text", s.now, s.now))
+    t0 = s.now
+    while s.now - t0 < 5.0:
+        s.step()
+        if abs(nr.body.v) < 0.01 and abs(nr.body.w) < 0.01:
+            return s.now - t0
+    return math.inf
+
+
 def world_benchmark(name: str, n: int, seed: int = 1, log=None) -> dict[str, float]:
     from ...sim.world import builtin_world_path, load_world
 
@@ -261,6 +311,7 @@ def world_benchmark(name: str, n: int, seed: int = 1, log=None) -> dict[str, flo
     return {
         "nav_success": float(np.mean(ok)),
         "nav_collisions": float(sum(r["collisions"] for r in res)),
+        "nav_bumped_standing": float(sum(r["bumped_standing"] for r in res)),
         "nav_path_ratio": float(np.median(ratios)) if ratios else math.nan,
         "nav_path_ratio_max": float(np.max(ratios)) if ratios else math.nan,
         "nav_first_motion_s": float(np.median(fms)) if fms else math.nan,
@@ -282,11 +333,29 @@ def nav_bench(quick: bool = False, log=None) -> dict[str, float]:
             out[f"{k}[{name}]"] = v
     world = load_world(builtin_world_path("care_home"))
     out["nav_kidnap_recovery_s"] = kidnap_recovery(world, log=log)
+    out["nav_stop_to_rest_s"] = stop_to_rest(world)
+    out["nav_stop_to_rest_people_s"] = stop_to_rest(world, max_vel=0.4)
     return out
 
 
 if __name__ == "__main__":  # pragma: no cover - manual runs
+    # python -m tourguide.plugins.navigation.bench [--quick] [--world NAME [N]]
     quick = "--quick" in sys.argv
-    res = nav_bench(quick, log=lambda m: print(m, flush=True))
+    if "--world" in sys.argv:
+        k = sys.argv.index("--world")
+        name = sys.argv[k + 1]
+        n = int(sys.argv[k + 2]) if len(sys.argv) > k + 2 else (10 if quick else 50)
+        res = world_benchmark(name, n, log=lambda m: print(m, flush=True))
+    elif "--extras" in sys.argv:
+        from ...sim.world import builtin_world_path, load_world
+
+        w = load_world(builtin_world_path("care_home"))
+        res = {
+            "nav_kidnap_recovery_s": kidnap_recovery(w, log=lambda m: print(m, flush=True)),
+            "nav_stop_to_rest_s": stop_to_rest(w),
+            "nav_stop_to_rest_people_s": stop_to_rest(w, max_vel=0.4),
+        }
+    else:
+        res = nav_bench(quick, log=lambda m: print(m, flush=True))
     for k, v in res.items():
         print(f"{k:40s} {v:.3f}")

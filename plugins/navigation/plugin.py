@@ -46,6 +46,7 @@ from ..following import Follower, FollowingParams
 from ..tracking.tracker import scan_points
 from .controller import DriveParams, drive_toward
 from .costmap import CostMap, CostMapParams
+from .footprint import FootprintParams, OrientedFootprint, plan_footprint, shortcut_footprint
 from .mcl import MCLParams, MonteCarloLocalizer
 from .planner import CostToGoal, PlanError, cost_to_goal, extract_path, path_length, shortcut
 
@@ -70,16 +71,27 @@ class NavigationParams:
     blocked_timeout_s: float = 30.0
     stuck_timeout_s: float = 20.0
     max_replans: int = 12
+    footprint_planning: bool = True
+    vertex_stop_deg: float = 30.0
+    vertex_reach_m: float = 0.3
+    people_slow_m: float = 3.0
+    people_max_vel: float = 0.4
     destinations_file: str = ""
     elevator_labels: tuple[str, ...] = ("elevator", "elevator lobby", "lift")
     mcl: MCLParams = MCLParams()
     costmap: CostMapParams = CostMapParams()
     drive: DriveParams = DriveParams()
+    footprint: FootprintParams = FootprintParams()
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> NavigationParams:
         section = dict((config or {}).get("navigation", {}))
-        subs = {"mcl": MCLParams, "costmap": CostMapParams, "drive": DriveParams}
+        subs = {
+            "mcl": MCLParams,
+            "costmap": CostMapParams,
+            "drive": DriveParams,
+            "footprint": FootprintParams,
+        }
         kw: dict[str, Any] = {}
         known = {f.name for f in fields(NavigationParams)}
         for key, value in section.items():
@@ -104,6 +116,7 @@ class _Floor:
     smap: SemanticMap
     costmap: CostMap
     mcl: MonteCarloLocalizer
+    oriented: OrientedFootprint | None = None
 
 
 class NavigationPlugin:
@@ -132,6 +145,9 @@ class NavigationPlugin:
     # ------------------------------------------------------------------ set-up
     def _reset_run(self, time: float) -> None:
         self._path_index = 0
+        self._turns = np.zeros(0)
+        self._to_vertex = math.inf
+        self.footprint_path = False
         self._next_obstacle_check = time
         self._pause_since: float | None = None
         self._blocked_since: float | None = None
@@ -176,7 +192,11 @@ class NavigationPlugin:
         if f is None or f.smap is not smap:
             cm = CostMap(smap.grid, self.footprint, self.params.costmap)
             mcl = MonteCarloLocalizer(smap.grid, self.params.mcl, self.rng)
-            f = _Floor(smap, cm, mcl)
+            oriented = None
+            if self.params.footprint_planning and abs(smap.grid.origin.theta) < 1e-9:
+                # built once per map (about 1-3 s): the rectangle's free axle positions
+                oriented = OrientedFootprint(cm, self.footprint, self.params.footprint)
+            f = _Floor(smap, cm, mcl, oriented)
             self.floors[smap.floor] = f
         return f
 
@@ -299,12 +319,34 @@ class NavigationPlugin:
 
     # ------------------------------------------------------------------ per frame
     def _plan_from(self, pose: Pose2D) -> None:
+        """A path from ``pose``: footprint-aware (hybrid A* over headings, guided by the
+        cost-to-goal field) when it finds one, else the axle-only path read off the field."""
         cur = self.current
         assert cur is not None and self.field is not None
-        raw = extract_path(self.field, (pose.x, pose.y))
+        raw = extract_path(self.field, (pose.x, pose.y))  # PlanError when unreachable
         clearance = cur.costmap.inscribed + self.params.path_clearance_margin
-        self.path = shortcut(cur.costmap, raw, clearance)
+        path = None
+        found = None
+        if cur.oriented is not None and self.goal is not None:
+            found = plan_footprint(
+                cur.oriented, self.field.dist, (pose.x, pose.y, pose.theta), self.goal
+            )
+            if found is not None:
+                path = shortcut_footprint(cur.oriented, found[0], clearance, pose.theta)
+            else:
+                log.info("navigation: no footprint-feasible path; using the axle-only path")
+        if path is None:
+            path = shortcut(cur.costmap, raw, clearance)
+        self.path = path
+        self.footprint_path = found is not None
         self._path_index = 0
+        # turn (rad) at each vertex: the lookahead stops at sharp ones (see _lookahead)
+        turns = np.zeros(len(path))
+        if len(path) > 2:
+            d = np.diff(path, axis=0)
+            hd = np.arctan2(d[:, 1], d[:, 0])
+            turns[1:-1] = np.abs(np.angle(np.exp(1j * (hd[1:] - hd[:-1]))))
+        self._turns = turns
 
     def _replan(self, pose: Pose2D, time: float) -> bool:
         cur = self.current
@@ -356,11 +398,17 @@ class NavigationPlugin:
         self._offpath = best_d
         seg = np.hypot(*np.diff(path, axis=0).T)
         remaining = (1.0 - best_t) * seg[best_i] + float(seg[best_i + 1 :].sum())
-        # walk the lookahead distance along the path
+        # walk the lookahead distance along the path, stopping at the next sharp vertex
+        # (turn > vertex_stop_deg) until the chair is within vertex_reach_m of it: the chair
+        # turns where the footprint-aware path turns instead of cutting the corner
         L = self.params.drive.lookahead
         pos = path[best_i] + best_t * (path[best_i + 1] - path[best_i])
         left = L
         i = best_i
+        self._to_vertex = math.inf
+        stop = math.radians(self.params.vertex_stop_deg)
+        turns = getattr(self, "_turns", None)
+        walked = 0.0
         while i < len(path) - 1:
             nxt = path[i + 1]
             d = float(np.hypot(*(nxt - pos)))
@@ -368,8 +416,17 @@ class NavigationPlugin:
                 pos = pos + (nxt - pos) * (left / max(d, 1e-9))
                 break
             left -= d
+            walked += d
             pos = nxt
             i += 1
+            if (
+                turns is not None
+                and i < len(path) - 1
+                and turns[i] > stop
+                and float(np.hypot(*(nxt - p))) > self.params.vertex_reach_m
+            ):
+                self._to_vertex = walked
+                break
         return pos, remaining
 
     @hookimpl
@@ -391,9 +448,13 @@ class NavigationPlugin:
             return ControlOutput(VelocityCommand.stop("localizing"), tuple(events))
         self._raise(EventKind.ERROR, False, t, "", events)
         pose = mcl.estimate()
+        points = scan_points(scans)[0]
         if self.state == "localizing" or self.path is None:
             if t < self._next_retry:
                 return ControlOutput(VelocityCommand.stop("way blocked"), tuple(events))
+            # while waiting, keep the dynamic layer current: obstacles that went away (a
+            # walker who stood on the goal) must expire, or the way stays blocked for good
+            self._update_obstacles(cur, pose, points, tracking, t)
             if not self._replan(pose, t):
                 self._next_retry = t + self.params.obstacle_check_s
                 return self._blocked(t, name, events)
@@ -413,7 +474,6 @@ class NavigationPlugin:
                 )
             return self._finish(EventKind.ARRIVED, t, f"We are in the {name}.", events)
 
-        points = scan_points(scans)[0]
         # dynamic obstacles: returns well away from mapped walls and from tracked people
         if t >= self._next_obstacle_check:
             self._next_obstacle_check = t + self.params.obstacle_check_s
@@ -429,7 +489,9 @@ class NavigationPlugin:
             self._plan_from(pose)
             target_map, remaining = self._lookahead(pose)
         target = pose.inverse_transform_points(target_map[None])[0]
-        res = drive_toward(self.follower, self.params.drive, points, target, tracking, dist_goal)
+        slow_for = min(dist_goal, self._to_vertex + 0.3)
+        res = drive_toward(self.follower, self.params.drive, points, target, tracking, slow_for)
+        res = self._slow_near_people(res, tracking)
         self._raise(
             EventKind.COLLISION_STOP,
             res.status == "collision",
@@ -458,6 +520,24 @@ class NavigationPlugin:
         if not res.command.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
         return ControlOutput(res.command, tuple(events))
+
+    def _slow_near_people(self, res, tracking: TrackingResult):
+        """Cap the speed at ``people_max_vel`` while a tracked person is within
+        ``people_slow_m``: at the chair's braking (0.8 m/s² in the simulator) 0.4 m/s comes
+        to rest within 0.5 s of a "stop" (docs/navigation.md)."""
+        cap = self.params.people_max_vel
+        cmd = res.command
+        if cmd.v <= cap or not tracking.people:
+            return res
+        near = any(
+            math.hypot(q.x, q.y) < self.params.people_slow_m
+            for q in tracking.people
+            if not q.is_guide
+        )
+        if not near:
+            return res
+        scaled = VelocityCommand(cap, cmd.w * cap / cmd.v, cmd.reason + " (people near)")
+        return type(res)(scaled, res.status, res.heading)
 
     def _blocked(self, t: float, name: str, events: list) -> ControlOutput:
         """No way exists now: wait (people move, obstacles expire), fail after a while. A
