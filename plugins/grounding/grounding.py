@@ -34,6 +34,7 @@ __all__ = [
     "AnswerModel",
     "landmark_distribution",
     "relation_to_landmark",
+    "compatibility",
     "figure_likelihood",
     "ground",
     "entropy",
@@ -183,6 +184,37 @@ def relation_to_landmark(
     return out, True
 
 
+def compatibility(
+    regions: RegionSet,
+    figure: str,
+    label_prior: float = 0.1,
+    others: list[np.ndarray] | None = None,
+    exclusion: float = 0.0,
+) -> np.ndarray:
+    """How compatible each region is with being ``figure``, from what else is known of it.
+
+    - Tags (a Dirichlet over the region's name with concentration ``label_prior``):
+      (n_F + α) / (n + α) with n the tag count and n_F the tags naming the figure, so a
+      region tagged once as another place keeps α / (1 + α) (0.09 for α = 0.1) and an
+      untagged region 1.
+    - Type: a corridor is unlikely to be a named room: × (1 − 0.9 p(corridor)) unless the
+      figure is a hallway word.
+    - Other descriptions (``others``: the groundings of descriptions of *other* figures,
+      one distribution over the regions each): one region holds one named place, so
+      × Π (1 − ``exclusion`` · p_other(R)).
+    """
+    compat = np.ones(len(regions))
+    for k, ev in enumerate(regions.labels):
+        tot = sum(ev.values())
+        if tot > 0:
+            compat[k] = (ev.get(figure, 0.0) + label_prior) / (tot + label_prior)
+    if figure not in CORRIDOR_WORDS:
+        compat *= 1.0 - 0.9 * regions.type_prob("corridor")
+    for q in others or []:
+        compat *= 1.0 - exclusion * np.asarray(q, dtype=float)
+    return compat
+
+
 def figure_likelihood(
     regions: RegionSet,
     figure: str,
@@ -190,20 +222,15 @@ def figure_likelihood(
     landmark: str,
     pose: Pose2D,
     params: RelationParams,
+    label_prior: float = 0.1,
+    others: list[np.ndarray] | None = None,
+    exclusion: float = 0.0,
 ) -> tuple[np.ndarray, bool]:
-    """Eq. 2 with the compatibility factor (module docstring); (likelihoods, grounded)."""
+    """Eq. 2 times ``compatibility`` (its docstring); (likelihoods, grounded)."""
     lik, ok = relation_to_landmark(regions, relation, landmark, pose, params)
     if not ok:
         return lik, False
-    compat = np.ones(len(regions))
-    for k, ev in enumerate(regions.labels):
-        tot = sum(ev.values())
-        if tot > 0:
-            other = (tot - ev.get(figure, 0.0)) / (tot + 1.0)
-            compat[k] = 1.0 - other
-    if figure not in CORRIDOR_WORDS:
-        compat *= 1.0 - 0.9 * regions.type_prob("corridor")
-    return lik * compat, True
+    return lik * compatibility(regions, figure, label_prior, others, exclusion), True
 
 
 def ground(
@@ -214,11 +241,17 @@ def ground(
     pose: Pose2D,
     params: RelationParams,
     answers: list[tuple[Answer, np.ndarray]] | None = None,
+    label_prior: float = 0.1,
+    others: list[np.ndarray] | None = None,
+    exclusion: float = 0.0,
 ) -> np.ndarray | None:
     """Eqs. 2, 9 and 3: the normalized distribution over regions of the figure, with the
     answer likelihoods (``answers``: (answer, p(z | a, R_i) per region)) multiplied in.
+    ``label_prior``, ``others``, ``exclusion``: see ``compatibility``.
     None while the description cannot be grounded (no landmark or no candidate)."""
-    lik, ok = figure_likelihood(regions, figure, relation, landmark, pose, params)
+    lik, ok = figure_likelihood(
+        regions, figure, relation, landmark, pose, params, label_prior, others, exclusion
+    )
     if not ok:
         return None
     for _ans, like in answers or []:

@@ -83,6 +83,8 @@ class GroundingPlugin:
             float(section.get("answer_invalid_rate", 0.05)),
         )
         self.max_range = float(section.get("max_range", 30.0))
+        self.label_prior = float(section.get("label_prior", 0.1))
+        self.exclusion = float(section.get("exclusion", 0.5))
         self._classify = classify
         self.rng = np.random.default_rng(int(config.get("loop", {}).get("seed", 0)))
         self.graph: SemanticGraph | None = None
@@ -208,8 +210,14 @@ class GroundingPlugin:
                     regions.described[k][d.sdc.figure] = regions.described[k].get(
                         d.sdc.figure, 0.0
                     ) + float(m)
+        first = dict(out)
         for d in self.descriptions.values():
-            out[d.id] = self._ground(regions, d)
+            others = [
+                q
+                for e in self.descriptions.values()
+                if e.sdc.figure != d.sdc.figure and (q := first.get(e.id)) is not None
+            ]
+            out[d.id] = self._ground(regions, d, others)
         self._cache[id(p)] = (p, key, regions, out)
         if len(self._cache) > 4 * len(graph.particles):
             live = {id(q) for q in graph.particles}
@@ -230,7 +238,9 @@ class GroundingPlugin:
             out.append((a, self.answer_model.likelihood(a.answer, r)))
         return out
 
-    def _ground(self, regions: RegionSet, d: Description) -> np.ndarray | None:
+    def _ground(
+        self, regions: RegionSet, d: Description, others: list[np.ndarray] | None = None
+    ) -> np.ndarray | None:
         s = d.sdc
         return ground(
             regions,
@@ -240,6 +250,9 @@ class GroundingPlugin:
             d.pose,
             self.relation_params,
             self.answer_likelihoods(regions, d.answers),
+            self.label_prior,
+            others,
+            self.exclusion,
         )
 
     def distribution(self, description_id: int) -> dict[int, float] | None:
