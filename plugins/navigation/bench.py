@@ -274,7 +274,8 @@ def kidnap_recovery(world, seed: int = 3, log=None) -> float:
 def stop_to_rest(world, max_vel: float | None = None, seed: int = 5) -> float:
     """Seconds from a spoken "stop" (through the dialog) to the chair at rest (|v| < 0.01
     m/s), said while the chair drives down the hallway at its top speed; ``max_vel`` (m/s)
-    overrides ``[navigation.drive] max_trans_vel`` (0.4 = the cap near people)."""
+    overrides ``[navigation.drive] max_trans_vel`` (``people_max_vel``, 0.35 = the cap
+    near people, gives the time to rest from that speed)."""
     cfg = default_config()
     if max_vel is not None:
         cfg["navigation"].setdefault("drive", {})["max_trans_vel"] = max_vel
@@ -282,7 +283,7 @@ def stop_to_rest(world, max_vel: float | None = None, seed: int = 5) -> float:
     s = nr.session
     far = max(
         (r for r in nr.smap.regions if r.type != "corridor"),
-        key=lambda r: math.hypot(r.goal[0] - world.start[0], r.goal[1] - world.start[1]),
+        key=lambda r: math.hypot(r.goal[0] - world.start.x, r.goal[1] - world.start.y),
     )
     s.hear(Utterance("take me", "goto", {"label": far.label, "keyword": "yes"}, 1, "text", 0, 0))
     s.step()
@@ -334,7 +335,8 @@ def nav_bench(quick: bool = False, log=None) -> dict[str, float]:
     world = load_world(builtin_world_path("care_home"))
     out["nav_kidnap_recovery_s"] = kidnap_recovery(world, log=log)
     out["nav_stop_to_rest_s"] = stop_to_rest(world)
-    out["nav_stop_to_rest_people_s"] = stop_to_rest(world, max_vel=0.4)
+    cap = float(default_config()["navigation"].get("people_max_vel", 0.35))
+    out["nav_stop_to_rest_people_s"] = stop_to_rest(world, max_vel=cap)
     return out
 
 
@@ -353,7 +355,9 @@ if __name__ == "__main__":  # pragma: no cover - manual runs
         res = {
             "nav_kidnap_recovery_s": kidnap_recovery(w, log=lambda m: print(m, flush=True)),
             "nav_stop_to_rest_s": stop_to_rest(w),
-            "nav_stop_to_rest_people_s": stop_to_rest(w, max_vel=0.4),
+            "nav_stop_to_rest_people_s": stop_to_rest(
+                w, max_vel=float(default_config()["navigation"].get("people_max_vel", 0.35))
+            ),
         }
     else:
         res = nav_bench(quick, log=lambda m: print(m, flush=True))

@@ -85,11 +85,7 @@ class OrientedFootprint:
                 c, s = math.cos(a), math.sin(a)
                 lx = c * dx + s * dy  # into the robot frame at heading a
                 ly = -s * dx + c * dy
-                kern |= (
-                    (lx <= front + grow)
-                    & (lx >= back - grow)
-                    & (np.abs(ly) <= half + grow)
-                )
+                kern |= (lx <= front + grow) & (lx >= back - grow) & (np.abs(ly) <= half + grow)
             # correlation with the kernel = convolution with the flipped kernel
             hit = fftconvolve(blocked, kern[::-1, ::-1].astype(np.float32), mode="same") > 0.5
             # coarse cell free only when every fine axle position inside it is free
@@ -134,8 +130,22 @@ class OrientedFootprint:
 
 @njit(cache=True)
 def _hybrid_astar(
-    free, cost, heur, ox, oy, res, sx, sy, sk, gr, gc, goal_tol_cells, step, turn_cost,
-    weight, max_exp,
+    free,
+    cost,
+    heur,
+    ox,
+    oy,
+    res,
+    sx,
+    sy,
+    sk,
+    gr,
+    gc,
+    goal_tol_cells,
+    step,
+    turn_cost,
+    weight,
+    max_exp,
 ):  # pragma: no cover - compiled
     nk, h, w = free.shape
     dth = 2.0 * math.pi / nk
@@ -234,9 +244,22 @@ def plan_footprint(
     sk = of.heading_index(start[2])
     tol = max(1, int(round(goal_tol / res)))
     i, px, py, pk, parent, _n = _hybrid_astar(
-        of.free, np.ascontiguousarray(cm.cost), heur, g.origin.x, g.origin.y, res,
-        float(start[0]), float(start[1]), np.int64(sk), int(rc[0]), int(rc[1]), tol,
-        p.step, p.turn_cost, p.weight, p.max_expansions,
+        of.free,
+        np.ascontiguousarray(cm.cost),
+        heur,
+        g.origin.x,
+        g.origin.y,
+        res,
+        float(start[0]),
+        float(start[1]),
+        np.int64(sk),
+        int(rc[0]),
+        int(rc[1]),
+        tol,
+        p.step,
+        p.turn_cost,
+        p.weight,
+        p.max_expansions,
     )
     if i < 0:
         return None

@@ -75,7 +75,7 @@ class NavigationParams:
     vertex_stop_deg: float = 30.0
     vertex_reach_m: float = 0.3
     people_slow_m: float = 3.0
-    people_max_vel: float = 0.4
+    people_max_vel: float = 0.35
     destinations_file: str = ""
     elevator_labels: tuple[str, ...] = ("elevator", "elevator lobby", "lift")
     mcl: MCLParams = MCLParams()
@@ -523,8 +523,8 @@ class NavigationPlugin:
 
     def _slow_near_people(self, res, tracking: TrackingResult):
         """Cap the speed at ``people_max_vel`` while a tracked person is within
-        ``people_slow_m``: at the chair's braking (0.8 m/s² in the simulator) 0.4 m/s comes
-        to rest within 0.5 s of a "stop" (docs/navigation.md)."""
+        ``people_slow_m``: at the chair's braking (0.8 m/s² in the simulator) 0.35 m/s comes
+        to rest within 0.5 s of a "stop", one frame of latency included (docs/navigation.md)."""
         cap = self.params.people_max_vel
         cmd = res.command
         if cmd.v <= cap or not tracking.people:

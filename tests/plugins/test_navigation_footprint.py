@@ -1,0 +1,148 @@
+"""Footprint-aware planning (oriented swept-rectangle maps, hybrid A*, footprint shortcut) and
+the plug-in's waiting on a way blocked by a dynamic obstacle that later goes away.
+
+Constructed grid: a 12 × 8 m box split by a wall with a 1.2 m door (x = 6, y 5.6–6.8).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tourguide.config import default_config
+from tourguide.plugins.navigation.costmap import CostMap
+from tourguide.plugins.navigation.footprint import (
+    FootprintParams,
+    OrientedFootprint,
+    plan_footprint,
+    shortcut_footprint,
+)
+from tourguide.plugins.navigation.planner import cost_to_goal, extract_path, shortcut
+from tourguide.plugins.navigation.plugin import make_plugin
+from tourguide.robot.body import Footprint
+from tourguide.robot.mapio import OccupancyGrid
+from tourguide.robot.messages import (
+    EventKind,
+    LaserScan,
+    Odometry,
+    Pose2D,
+    SensorFrame,
+    TrackingResult,
+)
+from tourguide.robot.semantic_map import Region, SemanticMap
+
+RES = 0.05
+
+
+def door_grid() -> OccupancyGrid:
+    data = np.zeros((int(8.0 / RES), int(12.0 / RES)))
+    data[:4, :] = data[-4:, :] = 1.0
+    data[:, :4] = data[:, -4:] = 1.0
+    mid = int(6.0 / RES)
+    data[:, mid - 2 : mid + 2] = 1.0
+    data[int(5.6 / RES) : int(6.8 / RES), mid - 2 : mid + 2] = 0.0
+    return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
+
+
+def segment_fits(of: OrientedFootprint, a: np.ndarray, b: np.ndarray) -> bool:
+    th = math.atan2(b[1] - a[1], b[0] - a[0])
+    t = np.linspace(0.0, 1.0, 60)[1:, None]
+    return bool(np.all(of.fits(a + t * (b - a), th)))
+
+
+def test_oriented_maps_hold_the_rectangle_not_a_circle():
+    grid = door_grid()
+    cm = CostMap(grid, Footprint())
+    of = OrientedFootprint(cm, Footprint(), FootprintParams())
+    # in the door, facing through it: fits; turned along the wall: the 1.1 m body hits it
+    assert of.fits(np.array([[6.0, 6.2]]), 0.0)[0]
+    assert of.fits(np.array([[6.0, 6.2]]), math.pi)[0]
+    assert not of.fits(np.array([[6.0, 6.2]]), math.pi / 2)[0]
+    # 0.5 m from the outer wall: the axle is clear (inscribed radius 0.4) but facing the
+    # wall the front (0.8 m ahead of the axle) is in it; facing away it fits
+    p = np.array([[11.3, 3.0]])
+    assert cm.traversable_at((11.3, 3.0))
+    assert not of.fits(p, 0.0)[0]
+    assert of.fits(p, math.pi)[0]
+    # a turn in place in the door is not possible; in open space it is
+    assert not of.turn_fits((6.0, 6.2), 0.0, math.pi / 2)
+    assert of.turn_fits((3.0, 4.0), 0.0, math.pi)
+
+
+def test_footprint_path_fits_where_the_axle_path_clips():
+    grid = door_grid()
+    cm = CostMap(grid, Footprint())
+    of = OrientedFootprint(cm, Footprint(), FootprintParams())
+    # start just beside the door, facing away from it; the goal just beyond it, off to the
+    # side: the axle-only path crosses the door diagonally
+    start, goal = (5.2, 7.2, math.pi), (7.0, 4.6)
+    field = cost_to_goal(cm, goal)
+    clearance = cm.inscribed + 0.05
+    axle = shortcut(cm, extract_path(field, start[:2]), clearance)
+    assert not all(segment_fits(of, a, b) for a, b in zip(axle[:-1], axle[1:], strict=True))
+    found = plan_footprint(of, field.dist, start, goal)
+    assert found is not None
+    path = shortcut_footprint(of, found[0], clearance, start[2])
+    assert np.allclose(path[0], start[:2]) and np.allclose(path[-1], goal)
+    for a, b in zip(path[:-2], path[1:-1], strict=True):  # the last step may snap to goal
+        assert segment_fits(of, a, b)
+    heading = start[2]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        th = math.atan2(b[1] - a[1], b[0] - a[0])
+        assert of.turn_fits((a[0], a[1]), heading, th)
+        heading = th
+    # it goes through the door, nearly straight across
+    cross = [i for i in range(len(path) - 1) if (path[i][0] - 6.0) * (path[i + 1][0] - 6.0) < 0]
+    assert len(cross) == 1
+    a, b = path[cross[0]], path[cross[0] + 1]
+    assert abs(math.atan2(b[1] - a[1], b[0] - a[0])) < math.radians(25)
+
+
+def _scan(grid: OccupancyGrid, pose: Pose2D, n: int = 181) -> LaserScan:
+    blocked = ~grid.free()
+    angles = -math.pi + 2 * math.pi * np.arange(n) / n
+    t = np.arange(0.0, 15.0, 0.01)
+    xs = pose.x + np.cos(angles + pose.theta)[:, None] * t[None, :]
+    ys = pose.y + np.sin(angles + pose.theta)[:, None] * t[None, :]
+    rows = np.clip((ys / RES).astype(int), 0, grid.height - 1)
+    cols = np.clip((xs / RES).astype(int), 0, grid.width - 1)
+    hit = blocked[rows, cols]
+    first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(t) - 1)
+    return LaserScan(0.0, t[first], -math.pi, 2 * math.pi / n, 0.02, 30.0)
+
+
+def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
+    """The nurse's-station failure: a walker stood in the way (there: on the goal), the
+    dynamic layer marked it, and while the way was blocked nothing expired the mark: the way
+    stayed "blocked" until the request failed."""
+    grid = door_grid()
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    labels[:, : int(6.0 / RES)] = 1
+    labels[:, int(6.0 / RES) :] = 2
+    rooms = [
+        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
+        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
+    ]
+    smap = SemanticMap(grid, labels, rooms, "1")
+    nav = make_plugin(default_config())
+    nav.set_maps([smap])
+    pose = Pose2D(3.0, 4.0, 0.0)
+    nav.set_initial_pose(pose, "1")
+    assert nav.tourguide_navigation_start(rooms[1], smap, 0.0) is True
+    cm = nav.current.costmap
+    # somebody standing in the door (the only way), seen at t = 0
+    cm.add_obstacles(np.array([[6.0, y] for y in np.arange(5.6, 6.85, 0.1)]), 0.0)
+    scan = _scan(grid, pose)
+    outs = []
+    for k in range(1, 80):  # 0.125 s steps, the chair held still (odometry constant)
+        t = k * 0.125
+        frame = SensorFrame(t, Odometry(t, Pose2D(0.0, 0.0, 0.0)), (scan,))
+        outs.append(nav.tourguide_navigation_command(frame, TrackingResult(t, ())))
+    kinds = [e.kind for o in outs if o is not None for e in o.events]
+    assert EventKind.NO_PATH in kinds  # it waited ...
+    assert EventKind.NAVIGATION_FAILED not in kinds  # ... without giving up
+    timeout = cm.params.dynamic_timeout_s
+    moving = [k * 0.125 for k, o in enumerate(outs, 1) if o is not None and o.command.v > 0]
+    assert moving and timeout < moving[0] < timeout + 2.0  # and drove once the mark expired
+    assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
