@@ -131,7 +131,9 @@ class PocketsphinxRecognizer(Recognizer):
     (the logistic of the grammar-vs-phone-loop margin), ``nbest_scale`` (the softmax
     temperature of the n-best posteriors), ``reject_below`` (a best hypothesis under this
     confidence is rejected), ``pocketsphinx_hmm``/``pocketsphinx_dict`` (empty: the wheel's
-    en-us model and cmudict), ``pronounce_voice`` (espeak-ng voice for new words).
+    en-us model and cmudict), ``pronounce_voice`` (espeak-ng voice for new words),
+    ``ps_beam``/``ps_pbeam``/``ps_wbeam`` (search beams; narrower than pocketsphinx's defaults
+    of 1e-48/1e-48/7e-29, which made the compact grammar 3x slower for the same results).
     """
 
     name = "pocketsphinx"
@@ -146,10 +148,10 @@ class PocketsphinxRecognizer(Recognizer):
             ) from exc
         sc = speech_config(config)
         self.nbest = int(sc.get("nbest", 10))
-        self.margin_mid = float(sc.get("margin_mid", -3.0))
-        self.margin_scale = float(sc.get("margin_scale", 1.0))
-        self.nbest_scale = float(sc.get("nbest_scale", 1.0))
-        self.reject_below = float(sc.get("reject_below", 0.2))
+        self.margin_mid = float(sc.get("margin_mid", 0.0))
+        self.margin_scale = float(sc.get("margin_scale", 0.25))
+        self.nbest_scale = float(sc.get("nbest_scale", 10.0))
+        self.reject_below = float(sc.get("reject_below", 0.3))
         self.pronounce_voice = str(sc.get("pronounce_voice", "en-us"))
         model = Path(pocketsphinx.get_model_path()) / "en-us"
         hmm = str(sc.get("pocketsphinx_hmm", "") or model / "en-us")
@@ -157,7 +159,12 @@ class PocketsphinxRecognizer(Recognizer):
         for label, path in (("speech.pocketsphinx_hmm", hmm), ("speech.pocketsphinx_dict", dic)):
             if not Path(path).exists():
                 raise SpeechError(f"{label}: {path} does not exist")
-        self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL")
+        beams = {
+            "beam": float(sc.get("ps_beam", 1e-30)),
+            "pbeam": float(sc.get("ps_pbeam", 1e-30)),
+            "wbeam": float(sc.get("ps_wbeam", 1e-20)),
+        }
+        self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL", **beams)
         self._decoder.add_allphone_file(self.PHONE_SEARCH, str(model / "en-us-phone.lm.bin"))
         self._searches: dict[str, str] = {}
         self._fsgs: dict[str, Any] = {}
@@ -223,7 +230,7 @@ class PocketsphinxRecognizer(Recognizer):
         if raw and fsg.accept(raw):
             cands[raw] = _ln(hyp.score)
         for i, nb in enumerate(d.nbest()):
-            if i >= self.nbest:
+            if i >= self.nbest or nb is None:
                 break
             text = (nb.hypstr or "").strip()
             if text and text not in cands and fsg.accept(text):
@@ -293,7 +300,7 @@ class VoskRecognizer(Recognizer):
         except Exception as exc:  # vosk raises a bare Exception
             raise SpeechError(f"vosk could not load the model in {path!r}: {exc}") from exc
         self._vosk = vosk
-        self.reject_below = float(sc.get("reject_below", 0.2))
+        self.reject_below = float(sc.get("reject_below", 0.3))
         self.nbest = int(sc.get("nbest", 10))
         self._grammars: dict[str, list[str]] = {}
         self._active: str | None = None

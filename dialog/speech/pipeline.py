@@ -87,6 +87,7 @@ def make_detector(config: dict[str, Any] | None, t0: float = 0.0) -> SpeechDetec
         pad_s=float(sc.get("sad_pad_s", 0.3)),
         min_speech_s=float(sc.get("sad_min_speech_s", 0.25)),
         max_utterance_s=float(sc.get("sad_max_utterance_s", 10.0)),
+        floor_window_s=float(sc.get("sad_floor_window_s", 2.0)),
         t0=t0,
     )
 
@@ -168,6 +169,7 @@ class AudioPipelineSource(UtteranceSource):
             self.recognizer.set_grammar(label, grammar)
             self._grammar = grammar
             self._grammar_key = key
+            self._label = label
 
     def set_mode(self, mode: str) -> None:
         super().set_mode(mode)
@@ -226,6 +228,14 @@ class AudioPipelineSource(UtteranceSource):
                 out.append(u)
         return out
 
+    def process_recording(self, samples: np.ndarray, t0: float = 0.0) -> list[Utterance]:
+        """Run a whole recording (int16, 16 kHz; first sample at ``t0``) through SAD + ASR +
+        NLU synchronously, independent of the frame source; returns the utterances."""
+        self.detector.reset(t0)
+        segments = self.detector.process(np.asarray(samples, dtype=np.int16))
+        segments += self.detector.flush()
+        return [u for seg in segments if (u := self._recognize(seg, self.mode)) is not None]
+
     def _work(self) -> None:
         while True:
             item = self._todo.get()
@@ -249,6 +259,8 @@ class AudioPipelineSource(UtteranceSource):
             rec = Recognition((), f"clipped ({100 * seg.clipped:.1f}% of samples)")
         else:
             with self._lock:
+                # Re-activate our grammar: a recognizer may be shared between sources.
+                self.recognizer.set_grammar(self._label, self._grammar)
                 rec = self.recognizer.recognize(seg.samples)
         utterance = None
         rejected = rec.rejected

@@ -3,8 +3,10 @@ hangover (thesis §5.3.1), run continuously on the audio stream.
 
 Frames are 30 ms (480 samples at 16 kHz). The classifier is either
 
-- ``energy``: frame log-energy against an adaptive noise floor (numpy, vectorized per chunk;
-  the floor follows the quietest frames and rises slowly), or
+- ``energy``: frame log-energy (numpy, vectorized per chunk) against the noise floor, the
+  minimum frame energy of the last ``floor_window_s`` (minimum statistics: speech always has
+  pauses, so the minimum is the room's noise; a change of noise level is learnt within the
+  window), or
 - ``webrtc``: the webrtcvad GMM classifier (aggressiveness ``webrtc_mode`` 0-3), gated by the
   energy test so faint steady noise never opens an utterance,
 
@@ -62,7 +64,8 @@ class SpeechDetector:
     ``t0`` is the stream time (s) of the first sample. Parameters (see defaults.toml
     ``[speech]``): ``classifier`` "energy" | "webrtc"; ``threshold_db`` above the noise floor;
     ``min_energy_db`` an absolute floor below which a frame is never speech; ``onset_frames``
-    of ``onset_window``; ``hangover_frames``; ``pad_s``; ``min_speech_s``; ``max_utterance_s``.
+    of ``onset_window``; ``hangover_frames``; ``pad_s``; ``min_speech_s``; ``max_utterance_s``;
+    ``floor_window_s``.
     """
 
     def __init__(
@@ -78,6 +81,7 @@ class SpeechDetector:
         pad_s: float = 0.3,
         min_speech_s: float = 0.25,
         max_utterance_s: float = 10.0,
+        floor_window_s: float = 2.0,
         t0: float = 0.0,
     ) -> None:
         if classifier not in ("energy", "webrtc"):
@@ -100,6 +104,7 @@ class SpeechDetector:
         self.pad_frames = int(round(pad_s / FRAME_S))
         self.min_speech_frames = int(round(min_speech_s / FRAME_S))
         self.max_frames = int(round(max_utterance_s / FRAME_S))
+        self.floor_frames = max(1, int(round(floor_window_s / FRAME_S)))
         self.reset(t0)
 
     # ------------------------------------------------------------------ state
@@ -120,6 +125,7 @@ class SpeechDetector:
         self._silence_run = 0
         if not hasattr(self, "_floor_db"):
             self._floor_db: float | None = None
+            self._recent_energy: deque[float] = deque(maxlen=self.floor_frames)
 
     @property
     def in_speech(self) -> bool:
@@ -140,19 +146,12 @@ class SpeechDetector:
         except for the floor's recursion, which is a cheap scalar loop)."""
         energy = frame_energy_db(frames)
         flags = np.zeros(len(frames), dtype=bool)
-        floor = self._floor_db
+        window = self._recent_energy
         for i, e in enumerate(energy):
-            if floor is None:
-                floor = float(e)
-            loud = e > floor + self.threshold_db and e > self.min_energy_db
-            flags[i] = loud
-            if e < floor:
-                floor = 0.7 * floor + 0.3 * float(e)  # fall quickly to quieter frames
-            elif not loud:
-                floor = floor + 0.02 * (float(e) - floor)  # follow steady noise
-            else:
-                floor += 0.005  # rise very slowly under long speech (dB per frame)
-        self._floor_db = floor
+            window.append(float(e))
+            floor = min(window)  # minimum statistics: speech always has pauses
+            flags[i] = e > floor + self.threshold_db and e > self.min_energy_db
+        self._floor_db = min(window) if window else None
         if self._vad is not None:
             vad = np.array(
                 [self._vad.is_speech(f.astype("<i2").tobytes(), SAMPLE_RATE) for f in frames],

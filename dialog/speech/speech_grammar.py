@@ -5,7 +5,8 @@ synonyms, free word order); compiled whole to one FSG they take pocketsphinx 25-
 utterance on this machine (measured, docs/speech.md). Recognition therefore uses a compact
 grammar close to the seeds' (thesis §3.5.4 and §5.3.2): the core phrasings of every intent,
 with *all* place and object names of the word lists (synonyms included) and the labels learned
-on the tour. Every sentence it accepts is parsed by the full grammar (``parse`` delegates), so
+on the tour; in navigation mode, once labels have been learned, only those (the places the map
+knows). Every sentence it accepts is parsed by the full grammar (``parse`` delegates), so
 the meaning comes from the one source of truth; a test checks that the compact language's
 sentences parse to an intent.
 """
@@ -91,7 +92,12 @@ class CompactGrammar:
             raise ValueError(f"unknown mode {mode!r}")
         self.mode = mode
         self.full = full
-        self.places = _spoken_names(full, "place", "places") + list(places)
+        if mode == "navigation" and places:
+            # After a tour the resident can only go where the map has a name: the learned
+            # labels alone keep the place list short (fewer confusions, thesis §3.5.4).
+            self.places = list(places)
+        else:
+            self.places = _spoken_names(full, "place", "places") + list(places)
         self.objects = _spoken_names(full, "object", "objects") + list(objects)
         self.keyword = keyword
         self._jsgf: str | None = None

@@ -1,0 +1,204 @@
+"""Speech benchmarks for ``tourguide bench`` (registered in ``sim/bench.py`` STANDALONE).
+
+Every in-grammar sentence of :mod:`tourguide.dialog.speech.corpus` is synthesized with
+espeak-ng (voices and rates cycled), padded with faint noise, and passed through the whole
+audio path (SAD + pocketsphinx + NLU, :class:`AudioPipelineSource`) clean, with white noise at
+10 dB SNR and with babble (six other talkers) at 10 dB SNR. Reported:
+
+- ``asr_sentence_acc``: exact word-string accuracy per condition, and the semantic accuracy
+  (intent and slots equal to those of the reference text);
+- ``asr_false_accept``: the fraction of out-of-grammar sentences (in both modes) that reach the
+  dialog as some intent, clean and in white noise;
+- ``asr_latency``: end of speech → intent (s; the SAD's offset hangover plus the decode time,
+  measured on this machine) at the 50th/95th percentile and maximum, and the recognizer's
+  real-time factor (decode time / audio duration).
+
+``quick`` uses a third of the sentences. Results are cached per process so the three
+registered entries share one run.
+"""
+
+from __future__ import annotations
+
+import functools
+import statistics
+from typing import Any
+
+import numpy as np
+
+__all__ = ["run_asr_bench", "sentence_accuracy", "false_accept", "latency"]
+
+RATES = (150, 170, 140, 180)
+
+
+def _pctl(values: list[float], q: float) -> float:
+    return float(np.percentile(values, q)) if values else float("nan")
+
+
+@functools.lru_cache(maxsize=2)
+def run_asr_bench(
+    quick: bool = False, seed: int = 0, speech_overrides: tuple[tuple[str, Any], ...] = ()
+) -> dict[str, Any]:
+    """Run the corpus through the audio pipeline; return per-trial records and summaries.
+    ``speech_overrides`` are (key, value) pairs replacing ``[speech]`` settings."""
+    from ...config import default_config
+    from ...grammars import load_grammar
+    from .asr import PocketsphinxRecognizer
+    from .audio import SAMPLE_RATE, ArrayFrames, EspeakSynth, add_noise, babble_noise, to_int16
+    from .corpus import IN_GRAMMAR, OUT_OF_GRAMMAR, VOICES
+    from .pipeline import AudioPipelineSource
+
+    config = default_config()
+    config["speech"].update(dict(speech_overrides))
+    rng = np.random.default_rng(seed)
+    ig = list(IN_GRAMMAR[::3] if quick else IN_GRAMMAR)
+    oog = list(OUT_OF_GRAMMAR[::3] if quick else OUT_OF_GRAMMAR)
+    synths: dict[tuple[str, int], EspeakSynth] = {}
+
+    def synth(text: str, k: int) -> np.ndarray:
+        voice, rate = VOICES[k % len(VOICES)], RATES[(k // len(VOICES)) % len(RATES)]
+        s = synths.setdefault((voice, rate), EspeakSynth(voice, rate))
+        return s.synthesize(text)
+
+    babble = babble_noise([synth(s, 7 * k + 3) for k, s in enumerate(OUT_OF_GRAMMAR[:6])])
+    recognizer = PocketsphinxRecognizer(config)
+    sources = {
+        mode: AudioPipelineSource(
+            ArrayFrames(np.zeros(0)), config, name="bench", recognizer=recognizer
+        )
+        for mode in ("tour", "navigation")
+    }
+    # Navigation happens after a tour: the map knows the places the corpus asks for.
+    nav_parser = load_grammar("navigation")
+    learned = sorted(
+        {nav_parser.parse(t).slots.get("label", "") for m, t in IN_GRAMMAR if m == "navigation"}
+        - {""}
+    )
+    sources["navigation"].set_labels(learned, [])
+    for mode, src in sources.items():
+        src.set_mode(mode)
+    parsers = {m: load_grammar(m) for m in ("tour", "navigation")}
+
+    def trial(mode: str, text: str, k: int, cond: str) -> dict[str, Any]:
+        x = synth(text, k)
+        if cond == "white10":
+            x = add_noise(x, 10.0, rng, "white")
+        elif cond == "babble10":
+            x = add_noise(x, 10.0, rng, "babble", babble)
+        lead, tail = 0.6, 1.2
+        y = np.concatenate(
+            [np.zeros(int(lead * SAMPLE_RATE)), x, np.zeros(int(tail * SAMPLE_RATE))]
+        )
+        y = y + rng.normal(0.0, 30.0, len(y))
+        src = sources[mode]
+        n_log = len(src.log)
+        heard = src.process_recording(to_int16(y))
+        recs = src.log[n_log:]
+        true_end = lead + len(x) / SAMPLE_RATE
+        ref = parsers[mode].parse(text)
+        u = heard[0] if heard else None
+        latency = None
+        if recs:
+            r = recs[-1] if u is None else next(r for r in recs if r.utterance is u)
+            latency = max(0.0, r.detected_time - true_end) + r.decode_s
+        return {
+            "mode": mode,
+            "cond": cond,
+            "ref": text,
+            "hyp": u.text if u else "",
+            "intent": u.intent if u else "",
+            "exact": bool(u) and u.text == text,
+            "semantic": bool(u) and u.intent == ref.intent and dict(u.slots) == dict(ref.slots),
+            "accepted": u is not None,
+            "segments": len(recs),
+            "latency": latency,
+            "decode_s": sum(r.decode_s for r in recs),
+            "audio_s": sum(r.audio_s for r in recs),
+            "rejected": ";".join(r.rejected for r in recs if r.rejected),
+            "raw": ";".join(r.raw for r in recs),
+            "margin": max((r.features.get("margin", -99.0) for r in recs), default=-99.0),
+            "nbest_posterior": max(
+                (r.features.get("nbest_posterior", 0.0) for r in recs), default=0.0
+            ),
+            "confidence": u.confidence if u else 0.0,
+        }
+
+    trials = []
+    for cond in ("clean", "white10", "babble10"):
+        for k, (mode, text) in enumerate(ig):
+            trials.append({"kind": "ig", **trial(mode, text, k, cond)})
+    for cond in ("clean", "white10"):
+        for k, text in enumerate(oog):
+            for j, mode in enumerate(("tour", "navigation")):
+                trials.append({"kind": "oog", **trial(mode, text, k + j, cond)})
+    summary: dict[str, float] = {}
+    for cond in ("clean", "white10", "babble10"):
+        t = [r for r in trials if r["kind"] == "ig" and r["cond"] == cond]
+        summary[f"{cond}_exact"] = sum(r["exact"] for r in t) / len(t)
+        summary[f"{cond}_semantic"] = sum(r["semantic"] for r in t) / len(t)
+    for cond in ("clean", "white10"):
+        t = [r for r in trials if r["kind"] == "oog" and r["cond"] == cond]
+        summary[f"oog_{cond}"] = sum(r["accepted"] for r in t) / len(t)
+    lat = [r["latency"] for r in trials if r["kind"] == "ig" and r["latency"] is not None]
+    rtf = [r["decode_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
+    summary.update(
+        latency_p50=_pctl(lat, 50),
+        latency_p95=_pctl(lat, 95),
+        latency_max=max(lat) if lat else float("nan"),
+        rtf_median=statistics.median(rtf) if rtf else float("nan"),
+        n_in_grammar=float(len(ig)),
+        n_out_of_grammar=float(len(oog) * 2),
+        n_voices=float(len(VOICES)),
+    )
+    return {"trials": trials, "summary": summary}
+
+
+def sentence_accuracy(quick: bool) -> dict[str, float]:
+    """``asr_sentence_acc``: exact and semantic sentence accuracy per condition."""
+    s = run_asr_bench(quick)["summary"]
+    keys = [f"{c}_{m}" for c in ("clean", "white10", "babble10") for m in ("exact", "semantic")]
+    return {k: round(s[k], 4) for k in keys} | {
+        "n_sentences": s["n_in_grammar"],
+        "n_voices": s["n_voices"],
+    }
+
+
+def false_accept(quick: bool) -> dict[str, float]:
+    """``asr_false_accept``: out-of-grammar sentences accepted as an intent."""
+    s = run_asr_bench(quick)["summary"]
+    return {
+        "clean": round(s["oog_clean"], 4),
+        "white10": round(s["oog_white10"], 4),
+        "n_trials": s["n_out_of_grammar"],
+    }
+
+
+def latency(quick: bool) -> dict[str, float]:
+    """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
+    s = run_asr_bench(quick)["summary"]
+    return {k: round(s[k], 4) for k in ("latency_p50", "latency_p95", "latency_max", "rtf_median")}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tourguide.dialog.speech.bench [--quick] [--json FILE]``: the speech figures
+    alone (the same functions ``tourguide bench`` calls)."""
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(prog="python -m tourguide.dialog.speech.bench")
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--json", metavar="FILE", help="also write summary and trials as JSON")
+    args = parser.parse_args(argv)
+    out = {
+        "asr_sentence_acc": sentence_accuracy(args.quick),
+        "asr_false_accept": false_accept(args.quick),
+        "asr_latency": latency(args.quick),
+    }
+    print(json.dumps(out, indent=2))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump({**out, "trials": run_asr_bench(args.quick)["trials"]}, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,53 @@
+"""The simulated tour with every guide line spoken by espeak-ng and recognized from audio."""
+
+from __future__ import annotations
+
+import shutil
+from types import SimpleNamespace
+
+import pytest
+
+pytest.importorskip("pocketsphinx")
+pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="needs espeak-ng")
+
+
+def _run(max_time: float, mic: str = "sim-audio"):
+    from tourguide.config import default_config
+    from tourguide.dialog.commands.tour import _sim_session
+    from tourguide.dialog.speech.base import SilentSpeaker
+
+    config = default_config()
+    args = SimpleNamespace(tour="care_home", seed=None, mic=mic, max_time=max_time, realtime=False)
+    session, guide, limit = _sim_session(args, config, SilentSpeaker())
+    try:
+        while session.step():
+            done = guide.done_since()
+            if session.now >= limit or (done is not None and session.now >= done + 10.0):
+                break
+    finally:
+        session.close()
+    return session, guide
+
+
+def test_voice_tour_start_ci():
+    session, guide = _run(max_time=9.0)
+    log = session.source.log
+    heard = [r.utterance.intent for r in log if r.utterance is not None]
+    assert heard[:2] == ["init_tracking", "follow"], [(r.raw, r.rejected) for r in log]
+    said = [line.text for line in session.transcript if line.who == "robot"]
+    assert any("following" in s.lower() for s in said), said
+    # The utterance's start (where a tag would go) is the start of the guide's speech.
+    first = next(r for r in log if r.utterance is not None)
+    assert first.start_time == pytest.approx(guide.said[0].start, abs=0.2)
+
+
+@pytest.mark.slow
+def test_full_voice_tour_matches_the_text_tour():
+    text_session, _ = _run(max_time=400.0, mic="sim")
+    voice_session, _ = _run(max_time=400.0)
+    text_tags = sorted(t.label for t in text_session.dialog.tags)
+    voice_tags = sorted(t.label for t in voice_session.dialog.tags)
+    assert text_tags, "the text tour recorded no tags"
+    common = set(text_tags) & set(voice_tags)
+    assert len(common) >= 0.8 * len(set(text_tags)), (text_tags, voice_tags)
+    assert set(voice_tags) <= set(text_tags) | set(), voice_tags  # no invented places
