@@ -37,6 +37,8 @@ __all__ = [
     "runtime_benchmark",
     "synthetic_office",
     "tour_metrics",
+    "align_trajectories",
+    "score_tour_map",
 ]
 
 #: Dataset maps, smallest first (rooms > 100 px: 10, 11, 17, 27, 30, 56).
@@ -224,13 +226,42 @@ def runtime_benchmark(quick: bool = False, params: SegmentationParams | None = N
     return out
 
 
-def tour_metrics(run) -> dict[str, float]:
-    """``seg_iou_mean`` / ``seg_iou_basic`` of a finished simulated tour run: the map and the
-    place tags the tour produced, segmented both ways, against the world's rooms.
+def align_trajectories(est: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares rigid transform (Kabsch, no scale) taking points ``est`` (N×2, SLAM map
+    frame) onto ``ref`` (N×2, world frame): returns (R 2×2, t 2) with ref ≈ est @ R.T + t."""
+    ce, cr = est.mean(axis=0), ref.mean(axis=0)
+    u, _, vt = np.linalg.svd((est - ce).T @ (ref - cr))
+    d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
+    rot = vt.T @ np.diag([1.0, d]) @ u.T
+    return rot, cr - ce @ rot.T
 
-    Reads ``run.world`` (labels, rooms) and, from the session, the SLAM grid
-    (``tourguide_slam_grid``) and the dialog's tags. The SLAM map frame is taken to be the
-    world's frame (the simulated chair starts at the world's start pose)."""
+
+def _map_to_world(run) -> tuple[np.ndarray, np.ndarray]:
+    """The rigid transform from SLAM's map frame to the world frame: fitted to the run's
+    estimated trajectory against the ground truth (matched by time); without enough pairs,
+    the world's start pose (SLAM's map frame starts at the chair's start pose)."""
+    gt = {round(float(r["t"]), 3): (r["x"], r["y"]) for r in run.groundtruth}
+    pairs = [(e[1:3], gt[round(e[0], 3)]) for e in run.estimated if round(e[0], 3) in gt]
+    if len(pairs) >= 10 and getattr(run, "estimate_source", "") == "slam":
+        est = np.array([p[0] for p in pairs], dtype=float)
+        ref = np.array([p[1] for p in pairs], dtype=float)
+        if np.ptp(est, axis=0).max() > 1.0:
+            return align_trajectories(est, ref)
+    s = run.world.start
+    c, si = np.cos(s.theta), np.sin(s.theta)
+    return np.array([[c, -si], [si, c]]), np.array([s.x, s.y])
+
+
+def tour_metrics(run, min_mapped_fraction: float = 0.25) -> dict[str, float]:
+    """``seg_iou_mean`` / ``seg_iou_basic`` of a finished simulated tour run: the SLAM map and
+    the place tags the tour produced, segmented both ways, against the world's rooms.
+
+    The world's room labels are carried into SLAM's map frame by ``_map_to_world`` (the rigid
+    fit of the SLAM trajectory onto the true one) and sampled at each SLAM cell's centre.
+    Rooms of which less than ``min_mapped_fraction`` of the true free area is free in the
+    SLAM map (rooms only glimpsed through a door) are not scored; ``seg_rooms_scored`` says
+    how many were. Also ``seg_regions`` (semantic), ``seg_tagged_rooms`` and the semantic
+    method's ``seg_recall`` / ``seg_precision``."""
     session = getattr(run, "session", None)
     world = getattr(run, "world", None)
     if session is None or world is None:
@@ -239,22 +270,73 @@ def tour_metrics(run) -> dict[str, float]:
     if grid is None or not grid.free().any():
         return {}
     tags = [t for t in getattr(session.dialog, "tags", []) if t.pose is not None]
+    rot, off = _map_to_world(run)
+    params = SegmentationParams.from_config(
+        (getattr(session, "config", None) or {}).get("segmentation", {})
+    )
+    return score_tour_map(grid, tags, world, rot, off, params, run.seed, min_mapped_fraction)
+
+
+def score_tour_map(
+    grid: OccupancyGrid,
+    tags: list[Tag],
+    world,
+    rot: np.ndarray,
+    off: np.ndarray,
+    params: SegmentationParams | None = None,
+    seed: int = 0,
+    min_mapped_fraction: float = 0.25,
+) -> dict[str, float]:
+    """The body of ``tour_metrics``: segment ``grid`` (SLAM map frame) with ``tags`` both ways
+    and score against ``world``'s rooms carried into the map frame (x_world = R x_map + t)."""
     truth_world = TruthRooms(
         np.asarray(world.labels, dtype=np.int32),
         {r.label_id: r.name for r in world.rooms.values()},
     )
-    truth = _truth_on_grid(truth_world, world.grid, grid)
-    out = {}
+    truth = _truth_on_grid(truth_world, world.grid, grid, rot, off)
+    # rooms mapped well enough to be judged
+    free = grid.free()
+    res_ratio = (grid.resolution / world.grid.resolution) ** 2
+    true_area = np.bincount(
+        np.where(world.grid.free(), truth_world.labels, 0).ravel(),
+        minlength=int(truth_world.labels.max()) + 1,
+    )
+    mapped = (
+        np.bincount(np.where(free, truth.labels, 0).ravel(), minlength=true_area.size)[
+            : true_area.size
+        ]
+        * res_ratio
+    )
+    keep = np.zeros(true_area.size, dtype=bool)
+    keep[1:] = mapped[1:] >= min_mapped_fraction * np.maximum(true_area[1:], 1)
+    truth = TruthRooms(np.where(keep[truth.labels], truth.labels, 0), truth.names)
+    out: dict[str, float] = {}
     for method, key in (("semantic", "seg_iou_mean"), ("basic", "seg_iou_basic")):
-        smap = segment(grid, tags, method)
-        out[key] = round(score(smap, truth)["iou_mean"], 4)
+        smap = segment(grid, tags, method, params=params, rng=np.random.default_rng(seed))
+        sc = score(smap, truth)
+        out[key] = round(sc["iou_mean"], 4)
+        if method == "semantic":
+            out["seg_recall"] = round(sc["recall"], 4)
+            out["seg_precision"] = round(sc["precision"], 4)
+            out["seg_regions"] = sc["regions"]
+            out["seg_tagged_rooms"] = sc["tagged_rooms"]
+            out["seg_rooms_scored"] = sc["rooms"]
     return out
 
 
-def _truth_on_grid(truth: TruthRooms, src: OccupancyGrid, dst: OccupancyGrid) -> TruthRooms:
-    """Resample a truth label image from grid ``src`` onto grid ``dst`` (nearest cell)."""
+def _truth_on_grid(
+    truth: TruthRooms,
+    src: OccupancyGrid,
+    dst: OccupancyGrid,
+    rot: np.ndarray | None = None,
+    off: np.ndarray | None = None,
+) -> TruthRooms:
+    """Resample a truth label image from grid ``src`` onto grid ``dst`` (nearest cell); with
+    ``rot``/``off``, ``dst``'s frame maps into ``src``'s as x_src = R x_dst + t."""
     rows, cols = np.indices(dst.shape)
     xy = dst.cell_to_world(np.column_stack([rows.ravel(), cols.ravel()]))
+    if rot is not None and off is not None:
+        xy = xy @ np.asarray(rot).T + np.asarray(off)
     rc = src.world_to_cell(xy)
     ok = src.in_bounds(rc)
     lab = np.zeros(rows.size, dtype=np.int32)

@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 from scipy.sparse.linalg import ArpackNoConvergence, eigsh
@@ -42,6 +43,8 @@ __all__ = [
     "covisibility_pairs",
     "landmark_visibility",
     "pair_distances",
+    "segment_min_value",
+    "doorway_factor",
     "spectral_labels",
 ]
 
@@ -60,6 +63,11 @@ class SegmentationParams:
     max_regions: int = 80
     strict_links: bool = False
     absorb_fraction: float = 0.6
+    merge_ratio: float = 0.05
+    door_clearance_m: float = 0.7
+    door_weight: float = 0.1
+    split_walk: bool = True
+    min_region_m2: float = 4.0
     min_eigengap: float = 0.02
     kmeans_init: int = 2
     snap_radius_m: float = 1.5
@@ -74,6 +82,48 @@ class SegmentationParams:
             if key in known:
                 kwargs[key] = type(getattr(SegmentationParams(), key))(value)
         return SegmentationParams(**kwargs)
+
+
+# --------------------------------------------------------------------------- line kernels
+# One segment at a time, compiled (numba, one core): samples every half cell (t = k / steps,
+# k = 0..steps, steps = ceil(2 * length)), cell = rint of the sample; the visibility test
+# stops at the first blocked sample. ``cache=True`` compiles once per checkout.
+
+
+@njit(cache=True)
+def _clear_kernel(free, a, b, length, out):  # pragma: no cover - compiled
+    h, w = free.shape
+    for i in range(a.shape[0]):
+        steps = max(1, int(np.ceil(length[i] * 2.0)))
+        r0, c0 = a[i, 0], a[i, 1]
+        dr, dc = b[i, 0] - r0, b[i, 1] - c0
+        ok = True
+        for k in range(steps + 1):
+            t = k / steps
+            r = min(max(int(np.rint(r0 + dr * t)), 0), h - 1)
+            c = min(max(int(np.rint(c0 + dc * t)), 0), w - 1)
+            if not free[r, c]:
+                ok = False
+                break
+        out[i] = ok
+
+
+@njit(cache=True)
+def _min_kernel(image, a, b, out):  # pragma: no cover - compiled
+    h, w = image.shape
+    for i in range(a.shape[0]):
+        r0, c0 = a[i, 0], a[i, 1]
+        dr, dc = b[i, 0] - r0, b[i, 1] - c0
+        steps = max(1, int(np.ceil(np.sqrt(dr * dr + dc * dc) * 2.0)))
+        best = np.inf
+        for k in range(steps + 1):
+            t = k / steps
+            r = min(max(int(np.rint(r0 + dr * t)), 0), h - 1)
+            c = min(max(int(np.rint(c0 + dc * t)), 0), w - 1)
+            v = image[r, c]
+            if v < best:
+                best = v
+        out[i] = best
 
 
 # --------------------------------------------------------------------------- grids
@@ -134,7 +184,6 @@ def segments_clear(
     a: np.ndarray,
     b: np.ndarray,
     clearance: np.ndarray | None = None,
-    chunk: int = 1_000_000,
 ) -> np.ndarray:
     """For each segment a[i] → b[i] (float cell coordinates, row/col), True when every sample
     along it (every half cell, both ends included) lies on a free cell.
@@ -150,7 +199,6 @@ def segments_clear(
     if n == 0:
         return out
     h, w = free.shape
-    flat = free.ravel()
     length = np.hypot(*(b - a).T)
     todo = np.arange(n)
     if clearance is not None:
@@ -162,27 +210,55 @@ def segments_clear(
         todo = np.flatnonzero(~easy)
         if todo.size == 0:
             return out
-        out[todo] = segments_clear(free, a[todo], b[todo], None, chunk)
+        out[todo] = segments_clear(free, a[todo], b[todo], None)
         return out
-    steps = np.maximum(1, np.ceil(length * 2.0).astype(np.int64))
-    start = 0
-    while start < n:
-        # pick as many segments as fit in the sample budget
-        csum = np.cumsum(steps[start:] + 1)
-        stop = start + max(1, int(np.searchsorted(csum, chunk, side="right")))
-        stop = min(stop, n)
-        s = steps[start:stop]
-        counts = s + 1
-        seg = np.repeat(np.arange(start, stop), counts)
-        offsets = np.cumsum(counts) - counts
-        t = (np.arange(counts.sum()) - np.repeat(offsets, counts)) / np.repeat(s, counts)
-        p = a[seg] + (b[seg] - a[seg]) * t[:, None]
-        r = np.clip(np.rint(p[:, 0]).astype(np.int64), 0, h - 1)
-        c = np.clip(np.rint(p[:, 1]).astype(np.int64), 0, w - 1)
-        blocked = ~flat[r * w + c]
-        hits = np.bincount(seg - start, weights=blocked, minlength=stop - start)
-        out[start:stop] = hits == 0
-        start = stop
+    _clear_kernel(np.ascontiguousarray(free, dtype=np.bool_), a, b, length, out)
+    return out
+
+
+def segment_min_value(image: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """For each segment a[i] → b[i] (float cell coordinates), the smallest value of ``image``
+    at its samples (every half cell, both ends included); used with the clearance image to
+    find the narrowest point a link passes through (a doorway)."""
+    a = np.asarray(a, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1, 2)
+    n = a.shape[0]
+    out = np.zeros(n)
+    if n == 0:
+        return out
+    _min_kernel(np.ascontiguousarray(image, dtype=np.float64), a, b, out)
+    return out
+
+
+def doorway_factor(
+    pts: np.ndarray,
+    pairs: np.ndarray,
+    clearance: np.ndarray,
+    door_clearance_cells: float,
+    factor: float,
+) -> np.ndarray:
+    """Similarity multiplier per link: ``factor`` for a link that passes a doorway, else 1.
+
+    A link passes a doorway when the narrowest point along it has a clearance (cells) below
+    ``door_clearance_cells`` (half a door's width) and below half the clearance of both its
+    ends: a constriction between two open spaces. Links along a wall (low clearance at the
+    ends too) are not doorways. Links short enough to be covered by the free discs of their
+    ends cannot pass a constriction and are not sampled.
+    """
+    out = np.ones(len(pairs))
+    if len(pairs) == 0 or factor >= 1.0:
+        return out
+    pa, pb = pts[pairs[:, 0]].astype(float), pts[pairs[:, 1]].astype(float)
+    ca = clearance[pts[pairs[:, 0], 0], pts[pairs[:, 0], 1]]
+    cb = clearance[pts[pairs[:, 1], 0], pts[pairs[:, 1], 1]]
+    length = np.hypot(*(pb - pa).T)
+    ends = np.minimum(ca, cb)
+    todo = np.flatnonzero((length > ca + cb - 2.0) & (ends > door_clearance_cells))
+    if todo.size == 0:
+        return out
+    narrow = segment_min_value(clearance, pa[todo], pb[todo])
+    door = (narrow < door_clearance_cells) & (narrow < 0.5 * ends[todo])
+    out[todo[door]] = factor
     return out
 
 
@@ -365,3 +441,52 @@ def graph_distance_from(
         d = csgraph.dijkstra(g, directed=False, indices=local, min_only=True)
         out[s] = d
     return out
+
+
+def random_walk_assign(
+    n: int,
+    pairs: np.ndarray,
+    weights: np.ndarray,
+    sources: list[np.ndarray],
+    members: np.ndarray,
+) -> np.ndarray:
+    """Random-walker split (Grady 2006) of the subgraph on ``members``: for each member, the
+    probability that a walk over the links (steps proportional to ``weights``) reaches each
+    source set first; returns S×len(members). Solves the Dirichlet problem L_uu x = -L_us m
+    with scipy's sparse LU. Members no walk can reach get equal probabilities."""
+    pos = -np.ones(n, dtype=int)
+    pos[members] = np.arange(members.size)
+    keep = (pos[pairs[:, 0]] >= 0) & (pos[pairs[:, 1]] >= 0)
+    i, j, wt = pos[pairs[keep, 0]], pos[pairs[keep, 1]], np.maximum(weights[keep], 1e-12)
+    m = members.size
+    ns = len(sources)
+    prob = np.full((ns, m), 1.0 / max(ns, 1))
+    seed_of = -np.ones(m, dtype=int)
+    for s, src in enumerate(sources):
+        local = pos[np.asarray(src, dtype=int)]
+        local = local[local >= 0]
+        seed_of[local] = s
+    seeded = seed_of >= 0
+    if not seeded.any():
+        return prob
+    w = sparse.coo_matrix((np.r_[wt, wt], (np.r_[i, j], np.r_[j, i])), shape=(m, m)).tocsr()
+    deg = np.asarray(w.sum(axis=1)).ravel()
+    lap = (sparse.diags(deg) - w).tocsr()
+    u = np.flatnonzero(~seeded)
+    sidx = np.flatnonzero(seeded)
+    prob[:, sidx] = 0.0
+    prob[seed_of[sidx], sidx] = 1.0
+    if u.size == 0:
+        return prob
+    l_uu = lap[u][:, u] + sparse.diags(np.full(u.size, 1e-9))
+    onehot = np.zeros((sidx.size, ns))
+    onehot[np.arange(sidx.size), seed_of[sidx]] = 1.0
+    rhs = -(lap[u][:, sidx] @ onehot)
+    from scipy.sparse.linalg import splu
+
+    x = splu(l_uu.tocsc()).solve(np.asarray(rhs))
+    x = np.atleast_2d(x.T) if x.ndim == 1 else x.T
+    total = x.sum(axis=0)
+    ok = total > 1e-9
+    prob[:, u[ok]] = x[:, ok] / total[ok]
+    return prob

@@ -248,6 +248,10 @@ def segment(
     dist, linked = core.pair_distances(pairs, length_m, vis, p.semantic_scale_m, p.strict_links)
     pairs_l, dist_l = pairs[linked], dist[linked]
     weights = np.exp(-(dist_l**2) / (2.0 * p.sigma_m**2))
+    if semantic:  # links through a doorway are weak (the basic method stays the baseline)
+        weights = weights * core.doorway_factor(
+            pts, pairs_l, dt_cells, p.door_clearance_m / cell_m, p.door_weight
+        )
 
     # tags → closest visible skeleton point
     tag_point: list[np.ndarray] = []
@@ -276,7 +280,16 @@ def segment(
 
     if semantic:
         labels_pt = _merge_and_split(
-            labels_pt, tag_point, n, pairs_l, length_m[linked], vis, p.absorb_fraction
+            labels_pt,
+            tag_point,
+            n,
+            pairs_l,
+            length_m[linked],
+            vis,
+            p.absorb_fraction,
+            weights,
+            p.merge_ratio,
+            p.split_walk,
         )
 
     # ---- every coarse free cell → closest visible skeleton point
@@ -296,6 +309,9 @@ def segment(
     # map cells whose coarse cell was not free (next to walls) grow from their neighbours;
     # free cells of dropped (tiny) components stay 0
     fine = _propagate(fine, free, 4 * factor + 4)
+    if semantic and p.min_region_m2 > 0:
+        keep = {int(labels_pt[i]) + 1 for idx in tag_point for i in idx}
+        fine = _absorb_small(fine, keep, p.min_region_m2 / (res * res))
     ids, inverse = np.unique(fine, return_inverse=True)
     # relabel 1..K in order of first appearance, 0 stays 0
     new = np.arange(len(ids)) if ids[0] == 0 else np.arange(1, len(ids) + 1)
@@ -315,10 +331,14 @@ def _merge_and_split(
     length_m: np.ndarray,
     vis: np.ndarray,
     absorb_fraction: float,
+    weights: np.ndarray | None = None,
+    merge_ratio: float = 2.0,
+    split_walk: bool = False,
 ) -> np.ndarray:
     """§6.2.2: one place's clusters merge; untagged clusters that (for at least
-    ``absorb_fraction`` of their points) see one place and touch its cluster join it; a
-    cluster with several places is split by graph distance to each place's tags."""
+    ``absorb_fraction`` of their points) see one place and touch its cluster join it;
+    untagged clusters strongly tied to a neighbour (``_merge_untagged``, ``merge_ratio``)
+    join it; a cluster with several places is split by graph distance to each place's tags."""
     labels = labels.copy()
     parent = list(range(int(labels.max()) + 1))
 
@@ -349,6 +369,9 @@ def _merge_and_split(
             target = int(labels[tag_point[k][0]])
             if share[k] >= absorb_fraction and (c, target) in adj:
                 labels[members] = target
+    if weights is not None and merge_ratio <= 1.0:
+        tagged = {int(c) for idx in tag_point for c in labels[idx]}
+        labels = _merge_untagged(labels, tagged, pairs, weights, merge_ratio)
     owner: dict[int, list[int]] = {}
     for k, idx in enumerate(tag_point):
         for c in set(labels[idx].tolist()):
@@ -358,11 +381,15 @@ def _merge_and_split(
         if len(ks) < 2:
             continue
         members = np.flatnonzero(labels == c)
-        d = core.graph_distance_from(n, pairs, length_m, [tag_point[k] for k in ks], members)
-        nearest = np.argmin(d, axis=0)
-        unreachable = ~np.isfinite(d.min(axis=0))
-        if unreachable.any():
-            nearest[unreachable] = 0
+        if weights is not None and split_walk:
+            prob = core.random_walk_assign(n, pairs, weights, [tag_point[k] for k in ks], members)
+            nearest = np.argmax(prob, axis=0)
+        else:
+            d = core.graph_distance_from(n, pairs, length_m, [tag_point[k] for k in ks], members)
+            nearest = np.argmin(d, axis=0)
+            unreachable = ~np.isfinite(d.min(axis=0))
+            if unreachable.any():
+                nearest[unreachable] = 0
         for j, _k in enumerate(ks):
             if j == 0:
                 continue
@@ -370,6 +397,102 @@ def _merge_and_split(
             next_label += 1
     _, labels = np.unique(labels, return_inverse=True)
     return labels
+
+
+def _absorb_small(labels: np.ndarray, keep: set[int], min_cells: float) -> np.ndarray:
+    """Untagged regions smaller than ``min_cells`` cells (a strip behind a desk, a corner the
+    co-visibility graph left on its own) join the neighbour they share the longest boundary
+    with (4-adjacent cell pairs); regions in ``keep`` (tagged) never move. Repeats until no
+    small untagged region touches another region."""
+    lab = labels.copy()
+    for _ in range(100):
+        area = np.bincount(lab.ravel())
+        small = (area < min_cells) & (area > 0)
+        small[0] = False
+        for k in keep:
+            if k < small.size:
+                small[k] = False
+        if not small.any():
+            break
+        pa, pb = [], []
+        for x, y in ((lab[:-1, :], lab[1:, :]), (lab[:, :-1], lab[:, 1:])):
+            m = (x > 0) & (y > 0) & (x != y)
+            pa.append(np.r_[x[m], y[m]])
+            pb.append(np.r_[y[m], x[m]])
+        a, b = np.concatenate(pa), np.concatenate(pb)
+        sel = small[a]
+        if not sel.any():
+            break
+        key, count = np.unique(
+            a[sel].astype(np.int64) * (area.size + 1) + b[sel], return_counts=True
+        )
+        src, dst = key // (area.size + 1), key % (area.size + 1)
+        order = np.lexsort((-count, src))  # per source, the longest boundary first
+        first = np.ones(order.size, dtype=bool)
+        first[1:] = src[order][1:] != src[order][:-1]
+        remap = np.arange(area.size)
+        for c, t in zip(src[order][first].tolist(), dst[order][first].tolist(), strict=True):
+            if remap[t] == t:  # do not chain through a region that moves in this round
+                remap[c] = t
+        lab = remap[lab]
+    return lab
+
+
+def _merge_untagged(
+    labels: np.ndarray,
+    tagged: set[int],
+    pairs: np.ndarray,
+    weights: np.ndarray,
+    min_ratio: float,
+) -> np.ndarray:
+    """Greedy agglomeration of untagged clusters over the cluster affinity graph.
+
+    ``cut(a, b)`` = the summed similarity of the links between clusters a and b, ``vol(a)``
+    = the summed similarity of all links of a's points (internal links counted twice). The
+    untagged cluster a with the highest ``cut(a, b) / vol(a)`` over its neighbours b joins
+    that b (tagged or not; two tagged clusters never merge), as long as the ratio is at least
+    ``min_ratio``; the merged cluster's ties are summed and the step repeats. The spectral
+    step cuts rooms at furniture and corridors into pieces with strong ties to each other;
+    a room behind a door keeps only weak ties (the few links through the door) once its own
+    pieces have merged, and stays a region of its own.
+    """
+    labels = labels.copy()
+    if len(pairs) == 0:
+        return labels
+    a, b = labels[pairs[:, 0]], labels[pairs[:, 1]]
+    k = int(labels.max()) + 1
+    vol = np.zeros(k)
+    np.add.at(vol, a, weights)
+    np.add.at(vol, b, weights)
+    cross = a != b
+    ties: dict[int, dict[int, float]] = {c: {} for c in range(k)}
+    for x, y, wt in zip(a[cross].tolist(), b[cross].tolist(), weights[cross].tolist(), strict=True):
+        ties[x][y] = ties[x].get(y, 0.0) + wt
+        ties[y][x] = ties[y].get(x, 0.0) + wt
+    vol_d = {c: float(vol[c]) for c in range(k)}
+    tagged = set(tagged)
+    target = np.arange(k)
+    while True:
+        best, pick = min_ratio, None
+        for c in ties:
+            if c in tagged or vol_d[c] <= 0:
+                continue
+            for t, wt in ties[c].items():
+                r = wt / vol_d[c]
+                if r >= best:
+                    best, pick = r, (c, t)
+        if pick is None:
+            break
+        c, t = pick
+        for u, wt in ties.pop(c).items():
+            ties[u].pop(c, None)
+            if u == t:
+                continue
+            ties[t][u] = ties[t].get(u, 0.0) + wt
+            ties[u][t] = ties[u].get(t, 0.0) + wt
+        vol_d[t] += vol_d.pop(c)
+        target[target == c] = t
+    return target[labels]
 
 
 def _attach_tags(
