@@ -6,13 +6,13 @@ of the axle, so a path that turns right at a 1.2 m door swings the front corners
 door frame. This module adds the heading.
 
 - ``OrientedFootprint``: for ``headings`` (32) evenly spaced headings θ_k, a coarse boolean
-  map ``free[k]`` of the axle positions where the rectangle (grown by ``margin``), rotated
-  over the whole sector [θ_k − Δ/2, θ_k + Δ/2] (Δ = 2π / headings), touches no non-free cell
-  of the static map. Built once per map by FFT correlation of the fine non-free mask with a
-  rasterised swept rectangle (about 0.05 s per heading on the care home), then pooled to the
-  planning cells conservatively (a coarse cell is free only when every fine axle position
-  inside it is). Because each map holds the whole sector, a chair whose heading is anywhere
-  in sector k fits, and a turn in place from k to k ± 1 fits when both maps are free.
+  map ``free[k]`` of the axle positions (coarse cell centres) where the rectangle, grown by
+  ``margin``, touches no non-free cell of the static map. Built once per map by FFT
+  correlation of the fine non-free mask with the rasterised rectangle (fine cells count when
+  any part of them may be inside), read at the coarse centres. A turn in place from θ_k to
+  θ_k±1 sweeps the union of the two rectangles plus a sliver of r (1 − cos(Δ/2)) ≈ 4 mm
+  (r = 0.87 m, Δ = 11.25°), which the margin covers: a turn fits when every table heading
+  on the way fits, and a heading between two table headings fits when both do.
 - ``plan_footprint``: a hybrid A* over (x, y, θ_k): straight moves of ``step`` m along θ_k
   (continuous positions, closed set on (cell, k)) and turns in place of one sector, each
   state checked in the oriented maps; cost = length × cell cost (the cost map's wall
@@ -69,29 +69,34 @@ class OrientedFootprint:
         back = f.center_x - f.length / 2 - params.margin
         half = f.width / 2 + params.margin
         reach = math.hypot(max(front, -back), half) + res
-        rr = int(math.ceil(reach / res))
-        off = np.arange(-rr, rr + 1) * res
-        # offsets of fine cells (dx right = +col, dy up = +row) from the axle's cell; a cell
-        # counts as touched when any part of it may lie inside: grow by half a diagonal
-        grow = res * math.sqrt(0.5)
-        dx, dy = np.meshgrid(off, off)  # rows = dy, cols = dx
-        half_sector = math.pi / k
+        rr = int(math.ceil(reach / res)) + 1
         fac = costmap.factor
+        # the axle sits at a coarse cell's centre: a fine-cell corner when the factor is
+        # even (fine centres are then half a cell off), a fine-cell centre when it is odd
+        shift = 0.5 if fac % 2 == 0 else 0.0
+        off = (np.arange(-rr, rr + 1) + shift) * res
+        # offsets (dx right = +col, dy up = +row) from the axle to fine-cell centres; a cell
+        # counts as touched when any part of it may lie inside: grow by half a cell
+        grow = 0.5 * res
+        dx, dy = np.meshgrid(off, off)  # rows = dy, cols = dx
         h, w = costmap.shape
+        j0r = fac * np.arange(h) + fac // 2  # fine index of each coarse centre (see shift)
+        j0c = fac * np.arange(w) + fac // 2
+        inside_r = j0r < blocked.shape[0]
+        inside_c = j0c < blocked.shape[1]
         free = np.zeros((k, h, w), dtype=np.bool_)
         for i, th in enumerate(self.thetas):
-            kern = np.zeros(dx.shape, dtype=bool)
-            for a in np.linspace(th - half_sector, th + half_sector, 5):
-                c, s = math.cos(a), math.sin(a)
-                lx = c * dx + s * dy  # into the robot frame at heading a
-                ly = -s * dx + c * dy
-                kern |= (lx <= front + grow) & (lx >= back - grow) & (np.abs(ly) <= half + grow)
-            # correlation with the kernel = convolution with the flipped kernel
-            hit = fftconvolve(blocked, kern[::-1, ::-1].astype(np.float32), mode="same") > 0.5
-            # coarse cell free only when every fine axle position inside it is free
-            padded = np.ones((h * fac, w * fac), dtype=bool)
-            padded[: hit.shape[0], : hit.shape[1]] = hit
-            free[i] = ~padded.reshape(h, fac, w, fac).any(axis=(1, 3))
+            c, s = math.cos(th), math.sin(th)
+            lx = c * dx + s * dy  # into the robot frame at heading th
+            ly = -s * dx + c * dy
+            kern = (lx <= front + grow) & (lx >= back - grow) & (np.abs(ly) <= half + grow)
+            # C[j] = sum_u blocked[j + u] kern[u + rr] = full convolution with the flipped
+            # kernel, read at j + rr
+            full = fftconvolve(blocked, kern[::-1, ::-1].astype(np.float32), mode="full")
+            hit = full[rr : rr + blocked.shape[0], rr : rr + blocked.shape[1]] > 0.5
+            fr = np.zeros((h, w), dtype=bool)
+            fr[np.ix_(inside_r, inside_c)] = ~hit[np.ix_(j0r[inside_r], j0c[inside_c])]
+            free[i] = fr
         self.free = free
 
     def heading_index(self, theta: float) -> int:
@@ -100,13 +105,20 @@ class OrientedFootprint:
 
     def fits(self, xy: np.ndarray, theta: float) -> np.ndarray:
         """Whether the rectangle fits with the axle at map-frame points ``xy`` (N×2) and
-        heading ``theta`` (rad, map frame); False off the map."""
+        heading ``theta`` (rad, map frame); False off the map. Both neighbouring headings of
+        the table must fit: every heading between two table headings lies inside the sweep
+        between them, which their union covers to within r (1 − cos(Δ/2)) (4 mm here)."""
         cm = self.costmap
         rc = cm.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
         ok = cm.in_bounds(rc)
         out = np.zeros(len(rc), dtype=bool)
-        k = self.heading_index(theta)
-        out[ok] = self.free[k, rc[ok, 0], rc[ok, 1]]
+        nk = self.p.headings
+        u = (theta % (2 * math.pi)) / (2 * math.pi / nk)
+        k0 = int(math.floor(u)) % nk
+        k1 = (k0 + 1) % nk
+        if abs(u - round(u)) < 1e-6:
+            k0 = k1 = int(round(u)) % nk
+        out[ok] = self.free[k0, rc[ok, 0], rc[ok, 1]] & self.free[k1, rc[ok, 0], rc[ok, 1]]
         return out
 
     def turn_fits(self, xy: tuple[float, float], th0: float, th1: float) -> bool:
