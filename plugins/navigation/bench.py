@@ -227,7 +227,8 @@ def run_requests(world, n: int, seed: int, pedestrians: int = 4, log=None) -> tu
                 f"{world.name} #{i}: {label:20s} {r['result']:8s} ok={r['success']} "
                 f"driven={r['driven']:.1f} short={r['shortest']:.1f} fm={r['first_motion']:.2f} "
                 f"coll={r['collisions']}/{r['bumped_standing']} replans={r['replans']} "
-                f"fp={r['footprint_path']} sim={r['sim_time']:.0f}s wall={r['wall_time']:.1f}s"
+                f"fp={r['footprint_path']} sim={r['sim_time']:.0f}s wall={r['wall_time']:.1f}s "
+                f"loc_rmse_so_far={math.sqrt(np.mean(nr.loc_err2)) if nr.loc_err2 else math.nan:.3f}"
             )
     return out, nr
 
