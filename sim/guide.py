@@ -149,8 +149,9 @@ class TruthfulAnswers:
     - "are we done / do you want to end the tour / is the tour over?": yes once the guide
       has said the finishing line;
     - "is the F behind | in front of | left of | right of | near | down the hall from me | you
-      | the L?": from the true positions (room centroid or object) in the frame of the
-      guide ("me"), the chair ("you") or landmark L (its direction from the guide); "near"
+      | the L?" (the last sentence of the question): from the true positions (room centroid
+      or object) in the frame of the chair ("me", "us": the chair is asking), the guide
+      ("you") or landmark L (its direction from the guide); "near"
       means within 6 m, "down the hall"/"away" beyond 6 m;
     - "are we in the F / is this the F?": the room the guide stands in.
     """
@@ -170,7 +171,10 @@ class TruthfulAnswers:
             r"(done with the tour|end the tour|tour (is )?over|finish the tour|are we done)", q
         ):
             return "yes" if guide.finished_speaking else "no"
-        m = _REL.search(q)
+        # the relation question is the last sentence: the chair may repeat the description
+        # first ("You said the lounge is down the hallway. Is the lounge behind me?")
+        last = " ".join(_words(re.split(r"[.!?]\s+", question.strip().rstrip("?.! "))[-1]))
+        m = _REL.search(last)
         if m:
             return self._relation(m.group("fig"), m.group("rel"), m.group("lm"), guide, ctx)
         m = re.search(r"(?:are we in|is this) (?:the )?([a-z0-9' ]+)$", q)
@@ -193,10 +197,11 @@ class TruthfulAnswers:
         p = self._where(fig, ctx)
         if p is None:
             return "no"
+        # the chair asks: "me" is the chair, "you" the guide, "us" the chair (the two together)
         if lm in ("me", "us"):
-            frame = Pose2D(guide.x, guide.y, guide.heading)
-        elif lm == "you":
             frame = ctx.chair
+        elif lm == "you":
+            frame = Pose2D(guide.x, guide.y, guide.heading)
         else:
             q = self._where(lm[4:], ctx)
             if q is None:

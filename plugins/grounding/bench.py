@@ -75,6 +75,9 @@ class TourPlan:
 def truth_relation(world, figure: str, relation: str, landmark: str, chair: Pose2D) -> bool:
     """Whether "F is REL L" is true in ``world`` seen from ``chair`` (crisp ground truth)."""
     f = np.array(world.rooms[figure].centroid)
+    if relation == "in":
+        room = world.room_at(chair.x, chair.y)
+        return room is not None and room.name == figure
     if landmark in ("robot", "me", "you"):
         ref = chair
     else:

@@ -78,6 +78,22 @@ class RegionSet:
             self._axes[k] = Axis.from_points(self.points[k])
         return self._axes[k]
 
+    def containing(self, x: float, y: float, radius: float = 2.0) -> np.ndarray:
+        """1 for the region holding the node nearest map point (x, y) (m) when it lies within
+        ``radius`` m, else 0: which region "we are in" (the situated question "Are we in
+        the F?", seed 000's abstract)."""
+        out = np.zeros(len(self))
+        best, best_d = -1, radius
+        for k, pts in enumerate(self.points):
+            if len(pts) == 0:
+                continue
+            d = float(np.min(np.hypot(pts[:, 0] - x, pts[:, 1] - y)))
+            if d <= best_d:
+                best, best_d = k, d
+        if best >= 0:
+            out[best] = 1.0
+        return out
+
     def type_prob(self, type_name: str) -> np.ndarray:
         if type_name not in self.type_names or len(self) == 0:
             return np.zeros(len(self))
@@ -163,6 +179,10 @@ def relation_to_landmark(
     if n == 0:
         return np.zeros(0), False
     fig = regions.centroids
+    if relation == "in":
+        if landmark not in EGOCENTRIC:
+            raise ValueError(f"relation 'in' needs the chair as landmark, got {landmark!r}")
+        return regions.containing(pose.x, pose.y), True
     if landmark in EGOCENTRIC:
         return relation_likelihood(relation, fig, pose, params, viewer=pose), True
     p_l = landmark_distribution(regions, landmark)

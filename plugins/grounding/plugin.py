@@ -31,15 +31,19 @@ from .semantic_graph import GraphParams, Particle, SemanticGraph
 
 __all__ = ["Description", "GroundingPlugin", "make_plugin", "grounding_for", "profile_from_scans"]
 
-_BY_BODY: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: id(body) -> the grounding plug-in (weakly) of the session driving that body. Keyed by id
+#: because bodies need not be hashable (SimBody is a dataclass); ``grounding_for`` checks the
+#: plug-in still holds that very body, so a recycled id cannot match.
+_BY_BODY: dict[int, weakref.ref] = {}
 
 
 def grounding_for(body: Any) -> GroundingPlugin | None:
     """The grounding plug-in of the session whose body is ``body`` (None if none started)."""
-    try:
-        return _BY_BODY.get(body)
-    except TypeError:
+    ref = _BY_BODY.get(id(body))
+    plugin = ref() if ref is not None else None
+    if plugin is None or plugin._body is not body:
         return None
+    return plugin
 
 
 @dataclass
@@ -88,6 +92,7 @@ class GroundingPlugin:
         self._classify = classify
         self.rng = np.random.default_rng(int(config.get("loop", {}).get("seed", 0)))
         self.graph: SemanticGraph | None = None
+        self._body: Any = None
         self.descriptions: dict[int, Description] = {}
         self._next_id = 1
         self._cache: dict[int, tuple[Particle, tuple, RegionSet, dict[int, np.ndarray | None]]] = {}
@@ -110,10 +115,10 @@ class GroundingPlugin:
         self.rng = rng
         if self.graph is not None:
             self.graph.rng = rng
-        try:
-            _BY_BODY[body] = self
-        except TypeError:  # a body that cannot be weakly referenced: no sharing
-            pass
+        self._body = body
+        for key in [k for k, r in _BY_BODY.items() if r() is None]:
+            del _BY_BODY[key]
+        _BY_BODY[id(body)] = weakref.ref(self)
 
     # ------------------------------------------------------------------ observations
     def observe(self, time: float, pose: Pose2D, scans: tuple[LaserScan, ...]) -> bool:

@@ -56,8 +56,9 @@ RELATIONS = (
     "past",
 )
 
-#: Relations the question asker uses relative to the chair (seed 000 §V.A.1 i).
-SITUATED_RELATIONS = ("near", "away", "front", "behind", "left", "right")
+#: Relations the question asker uses relative to the chair (seed 000 §V.A.1 i), plus "in"
+#: ("Are we in the F?": the region the chair is in; ``RegionSet.containing``).
+SITUATED_RELATIONS = ("in", "near", "away", "front", "behind", "left", "right")
 
 
 def sigmoid(u: np.ndarray | float) -> np.ndarray:

@@ -33,6 +33,9 @@ __all__ = ["QuestionsPlugin", "make_plugin", "question_text"]
 def question_text(figure: str, relation: str, landmark: str, context: str = "") -> str:
     """The words of a question, e.g. "Is the lounge behind me?"; ``context`` (a description
     said long ago) is put first: "You said the lounge is down the hallway. Is ...?"."""
+    if relation == "in":
+        q = f"Are we in {article(figure)}?"
+        return f"{context} {q}" if context else q
     rel = RELATION_WORDS.get(relation, relation.replace("_", " "))
     lm = "me" if landmark == "robot" else article(landmark)
     q = f"Is {article(figure)} {rel} {lm}?"
