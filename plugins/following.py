@@ -99,6 +99,11 @@ class FollowingParams:
     max_decel: float = 0.8
     max_rot_decel: float = 1.5
     latency_s: float = 0.1
+    speed_match: bool = False
+    speed_gain: float = 1.0
+    standoff_narrow: float = 0.0
+    narrow_clearance: float = 0.5
+    walking_speed: float = 0.3
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -297,6 +302,22 @@ class Follower:
             return math.inf
         return float(max(0.0, (np.abs(side[:, 1]) - fp.width / 2).min()))
 
+    def sight_clearance(self, points: np.ndarray, gx: float, gy: float) -> float:
+        """Smallest distance (m) of an obstacle point to the line of sight from the chair's
+        axle to the guide at (gx, gy) (robot frame), over the part of it more than 0.5 m
+        from the guide (the guide's own legs and what it walks past are left out);
+        inf when nothing is near."""
+        d = math.hypot(gx, gy)
+        if len(points) == 0 or d < 1e-6:
+            return math.inf
+        u = np.array([gx, gy]) / d
+        along = points @ u
+        sel = (along > 0.0) & (along < d - 0.5)
+        if not sel.any():
+            return math.inf
+        perp = np.abs(points[sel, 0] * u[1] - points[sel, 1] * u[0])
+        return float(perp.min())
+
     def person_in_path(self, tracking: TrackingResult, heading: float) -> bool:
         fp = self.footprint
         c, s = math.cos(heading), math.sin(heading)
@@ -383,10 +404,20 @@ class Follower:
         bearing = guide.bearing
         self._raise(EventKind.GUIDE_TOO_FAR, d > p.too_far, t, "Please slow down", events)
         target = self._target_bearing(frame, guide)
+        # the guide's ground speed away from the chair (m/s; the tracker's velocity is
+        # odometry compensated)
+        v_guide = max(0.0, (guide.vx * guide.x + guide.vy * guide.y) / max(d, 1e-6))
+        standoff, follow_from = p.standoff, p.intermediate_zone
+        if p.standoff_narrow > 0 and math.hypot(guide.vx, guide.vy) >= p.walking_speed:
+            # a walking guide near a door frame or a corner: close up so the legs stay in
+            # sight (the follow zone starts at the narrow standoff while the guide walks)
+            follow_from = min(follow_from, p.standoff_narrow)
+            if self.sight_clearance(points, guide.x, guide.y) < p.narrow_clearance:
+                standoff = p.standoff_narrow
 
         if d < p.personal_zone:
             return self._safe(frame, points, 0.0, 0.0, "personal zone", events)
-        if d < p.intermediate_zone:
+        if d < follow_from:
             if abs(bearing) < math.radians(p.face_deadband_deg):
                 return self._safe(frame, points, 0.0, 0.0, "facing guide", events)
             if self.radius_hit(points):
@@ -420,8 +451,14 @@ class Follower:
         r_ad = max(0.0, 1.0 - abs(aim) / math.radians(p.bias_deg))
         r_do = min(float(dcf_avg[best]) / p.lookahead, 1.0)
         r_so = min(self.side_gap(points) / p.side_gap_ref, 1.0)
-        r_gap = min(max((d - p.standoff) / p.standoff_ramp, 0.0), 1.0)
-        tv = r_so * r_do * r_ad * r_gap * p.max_trans_vel
+        r_gap = min(max((d - standoff) / p.standoff_ramp, 0.0), 1.0)
+        if p.speed_match:
+            # keep pace: the guide's speed away from the chair plus a proportional term
+            # that closes the gap to the standoff (no ramp-down to zero at the standoff)
+            v_match = v_guide + p.speed_gain * (d - standoff)
+            tv = r_so * r_do * r_ad * min(max(v_match, 0.0), p.max_trans_vel)
+        else:
+            tv = r_so * r_do * r_ad * r_gap * p.max_trans_vel
         self.last_debug = {
             "heading": heading,
             "target": target,
@@ -429,6 +466,8 @@ class Follower:
             "r_do": r_do,
             "r_so": r_so,
             "r_gap": r_gap,
+            "standoff": standoff,
+            "v_guide": v_guide,
         }
         if abs(heading) > math.radians(p.turn_in_place_deg):
             if not self.radius_hit(points):

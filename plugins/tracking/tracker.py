@@ -106,6 +106,12 @@ class TrackingParams:
     guide_lost_timeout_s: float = 1.0
     guide_gate_growth: float = 0.0
     guide_max_gate: float = 1.2
+    guide_occlusion: bool = False
+    guide_occluded_timeout_s: float = 4.0
+    guide_coast_s: float = 2.0
+    guide_velocity_window_s: float = 1.0
+    guide_max_speed: float = 1.8
+    guide_occlusion_margin: float = 0.35
     track_radius: float = 3.0
     guide_max_range: float = 8.0
     lock_half_angle: float = math.radians(35.0)
@@ -312,6 +318,40 @@ class _Track:
     origin: np.ndarray = field(default_factory=lambda: np.zeros(2))
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     last_mean: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    occluded: float = 0.0  # s of the current unseen spell spent hidden (guide only)
+
+
+def line_of_sight(
+    scans: tuple[LaserScan, ...], xy: np.ndarray, margin: float, half_width: float = 0.15
+) -> bool | None:
+    """Whether any lidar has a clear view of the robot-frame point ``xy`` (m): True when the
+    beams of some scan covering ±``half_width`` m around it all return no closer than
+    ``margin`` m in front of it (so a person there would be seen), False when every scan that
+    covers the point has a return well in front of it (a wall or door frame hides it),
+    None when no scan covers it."""
+    covered = False
+    for scan in scans:
+        r = np.asarray(scan.ranges, dtype=float)
+        if r.ndim != 1 or r.size == 0 or scan.angle_increment == 0:
+            continue
+        q = scan.mount.inverse_transform_points(np.asarray(xy, float)[None, :])[0]
+        dist = float(np.hypot(q[0], q[1]))
+        if dist < 1e-6:
+            continue
+        a = math.atan2(q[1], q[0])
+        inc = abs(scan.angle_increment)
+        k = int(math.ceil(math.atan2(half_width, dist) / inc))
+        centre = int(round((a - scan.angle_min) / scan.angle_increment))
+        lo, hi = max(0, centre - k), min(r.size, centre + k + 1)
+        if hi <= lo:
+            continue
+        covered = True
+        seg = r[lo:hi]
+        with np.errstate(invalid="ignore"):
+            ok = np.isfinite(seg) & (seg >= scan.range_min) & (seg < scan.range_max)
+        if not (ok & (seg < dist - margin)).any():
+            return True
+    return False if covered else None
 
 
 class PeopleTracker:
@@ -336,6 +376,11 @@ class PeopleTracker:
         self.prev_structure = np.zeros((0, 2))
         self.last_obs: LegObservations | None = None
         self.last_result: TrackingResult | None = None
+        # guide_occlusion: the chair's accumulated odometry pose and the guide's observed
+        # positions in that frame [(t, x, y)], for a constant-velocity coast while unseen
+        self.odo = Pose2D()
+        self.guide_hist: list[tuple[float, float, float]] = []
+        self.guide_occluded = False
 
     # ----------------------------------------------------------------- helpers
     def means(self) -> np.ndarray:
@@ -401,6 +446,62 @@ class PeopleTracker:
                 gates[i] = min(p.guide_max_gate, p.association_gate + p.guide_gate_growth * unseen)
         return gates
 
+    def guide_velocity(self) -> np.ndarray:
+        """The guide's ground velocity (m/s) in the odometry frame: a least-squares line
+        through its observed positions of the last ``guide_velocity_window_s`` (zero with
+        less than half of the window observed), capped at ``guide_max_speed``."""
+        p = self.p
+        h = self.guide_hist
+        if len(h) < 3:
+            return np.zeros(2)
+        arr = np.asarray(h)
+        t = arr[:, 0] - arr[-1, 0]
+        if -t[0] < p.guide_velocity_window_s / 2:
+            return np.zeros(2)
+        tc = t - t.mean()
+        den = float((tc**2).sum())
+        if den <= 1e-9:
+            return np.zeros(2)
+        v = (tc[:, None] * (arr[:, 1:] - arr[:, 1:].mean(axis=0))).sum(axis=0) / den
+        speed = float(np.hypot(*v))
+        if speed > p.guide_max_speed:
+            v *= p.guide_max_speed / speed
+        return v
+
+    def _coast_guide(self, dt: float, time: float) -> None:
+        """guide_occlusion: while the guide's filter is unseen (since the previous frame),
+        move its particles with the guide's last velocity (constant-velocity coast, at most
+        ``guide_coast_s`` after the last observation)."""
+        gi = self._guide_index()
+        if gi is None or dt <= 0:
+            return
+        t = self.tracks[gi]
+        if self.prev_time is None or t.last_seen >= time - dt - 1e-9:
+            return  # seen in the previous frame: the filter follows the observations
+        if time - t.last_seen > self.p.guide_coast_s:
+            return
+        v_odo = self.guide_velocity()
+        c, s = math.cos(self.odo.theta), math.sin(self.odo.theta)
+        v = np.array([c * v_odo[0] + s * v_odo[1], -s * v_odo[0] + c * v_odo[1]])
+        self.particles[gi, :, :2] += v * dt
+
+    def _guide_index(self) -> int | None:
+        if self.guide_id is None:
+            return None
+        for i, t in enumerate(self.tracks):
+            if t.id == self.guide_id:
+                return i
+        return None
+
+    def _reacquire_ok(self, z: np.ndarray, delta: Pose2D) -> bool:
+        """An observation beyond the normal gate may re-acquire the unseen guide only when
+        no static structure of the previous scan lies within ``init_structure_radius`` of it
+        (the filter must not latch onto a door frame or a table leg)."""
+        if len(self.prev_structure) == 0:
+            return True
+        st = delta.inverse_transform_points(self.prev_structure)
+        return bool(np.hypot(*(st - z).T).min() > self.p.init_structure_radius)
+
     def _measurements(self, legs: np.ndarray) -> np.ndarray:
         if self.p.method == "cv":
             return legs  # legs are fused per track in _associate_cv
@@ -450,6 +551,9 @@ class PeopleTracker:
         self.prev_time = time
 
         self._predict(delta, dt)
+        self.odo = odom_pose if odom_pose is not None else self.odo.compose(delta)
+        if p.guide_occlusion:
+            self._coast_guide(dt, time)
         pts, sidx, bidx = scan_points(scans)
         obs = extract_legs(pts, sidx, bidx, p.cluster_distance, p.leg_min_size, p.leg_max_size)
         have_scan = len(scans) > 0
@@ -460,7 +564,15 @@ class PeopleTracker:
             candidates = obs.legs[unused]
         else:
             zs = self._measurements(obs.legs)
-            pairs = _greedy_pairs(_pairwise(means, zs), self._gates(time))
+            dmat = _pairwise(means, zs)
+            gates = self._gates(time)
+            gi = self._guide_index() if p.guide_occlusion else None
+            if gi is not None and gates[gi] > p.association_gate and len(zs):
+                far = dmat[gi] > p.association_gate
+                for c in np.flatnonzero(far & (dmat[gi] <= gates[gi])).tolist():
+                    if not self._reacquire_ok(zs[c], delta):
+                        dmat[gi, c] = np.inf
+            pairs = _greedy_pairs(dmat, gates)
             meas = {r: zs[c] for r, c in pairs}
             unused = np.ones(len(zs), bool)
             for _, c in pairs:
@@ -509,10 +621,28 @@ class PeopleTracker:
             is_guide = t.id == self.guide_id
             limit = p.guide_max_range if is_guide else p.track_radius
             timeout = p.guide_lost_timeout_s if is_guide else p.lost_timeout_s
-            if unseen > timeout or dist > limit:
+            lost = unseen > timeout
+            if is_guide and p.guide_occlusion:
+                if unseen <= 0.0:
+                    t.occluded = 0.0
+                    self.guide_occluded = False
+                    w = self.odo.transform_points(m[None, :])[0]
+                    self.guide_hist.append((time, float(w[0]), float(w[1])))
+                    while (
+                        self.guide_hist and self.guide_hist[0][0] < time - p.guide_velocity_window_s
+                    ):
+                        self.guide_hist.pop(0)
+                else:
+                    # a hidden guide (wall or door frame between a lidar and the prediction)
+                    # is not missing: only the time it should have been visible counts
+                    self.guide_occluded = line_of_sight(scans, m, p.guide_occlusion_margin) is False
+                    if self.guide_occluded:
+                        t.occluded += dt
+                    lost = unseen - t.occluded > timeout or unseen > p.guide_occluded_timeout_s
+            if lost or dist > limit:
                 keep[i] = False
                 if is_guide:
-                    reason = f"not seen for {timeout:g} s" if unseen > timeout else "out of range"
+                    reason = f"not seen for {unseen:.1f} s" if lost else "out of range"
                     events.append(
                         Event(
                             time,
@@ -522,6 +652,7 @@ class PeopleTracker:
                         )
                     )
                     self.guide_id = None
+                    self.guide_hist = []
         if not keep.all():
             self._remove(keep)
 
@@ -575,13 +706,20 @@ class PeopleTracker:
             if not t.confirmed and t.id != self.guide_id:
                 continue
             sig = float(np.sqrt(self.particles[i, :, :2].var(axis=0).sum()))
+            vel = t.velocity
+            if self.p.guide_occlusion and t.id == self.guide_id:
+                # the guide's velocity from the least-squares fit (smoother than the
+                # frame-to-frame mean change), rotated into the robot frame
+                vo = self.guide_velocity()
+                c, s = math.cos(self.odo.theta), math.sin(self.odo.theta)
+                vel = np.array([c * vo[0] + s * vo[1], -s * vo[0] + c * vo[1]])
             est = PersonEstimate(
                 id=t.id,
                 time=time,
                 x=float(means[i, 0]),
                 y=float(means[i, 1]),
-                vx=float(t.velocity[0]),
-                vy=float(t.velocity[1]),
+                vx=float(vel[0]),
+                vy=float(vel[1]),
                 sigma=sig,
                 is_guide=t.id == self.guide_id,
             )
@@ -647,6 +785,8 @@ class PeopleTracker:
         t = self.tracks[best]
         t.confirmed = True
         t.last_seen = max(t.last_seen, time)
+        if t.id != self.guide_id:
+            self.guide_hist = []
         self.guide_id = t.id
         m = self.means()[best]
         return PersonEstimate(

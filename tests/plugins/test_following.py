@@ -246,3 +246,49 @@ def test_closed_loop_corridor_follow():
     assert m["tour_time_ratio"] < 1.1
     assert 1.5 <= m["follow_distance_mean_m"] <= 3.2
     assert m["travelled_m"] > 15
+
+
+# --------------------------------------------------------------------------- keeping pace
+
+
+def walking_guide(x, y, vx, vy, t=0.0):
+    return PersonEstimate(1, t, x, y, vx, vy, is_guide=True)
+
+
+def test_speed_match_keeps_the_guides_pace_at_the_standoff():
+    base = Follower(FollowingParams(goal="guide"), Footprint())
+    match = Follower(FollowingParams(goal="guide", speed_match=True, speed_gain=1.0), Footprint())
+    g = walking_guide(2.1, 0.0, 0.8, 0.0)
+    v_base = step(base, g).command.v
+    v_match = step(match, g).command.v
+    # thesis ratios: R_GAP = 0.1 / 0.5 of TV_max; matched: the guide's 0.8 m/s + 1.0 * 0.1 m
+    assert v_base == pytest.approx(0.2 * FollowingParams().max_trans_vel, abs=1e-6)
+    assert v_match == pytest.approx(0.9, abs=1e-6)
+    # a guide walking toward the chair is not chased, and the gap term still closes in
+    toward = step(match, walking_guide(2.4, 0.0, -0.8, 0.0)).command.v
+    assert toward == pytest.approx(0.4, abs=1e-6)
+    # standing guide at the standoff: no motion
+    assert step(match, walking_guide(2.0, 0.0, 0.0, 0.0)).command.v == pytest.approx(0.0)
+
+
+def test_sight_clearance_measures_the_line_to_the_guide():
+    f = Follower(FollowingParams(), Footprint())
+    frame_pts = np.array([[1.2, 0.3], [1.2, -0.45]])  # a door frame 1.2 m ahead
+    assert f.sight_clearance(frame_pts, 3.0, 0.0) == pytest.approx(0.3)
+    # points near the guide (its legs, what it walks past) and behind the chair don't count
+    assert f.sight_clearance(np.array([[2.8, 0.1], [-1.0, 0.0]]), 3.0, 0.0) == math.inf
+
+
+def test_narrow_standoff_closes_up_at_a_door():
+    params = FollowingParams(goal="guide", standoff_narrow=1.5, narrow_clearance=0.5)
+    door = np.concatenate([wall((1.2, 0.45), (1.2, 2.0)), wall((1.2, -0.45), (1.2, -2.0))])
+    g = walking_guide(1.8, 0.0, 1.0, 0.0)
+    near_door = step(Follower(params, Footprint()), g, door).command
+    assert near_door.v > 0.0 and near_door.reason.startswith("follow")
+    # in the open the 1.8 m guide is inside the thesis' rotate zone... but it walks, so the
+    # follow zone starts at the narrow standoff; the standoff itself stays 2 m: no speed
+    open_space = step(Follower(params, Footprint()), g).command
+    assert open_space.v == pytest.approx(0.0)
+    # a guide standing at 1.8 m: the thesis zones (face the guide, no translation)
+    standing = step(Follower(params, Footprint()), walking_guide(1.8, 0.0, 0.0, 0.0), door)
+    assert standing.command.v == 0.0 and standing.command.reason == "facing guide"

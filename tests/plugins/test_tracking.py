@@ -374,3 +374,69 @@ def test_annotated_bag_first_minute():
     assert run.score is not None and run.score.objects > 400
     assert run.score.mota > 0.9
     assert run.score.motp < 0.2
+
+
+# --------------------------------------------------------------------------- occlusion
+
+
+def test_line_of_sight_through_scans():
+    from tourguide.plugins.tracking.tracker import line_of_sight
+
+    wall = [((1.5, -0.5), (1.5, 0.5))]
+    scan = cast(walls=wall)
+    assert line_of_sight((scan,), np.array([3.0, 0.0]), 0.35) is False  # behind the wall
+    assert line_of_sight((scan,), np.array([3.0, 2.0]), 0.35) is True  # beside it
+    assert line_of_sight((scan,), np.array([1.4, 0.0]), 0.35) is True  # in front of it
+    assert line_of_sight((scan,), np.array([-2.0, 0.0]), 0.35) is None  # outside the 270°
+    rear = cast(mount=Pose2D(-0.3, 0.0, math.pi), frame="rear")
+    assert line_of_sight((scan, rear), np.array([-2.0, 0.0]), 0.35) is True
+
+
+def _walk_behind_a_door_frame(params: TrackingParams):
+    """The guide walks across the chair's view at x = 2.5 m (1 m/s along +y) and is hidden
+    by a 1.2 m wall at x = 1.5 m for about 1.6 s; locked before it goes behind."""
+    tracker = PeopleTracker(params, np.random.default_rng(3))
+    wall = [((1.5, 0.0), (1.5, 1.2))]
+    events, ids, last, hidden = [], set(), None, None
+    for k in range(141):
+        t = k * 0.025
+        y = -1.0 + 1.0 * t
+        r = tracker.update(t, Pose2D(), (cast(person(2.5, y, 11 * t), wall, time=t),))
+        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        if r.guide is not None:
+            ids.add(r.guide.id)
+            last = (r.guide, y)
+            if k == 80:  # y = 1.0: behind the wall
+                hidden = r.guide
+    return events, ids, last, hidden
+
+
+def test_guide_hidden_by_a_door_frame_is_lost_by_the_thesis_method():
+    events, _ids, _last, _hidden = _walk_behind_a_door_frame(TrackingParams())
+    assert len(events) == 1
+
+
+def test_occlusion_aware_guide_track_coasts_and_reacquires():
+    params = TrackingParams(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    events, ids, last, hidden = _walk_behind_a_door_frame(params)
+    assert events == [] and len(ids) == 1
+    guide, y = last
+    assert math.hypot(guide.x - 2.5, guide.y - y) < 0.2  # re-acquired, on the person
+    # while hidden the estimate moved on with the fitted velocity (1 m/s along +y)
+    assert hidden is not None and math.hypot(hidden.x - 2.5, hidden.y - 1.0) < 0.35
+    assert hidden.vy == pytest.approx(1.0, abs=0.3) and abs(hidden.vx) < 0.3
+
+
+def test_occlusion_aware_guide_vanishing_in_plain_view_is_still_lost():
+    params = TrackingParams(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    tracker = PeopleTracker(params, np.random.default_rng(0))
+    walk(tracker, 40, start=(1.5, 0.5), vel=(0.0, -0.5))
+    assert tracker.lock_guide(1.0) is not None
+    lost = []
+    for k in range(60):
+        t = 1.0 + k * 0.025
+        r = tracker.update(t, Pose2D(), (cast(time=t),))
+        lost += [(t, e) for e in r.events if e.kind == EventKind.GUIDE_LOST]
+    assert len(lost) == 1 and lost[0][0] == pytest.approx(1.975, abs=0.06)
