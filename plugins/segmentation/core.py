@@ -68,6 +68,8 @@ class SegmentationParams:
     door_weight: float = 0.1
     split_walk: bool = True
     min_region_m2: float = 4.0
+    pocket_width_m: float = 0.7
+    alcove_width_m: float = 2.5
     min_eigengap: float = 0.02
     kmeans_init: int = 2
     snap_radius_m: float = 1.5

@@ -309,9 +309,11 @@ def segment(
     # map cells whose coarse cell was not free (next to walls) grow from their neighbours;
     # free cells of dropped (tiny) components stay 0
     fine = _propagate(fine, free, 4 * factor + 4)
-    if semantic and p.min_region_m2 > 0:
+    if semantic:
         keep = {int(labels_pt[i]) + 1 for idx in tag_point for i in idx}
-        fine = _absorb_small(fine, keep, p.min_region_m2 / (res * res))
+        if p.min_region_m2 > 0:
+            fine = _absorb_small(fine, keep, p.min_region_m2 / (res * res))
+        fine = _absorb_pockets(fine, keep, grid, p.pocket_width_m, p.alcove_width_m)
     ids, inverse = np.unique(fine, return_inverse=True)
     # relabel 1..K in order of first appearance, 0 stays 0
     new = np.arange(len(ids)) if ids[0] == 0 else np.arange(1, len(ids) + 1)
@@ -434,6 +436,44 @@ def _absorb_small(labels: np.ndarray, keep: set[int], min_cells: float) -> np.nd
         for c, t in zip(src[order][first].tolist(), dst[order][first].tolist(), strict=True):
             if remap[t] == t:  # do not chain through a region that moves in this round
                 remap[c] = t
+        lab = remap[lab]
+    return lab
+
+
+def _absorb_pockets(
+    labels: np.ndarray, keep: set[int], grid: OccupancyGrid, pocket_m: float, alcove_m: float
+) -> np.ndarray:
+    """Untagged regions that are not places of their own join a neighbour (widest boundary):
+
+    - a *pocket*: every boundary is narrower than ``pocket_m`` (the chair cannot get in, e.g.
+      the strip behind a desk);
+    - an *alcove*: it has one neighbour and that boundary is at least ``alcove_m`` wide (the
+      far side of a table, a bay of a room; a room behind a door keeps its region).
+
+    Regions in ``keep`` (tagged) never move; repeats until nothing changes (at most 10 times).
+    """
+    from .regions import find_boundaries
+
+    lab = labels
+    for _ in range(10):
+        bnds = find_boundaries(lab, grid)
+        by_region: dict[int, list[tuple[float, int]]] = {}
+        for b in bnds:
+            by_region.setdefault(b.a, []).append((b.width, b.b))
+            by_region.setdefault(b.b, []).append((b.width, b.a))
+        remap = np.arange(int(lab.max()) + 1)
+        moved: set[int] = set()
+        for r, nb in sorted(by_region.items()):
+            if r in keep or r in moved:
+                continue
+            width, target = max(nb)
+            pocket = width < pocket_m
+            alcove = len(nb) == 1 and width >= alcove_m
+            if (pocket or alcove) and target not in moved and remap[target] == target:
+                remap[r] = target
+                moved.add(r)
+        if not moved:
+            break
         lab = remap[lab]
     return lab
 

@@ -14,7 +14,11 @@ from tourguide.plugins.segmentation.bench import (
     align_trajectories,
     score_tour_map,
 )
-from tourguide.plugins.segmentation.pipeline import _absorb_small, _merge_untagged
+from tourguide.plugins.segmentation.pipeline import (
+    _absorb_pockets,
+    _absorb_small,
+    _merge_untagged,
+)
 from tourguide.robot.mapio import FREE, OCCUPIED, OccupancyGrid
 from tourguide.robot.messages import Pose2D, Tag
 
@@ -96,6 +100,24 @@ def test_small_untagged_regions_join_the_longest_boundary():
     assert out[0, 11] == 2
     kept = _absorb_small(lab, keep={1, 2, 3, 4}, min_cells=5)
     assert np.array_equal(kept, lab)
+
+
+def test_alcoves_and_pockets_join_a_room_behind_a_door_does_not():
+    lab = np.zeros((60, 30), dtype=np.int32)
+    lab[:, :15] = 1  # the tagged room
+    lab[:30, 15:] = 2  # an alcove: one neighbour, a 3 m wide opening
+    lab[31:, 16:] = 3  # a room behind a 1 m door (column 15, rows 40..49)
+    lab[40:50, 15] = 3
+    lab[54, 0:5] = 0  # a pocket in the corner of room 1, reached through a 0.3 m gap
+    lab[54, 1:4] = 4
+    lab[55:, 0:5] = 4
+    lab[55:, 5] = 0
+    grid = OccupancyGrid(np.where(lab > 0, FREE, OCCUPIED), 0.1)
+    out = _absorb_pockets(lab, {1}, grid, pocket_m=0.7, alcove_m=2.5)
+    assert (out[lab == 2] == 1).all() and (out[lab == 4] == 1).all()
+    assert (out[lab == 3] == 3).all()
+    # tagged regions stay whatever their shape
+    assert np.array_equal(_absorb_pockets(lab, {1, 2, 3, 4}, grid, 0.7, 2.5), lab)
 
 
 def test_random_walker_splits_a_chain_at_its_weak_link():
