@@ -148,7 +148,7 @@ class PocketsphinxRecognizer(Recognizer):
             ) from exc
         sc = speech_config(config)
         self.nbest = int(sc.get("nbest", 10))
-        self.margin_mid = float(sc.get("margin_mid", 0.0))
+        self.margin_mid = float(sc.get("margin_mid", -0.4))
         self.margin_scale = float(sc.get("margin_scale", 0.25))
         self.nbest_scale = float(sc.get("nbest_scale", 10.0))
         self.reject_below = float(sc.get("reject_below", 0.3))

@@ -30,7 +30,7 @@ def _run(max_time: float, mic: str = "sim-audio"):
 
 
 def test_voice_tour_start_ci():
-    session, guide = _run(max_time=9.0)
+    session, guide = _run(max_time=7.5)
     log = session.source.log
     heard = [r.utterance.intent for r in log if r.utterance is not None]
     assert heard[:2] == ["init_tracking", "follow"], [(r.raw, r.rejected) for r in log]
