@@ -94,10 +94,13 @@ def run_log(
                 bar.update(1)
         if bar is not None:
             bar.close()
-        processing = time.perf_counter() - t0
         grids = {}
+        plugin = pm.get_plugin(SLAM_PLUGIN)
         if out_dir is not None:
             grids = pm.hook.tourguide_slam_finalize(out_dir=Path(out_dir)) or {}
+        elif plugin is not None and hasattr(plugin, "finish"):
+            plugin.finish()  # the same final optimization, without writing files
+        processing = time.perf_counter() - t0
         total = time.perf_counter() - t0
     finally:
         body.close()

@@ -61,6 +61,7 @@ from .scanmatch import Reference, correlative_search, icp, voxel_filter
 __all__ = ["SlamPlugin", "SlamConfig", "Node", "make_plugin"]
 
 X = gtsam.symbol_shorthand.X
+_PRIOR = gtsam.noiseModel.Diagonal.Sigmas(np.array([1e-3, 1e-3, 1e-4]))
 
 
 @dataclass
@@ -72,6 +73,8 @@ class SlamConfig:
     max_range_m: float = 25.0
     voxel_m: float = 0.05
     track_scans: bool = True
+    track_interval_s: float = 0.1
+    track_voxel_m: float = 0.1
     local_map_nodes: int = 12
     match_window_m: float = 0.3
     match_window_rad: float = 0.15
@@ -95,6 +98,10 @@ class SlamConfig:
     loop_small_rad: float = 0.2
     loop_confirm_nodes: int = 10
     robust_k: float = 1.0
+    final_batch: bool = True
+    final_unconfirmed: bool = True
+    final_robust_k: float = 3.0
+    final_chi2: float = 16.27
     grid_resolution_m: float = 0.05
     max_speed_m_s: float = 3.0
     max_turn_rad_s: float = 4.0
@@ -138,6 +145,12 @@ class Node:
     guide: tuple[float, float] | None = None
     mark_of: int | None = None
     rendered_at: Pose2D | None = None
+    # how the node was reached: the previous trajectory node, the odometry pose relative to
+    # it when this node was made, the path length (m + rad/2) since it; None after a jump or
+    # a floor change (then the odometry from the previous node says nothing)
+    pred: int | None = None
+    pred_rel: Pose2D | None = None
+    pred_progress: float = 0.0
 
 
 @dataclass
@@ -163,10 +176,23 @@ class SlamStats:
     node_times: list[float] = field(default_factory=list)
     frame_times: list[float] = field(default_factory=list)
     loop_log: list[dict] = field(default_factory=list)
+    final: dict[str, float] = field(default_factory=dict)
 
 
-def _diag(sx: float, sy: float, st: float):
-    return gtsam.noiseModel.Diagonal.Sigmas(np.array([sx, sy, st]))
+def _gauss(cov: np.ndarray):
+    return gtsam.noiseModel.Gaussian.Covariance(np.asarray(cov, dtype=float))
+
+
+@dataclass
+class _Factor:
+    """A between factor as added (for the final batch solve): ``b`` at ``rel`` in ``a``'s
+    frame with covariance ``cov`` (3×3, m and rad)."""
+
+    kind: str
+    a: int
+    b: int
+    rel: Pose2D
+    cov: np.ndarray
 
 
 def _pose(p: Pose2D) -> gtsam.Pose2:
@@ -198,7 +224,8 @@ class SlamPlugin:
         self.segment = 0
         self.grids: dict[str, LogOddsGrid] = {}
         self.grid_dirty: set[str] = set()
-        self.trajectory: list[tuple[float, int, Pose2D]] = []
+        # (time, anchor node, pose relative to it, path length since it) of every scan frame
+        self.trajectory: list[tuple[float, int, Pose2D, float]] = []
         self.history: deque[_History] = deque(maxlen=4000)
         self._last_odom: Pose2D | None = None
         self._last_time: float | None = None
@@ -214,8 +241,13 @@ class SlamPlugin:
         self._jump_delta: Pose2D | None = None
         self._mismatch = 0
         self._pending: list[tuple[int, int, Pose2D, np.ndarray, Pose2D]] = []
+        self._factors: list[_Factor] = []  # every between factor in the graph
+        self._unconfirmed: list[_Factor] = []  # verified large closures never confirmed
+        self._prior: Pose2D | None = None
         self._auto_floors = 0
         self._events: list[Event] = []
+        self._beam_cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._since_track = math.inf  # s since the last tracking ICP
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
@@ -234,6 +266,9 @@ class SlamPlugin:
         return self._est[self._anchor].compose(self._rel)
 
     def _scan_data(self, frame: SensorFrame, tracking: TrackingResult | None):
+        """(points, origins): every usable beam end point of the frame's scans (the tracker's
+        scans without the guide when given) and its sensor origin, both N×2 in the robot
+        frame. Beam directions are cached per scan geometry, so this is a few vector ops."""
         scans = (
             tracking.scans_without_guide
             if tracking and tracking.scans_without_guide
@@ -242,34 +277,67 @@ class SlamPlugin:
         pts, origins = [], []
         for s in scans:
             r = np.asarray(s.ranges, dtype=float)
-            ok = s.valid & (r <= self.cfg.max_range_m)
+            key = (len(r), s.angle_min, s.angle_increment, s.mount.as_tuple())
+            geo = self._beam_cache.get(key)
+            if geo is None:
+                a = s.angle_min + s.angle_increment * np.arange(len(r))
+                c, sn = math.cos(s.mount.theta), math.sin(s.mount.theta)
+                # beam unit vectors in the robot frame
+                ux, uy = np.cos(a), np.sin(a)
+                geo = (c * ux - sn * uy, sn * ux + c * uy)
+                if len(self._beam_cache) > 16:
+                    self._beam_cache.clear()
+                self._beam_cache[key] = geo
+            with np.errstate(invalid="ignore"):
+                ok = (
+                    np.isfinite(r)
+                    & (r >= s.range_min)
+                    & (r < s.range_max)
+                    & (r <= self.cfg.max_range_m)
+                )
             if not ok.any():
                 continue
-            a = s.angles[ok]
-            local = np.column_stack([r[ok] * np.cos(a), r[ok] * np.sin(a)])
-            p = s.mount.transform_points(local)
+            rr = r[ok]
+            p = np.column_stack([s.mount.x + rr * geo[0][ok], s.mount.y + rr * geo[1][ok]])
             pts.append(p)
-            origins.append(np.repeat([[s.mount.x, s.mount.y]], len(p), axis=0))
+            origins.append(np.broadcast_to([s.mount.x, s.mount.y], p.shape))
         if not pts:
             return np.zeros((0, 2)), np.zeros((0, 2))
         return np.vstack(pts), np.vstack(origins)
 
-    def _odom_noise(self, rel: Pose2D):
+    def _odom_cov(self, rel: Pose2D) -> np.ndarray:
         d = math.hypot(rel.x, rel.y)
         c = self.cfg
         sxy = max(0.01, c.odom_sigma_xy_per_m * d)
         sth = max(0.005, c.odom_sigma_theta_per_rad * abs(rel.theta) + c.odom_sigma_theta_per_m * d)
-        return _diag(sxy, sxy, sth)
+        return np.diag([sxy**2, sxy**2, sth**2])
 
-    def _robust(self, cov: np.ndarray, kernel: str | None = None):
+    def _between(
+        self,
+        graph,
+        a: int,
+        b: int,
+        rel: Pose2D,
+        cov: np.ndarray,
+        kind: str,
+        kernel: str = "none",
+    ) -> None:
+        """Add a between factor (``b`` at ``rel`` in ``a``'s frame, 3×3 ``cov``) to ``graph``
+        and remember it (kind: odom, match, weak, mark, loop) for the final batch solve."""
+        noise = self._robust(cov, kernel) if kind == "loop" else _gauss(cov)
+        graph.add(gtsam.BetweenFactorPose2(X(a), X(b), _pose(rel), noise))
+        self._factors.append(_Factor(kind, a, b, rel, np.array(cov, dtype=float)))
+
+    def _robust(self, cov: np.ndarray, kernel: str | None = None, k: float | None = None):
         kernel = kernel or self.cfg.robust_kernel
+        k = self.cfg.robust_k if k is None else k
         base = gtsam.noiseModel.Gaussian.Covariance(cov)
         if kernel == "none":
             return base
         if kernel == "huber":
-            est = gtsam.noiseModel.mEstimator.Huber.Create(self.cfg.robust_k)
+            est = gtsam.noiseModel.mEstimator.Huber.Create(k)
         else:
-            est = gtsam.noiseModel.mEstimator.Cauchy.Create(self.cfg.robust_k)
+            est = gtsam.noiseModel.mEstimator.Cauchy.Create(k)
         return gtsam.noiseModel.Robust.Create(est, base)
 
     def _local_nodes(self) -> list[Node]:
@@ -306,6 +374,10 @@ class SlamPlugin:
 
     @hookimpl
     def tourguide_slam_update(self, frame: SensorFrame, tracking: TrackingResult) -> SlamState:
+        """One frame. The hot path is odometry only: the scans are converted to points only
+        when a node is due or, with ``track_scans``, for a short ICP against the local map at
+        most every ``track_interval_s`` (10 Hz: every 4th frame of the simulator's 40 Hz
+        lidars; every frame of the ~5 Hz benchmark logs)."""
         t0 = _time.perf_counter()
         self._events = []
         odom = frame.odometry.pose
@@ -313,9 +385,9 @@ class SlamPlugin:
         if tracking is not None and tracking.guide is not None:
             guide = (tracking.guide.x, tracking.guide.y)
         self._guide = guide
-        points, origins = self._scan_data(frame, tracking)
         node_id: int | None = None
         if self._anchor is None:
+            points, origins = self._scan_data(frame, tracking)
             if len(points) == 0:
                 return SlamState(frame.time, odom, None, self.floor, ())
             node_id = self._add_node(frame.time, odom, points, origins, first=True)
@@ -328,55 +400,74 @@ class SlamPlugin:
                 or abs(delta.theta) > self.cfg.max_turn_rad_s * dt + 0.3
             )
             if jump:
-                self.stats.jumps += 1
-                why = (
-                    f"time went backwards by {-dt:.3f} s"
-                    if dt < 0
-                    else f"odometry jumped {trans:.2f} m / {math.degrees(delta.theta):.0f}° in {dt:.3f} s"
-                )
-                self._event(
-                    frame.time,
-                    EventKind.ERROR,
-                    f"SLAM: {why}; new node with a weak factor",
-                    dt=dt,
-                    jump_m=trans,
-                    jump_rad=delta.theta,
-                )
-                self._force_node = True
-                self._weak_next = True
-                self._jump_delta = delta
+                self._report_jump(frame.time, dt, trans, delta)
             else:
                 self._rel = self._rel.compose(delta)
-                d, a = self._since_node
-                self._since_node = (d + trans, a + abs(delta.theta))
-            sub = voxel_filter(points, max(self.cfg.voxel_m, 0.1)) if len(points) else points
-            if self.cfg.track_scans and self._local is not None and len(sub) >= 20 and not jump:
-                guess = self.current_pose()
-                m = icp(self._local, sub, guess, max_distance=0.25, iterations=8)
-                if m.ok and m.inlier_fraction >= self.cfg.match_min_inliers:
-                    moved = guess.between(m.pose)
-                    if math.hypot(moved.x, moved.y) < 0.3 and abs(moved.theta) < 0.2:
-                        self._rel = self._est[self._anchor].between(m.pose)
+                d, ang = self._since_node
+                self._since_node = (d + trans, ang + abs(delta.theta))
+            if not jump:
+                self._since_track += max(dt, 0.0)
+            if (
+                self.cfg.track_scans
+                and not jump
+                and self._local is not None
+                and self._since_track >= self.cfg.track_interval_s - 1e-6
+            ):
+                self._since_track = 0.0
+                self._track(frame, tracking)
             rel = self._rel
-            d, a = self._since_node
+            d, ang = self._since_node
             far = (
                 math.hypot(rel.x, rel.y) >= self.cfg.node_distance_m
                 or d >= 2 * self.cfg.node_distance_m
             )
-            if (far or abs(rel.theta) >= self.cfg.node_angle_rad or self._force_node) and len(
-                points
-            ):
-                node_id = self._add_node(frame.time, odom, points, origins)
+            if far or abs(rel.theta) >= self.cfg.node_angle_rad or self._force_node:
+                points, origins = self._scan_data(frame, tracking)
+                if len(points):
+                    node_id = self._add_node(frame.time, odom, points, origins)
         self._last_odom = odom
         self._last_time = (
             frame.time if self._last_time is None else max(frame.time, self._last_time)
         )
         if frame.scans:
-            self.trajectory.append((frame.time, self._anchor, self._rel))
+            d, ang = self._since_node
+            self.trajectory.append((frame.time, self._anchor, self._rel, d + 0.5 * ang))
         self.history.append(_History(frame.time, self._anchor, self._rel, guide))
         self.stats.frames += 1
         self.stats.frame_times.append(_time.perf_counter() - t0)
         return SlamState(frame.time, self.current_pose(), node_id, self.floor, tuple(self._events))
+
+    def _report_jump(self, time: float, dt: float, trans: float, delta: Pose2D) -> None:
+        self.stats.jumps += 1
+        why = (
+            f"time went backwards by {-dt:.3f} s"
+            if dt < 0
+            else f"odometry jumped {trans:.2f} m / {math.degrees(delta.theta):.0f}° in {dt:.3f} s"
+        )
+        self._event(
+            time,
+            EventKind.ERROR,
+            f"SLAM: {why}; new node with a weak factor",
+            dt=dt,
+            jump_m=trans,
+            jump_rad=delta.theta,
+        )
+        self._force_node = True
+        self._weak_next = True
+        self._jump_delta = delta
+
+    def _track(self, frame: SensorFrame, tracking: TrackingResult | None) -> None:
+        """Decimated frame-to-local-map ICP (points thinned to ``track_voxel_m``)."""
+        points, _ = self._scan_data(frame, tracking)
+        sub = voxel_filter(points, self.cfg.track_voxel_m) if len(points) else points
+        if len(sub) < 20:
+            return
+        guess = self.current_pose()
+        m = icp(self._local, sub, guess, max_distance=0.25, iterations=8)
+        if m.ok and m.inlier_fraction >= self.cfg.match_min_inliers:
+            moved = guess.between(m.pose)
+            if math.hypot(moved.x, moved.y) < 0.3 and abs(moved.theta) < 0.2:
+                self._rel = self._est[self._anchor].between(m.pose)
 
     # ------------------------------------------------------------------ nodes
 
@@ -399,7 +490,8 @@ class SlamPlugin:
         values = gtsam.Values()
         if first:
             guess = odom
-            graph.add(gtsam.PriorFactorPose2(X(nid), _pose(guess), _diag(1e-3, 1e-3, 1e-4)))
+            graph.add(gtsam.PriorFactorPose2(X(nid), _pose(guess), _PRIOR))
+            self._prior = guess
             self.nodes.append(node)
             values.insert(X(nid), _pose(guess))
             self.isam.update(graph, values)
@@ -409,18 +501,13 @@ class SlamPlugin:
             guess = prev_est.compose(self._rel)
             odom_rel = self._odom_at_anchor.between(odom)
             weak = self._weak_next
+            if not weak:
+                d, ang = self._since_node
+                node.pred, node.pred_rel, node.pred_progress = prev, self._rel, d + 0.5 * ang
             if weak:
-                graph.add(
-                    gtsam.BetweenFactorPose2(
-                        X(prev), X(nid), _pose(self._rel), _diag(2.0, 2.0, 1.0)
-                    )
-                )
+                self._between(graph, prev, nid, self._rel, np.diag([4.0, 4.0, 1.0]), "weak")
             else:
-                graph.add(
-                    gtsam.BetweenFactorPose2(
-                        X(prev), X(nid), _pose(odom_rel), self._odom_noise(odom_rel)
-                    )
-                )
+                self._between(graph, prev, nid, odom_rel, self._odom_cov(odom_rel), "odom")
             matched = None
             sub = voxel_filter(filtered, 0.1)
             if self._local is not None and len(sub) >= 20:
@@ -447,14 +534,7 @@ class SlamPlugin:
                         self._mismatch += 1
             if matched is not None:
                 rel = prev_est.between(matched.pose)
-                graph.add(
-                    gtsam.BetweenFactorPose2(
-                        X(prev),
-                        X(nid),
-                        _pose(rel),
-                        gtsam.noiseModel.Gaussian.Covariance(matched.covariance),
-                    )
-                )
+                self._between(graph, prev, nid, rel, matched.covariance, "match")
                 guess = matched.pose
             self.nodes.append(node)
             values.insert(X(nid), _pose(guess))
@@ -593,7 +673,7 @@ class SlamPlugin:
         turn = abs(wrap_angle(implied.theta - est_b.theta))
         graph = gtsam.NonlinearFactorGraph()
         if move <= c.loop_small_m and turn <= c.loop_small_rad:
-            graph.add(gtsam.BetweenFactorPose2(X(a), X(b), _pose(rel), self._robust(cov)))
+            self._between(graph, a, b, rel, cov, "loop", c.robust_kernel)
         else:
             correction = implied.compose(est_b.inverse())  # map-frame change of b's region
             agree = None
@@ -609,16 +689,13 @@ class SlamPlugin:
             if agree is None:
                 self._pending = [p for p in self._pending if b - p[1] <= c.loop_confirm_nodes]
                 self._pending.append((a, b, rel, cov, correction))
+                self._unconfirmed.append(_Factor("loop", a, b, rel, np.array(cov, dtype=float)))
                 self.stats.loop_pending += 1
                 return False
             pa, pb, prel, pcov, _ = self._pending.pop(agree)
-            large = self._robust(cov, c.robust_kernel_large)
-            graph.add(
-                gtsam.BetweenFactorPose2(
-                    X(pa), X(pb), _pose(prel), self._robust(pcov, c.robust_kernel_large)
-                )
-            )
-            graph.add(gtsam.BetweenFactorPose2(X(a), X(b), _pose(rel), large))
+            self._between(graph, pa, pb, prel, pcov, "loop", c.robust_kernel_large)
+            self._between(graph, a, b, rel, cov, "loop", c.robust_kernel_large)
+            self._unconfirmed = [f for f in self._unconfirmed if not (f.a == pa and f.b == pb)]
             self.stats.loop_closures += 1
         self.isam.update(graph, gtsam.Values())
         self.isam.update()
@@ -658,11 +735,7 @@ class SlamPlugin:
         )
         self.nodes.append(node)
         graph = gtsam.NonlinearFactorGraph()
-        graph.add(
-            gtsam.BetweenFactorPose2(
-                X(entry.anchor), X(nid), _pose(entry.rel), self._odom_noise(entry.rel)
-            )
-        )
+        self._between(graph, entry.anchor, nid, entry.rel, self._odom_cov(entry.rel), "mark")
         values = gtsam.Values()
         values.insert(X(nid), _pose(self._est_cached(entry.anchor).compose(entry.rel)))
         self.isam.update(graph, values)
@@ -750,15 +823,111 @@ class SlamPlugin:
         return self.grids[floor].to_occupancy()
 
     def final_trajectory(self) -> list[tuple[float, Pose2D]]:
-        """(time, map-frame pose) of every frame with a scan, from the current graph."""
+        """(time, map-frame pose) of every frame with a scan, from the current graph.
+
+        Between two trajectory nodes the frames carry odometry relative to the first; the
+        difference between where odometry put the second node and where the graph has it is
+        spread over the frames in proportion to the path length (so the poses join up at
+        both nodes rather than jumping at the second)."""
         est = self.isam.calculateEstimate()
         cache: dict[int, Pose2D] = {}
+
+        def pose(nid: int) -> Pose2D:
+            if nid not in cache:
+                cache[nid] = _from(est.atPose2(X(nid)))
+            return cache[nid]
+
+        # anchor -> (the node made from it, the local correction (twist) at that node, progress)
+        follow: dict[int, tuple[np.ndarray, float]] = {}
+        for n in self.nodes:
+            if n.mark_of is None and n.pred is not None and n.pred_rel is not None:
+                predicted = pose(n.pred).compose(n.pred_rel)
+                e = predicted.between(pose(n.id))
+                follow[n.pred] = (np.array(e.as_tuple()), max(n.pred_progress, 1e-9))
         out = []
-        for t, anchor, rel in self.trajectory:
-            if anchor not in cache:
-                cache[anchor] = _from(est.atPose2(X(anchor)))
-            out.append((t, cache[anchor].compose(rel)))
+        for t, anchor, rel, progress in self.trajectory:
+            p = pose(anchor).compose(rel)
+            fix = follow.get(anchor)
+            if fix is not None:
+                f = min(progress / fix[1], 1.0) * fix[0]
+                p = p.compose(Pose2D(float(f[0]), float(f[1]), float(f[2])))
+            out.append((t, p))
         return out
+
+    def _batch_graph(self, loops: list[_Factor], kernel: str):
+        graph = gtsam.NonlinearFactorGraph()
+        if self._prior is not None:
+            graph.add(gtsam.PriorFactorPose2(X(0), _pose(self._prior), _PRIOR))
+        for f in self._factors:
+            if f.kind != "loop":
+                graph.add(gtsam.BetweenFactorPose2(X(f.a), X(f.b), _pose(f.rel), _gauss(f.cov)))
+        for f in loops:
+            noise = self._robust(f.cov, kernel, self.cfg.final_robust_k)
+            graph.add(gtsam.BetweenFactorPose2(X(f.a), X(f.b), _pose(f.rel), noise))
+        return graph
+
+    @staticmethod
+    def _chi2(f: _Factor, values) -> float:
+        a, b = _from(values.atPose2(X(f.a))), _from(values.atPose2(X(f.b)))
+        e = np.array(a.compose(f.rel).between(b).as_tuple())
+        e[2] = wrap_angle(e[2])
+        return float(e @ np.linalg.solve(f.cov, e))
+
+    def batch_optimize(self) -> dict[str, float]:
+        """The final batch solve (``final_batch``): every factor of the graph plus, with
+        ``final_unconfirmed``, the verified large closures that never found a second one.
+
+        1. Levenberg-Marquardt from the current estimate with every closure under a Cauchy
+           kernel of width ``final_robust_k`` (σ), so no single closure can pull far;
+        2. closures whose χ² (3 dof) at that solution exceeds ``final_chi2`` are dropped as
+           outliers (a false closure contradicts odometry, scan matching and the others);
+        3. LM again with the remaining closures under ``robust_kernel``; the result replaces
+           the ISAM2 state (a fresh ISAM2 seeded with it), so marks, locate and grids use it.
+
+        Returns counts (closures used, dropped) and the graph error before/after.
+        """
+        c = self.cfg
+        if self._prior is None or not self.nodes:
+            return {}
+        initial = self.isam.calculateEstimate()
+        loops = [f for f in self._factors if f.kind == "loop"]
+        if c.final_unconfirmed:
+            loops += self._unconfirmed
+        params = gtsam.LevenbergMarquardtParams()
+        params.setMaxIterations(100)
+        first = gtsam.LevenbergMarquardtOptimizer(
+            self._batch_graph(loops, "cauchy"), initial, params
+        ).optimize()
+        keep = [f for f in loops if self._chi2(f, first) <= c.final_chi2]
+        graph = self._batch_graph(keep, c.robust_kernel)
+        result = gtsam.LevenbergMarquardtOptimizer(graph, first, params).optimize()
+        before = graph.error(initial)
+        after = graph.error(result)
+        p = gtsam.ISAM2Params()
+        p.setRelinearizeThreshold(0.05)
+        p.relinearizeSkip = 1
+        self.isam = gtsam.ISAM2(p)
+        self.isam.update(graph, result)
+        self._factors = [f for f in self._factors if f.kind != "loop"] + keep
+        self._unconfirmed = [f for f in self._unconfirmed if f not in keep]
+        self._est.clear()
+        self.grid_dirty.update(self.grids)
+        out = {
+            "closures_used": float(len(keep)),
+            "closures_dropped": float(len(loops) - len(keep)),
+            "error_before": float(before),
+            "error_after": float(after),
+        }
+        self.stats.final = out
+        return out
+
+    def finish(self) -> None:
+        """The end-of-tour optimization: the batch solve (``final_batch``), then a few more
+        ISAM2 iterations. Idempotent enough to call twice (the second batch starts from the
+        first's answer)."""
+        if self.cfg.final_batch and self.nodes:
+            self.batch_optimize()
+        self.optimize()
 
     def optimize(self, iterations: int = 3) -> None:
         for _ in range(iterations):
@@ -769,7 +938,7 @@ class SlamPlugin:
     def tourguide_slam_finalize(self, out_dir: Path) -> dict[str, OccupancyGrid] | None:
         if not self.nodes:
             return None
-        self.optimize()
+        self.finish()
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         grids = {}
