@@ -101,7 +101,7 @@ class SlamConfig:
     final_batch: bool = True
     final_unconfirmed: bool = True
     final_robust_k: float = 3.0
-    final_chi2: float = 16.27
+    final_chi2: float = 400.0
     grid_resolution_m: float = 0.05
     max_speed_m_s: float = 3.0
     max_turn_rad_s: float = 4.0

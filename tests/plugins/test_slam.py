@@ -276,6 +276,76 @@ def test_one_false_loop_closure_does_not_break_the_map(loop_run):
     assert added and robust < 0.2, robust
 
 
+def test_final_batch_drops_a_lone_false_closure(loop_run):
+    truth, frames, _slam, _states = loop_run
+    slam, _ = run_slam(frames[:600])
+    a, b = 3, slam.nodes[-1].id
+    true_rel = slam.estimate(a).between(slam.estimate(b))
+    cov = np.diag([0.03**2, 0.03**2, 0.01**2])
+    # verified but unconfirmed: held online, offered to the final batch solve
+    assert not slam.add_loop_closure(a, b, true_rel.compose(Pose2D(0.5, 3.0, 0.5)), cov)
+    assert len(slam._unconfirmed) >= 1
+    good = sum(f.kind == "loop" for f in slam._factors)
+    slam.finish()
+    assert slam.stats.final["closures_dropped"] >= 1
+    assert slam.stats.final["closures_used"] >= good - 1
+    assert _ate(slam, truth[:600]) < 0.1
+
+
+def test_final_batch_keeps_a_true_large_closure():
+    """A drifted loop whose single closure arrives after the online hold expired: the batch
+    solve takes it (it agrees with everything else) and removes the drift."""
+    truth, frames = make_frames(seed=3)
+    slam, _ = run_slam(frames[:700], {"loop_min_nodes_apart": 10_000})  # no online closures
+    before = _ate(slam, truth[:700])
+    a, b = 1, slam.nodes[-1].id
+    # the true relative pose of the two nodes' frames (node poses are chair poses)
+    ta = truth[int(round(slam.nodes[a].time / 0.1))]
+    tb = truth[int(round(slam.nodes[b].time / 0.1))]
+    cov = np.diag([0.03**2, 0.03**2, 0.01**2])
+    slam.add_loop_closure(a, b, ta.between(tb), cov)
+    slam.finish()
+    after = _ate(slam, truth[:700])
+    assert slam.stats.final["closures_used"] == 1
+    assert after < 0.6 * before, (before, after)
+
+
+def test_per_frame_path_is_odometry_between_nodes():
+    truth, frames = make_frames()
+    frames = frames[:300]
+    calls = {"scan": 0}
+    slam = SlamPlugin({"slam": {"track_scans": False}})
+    real = slam._scan_data
+
+    def counting(frame, tracking):
+        calls["scan"] += 1
+        return real(frame, tracking)
+
+    slam._scan_data = counting
+    for f in frames:
+        slam.tourguide_slam_update(f, TrackingResult(f.time, scans_without_guide=f.scans))
+    # scan points are built only for the frames that make a node
+    assert calls["scan"] == slam.stats.nodes
+    # and, with tracking at most every 0.3 s of 10 Hz frames, about one frame in three
+    slam = SlamPlugin({"slam": {"track_interval_s": 0.3}})
+    calls["scan"] = 0
+    real = slam._scan_data
+    slam._scan_data = counting
+    for f in frames:
+        slam.tourguide_slam_update(f, TrackingResult(f.time, scans_without_guide=f.scans))
+    assert len(frames) / 3 - 5 <= calls["scan"] - slam.stats.nodes <= len(frames) / 3 + 5
+
+
+def test_final_trajectory_joins_up_at_nodes(loop_run):
+    """Frames between two nodes get the second node's correction spread over them: no jump
+    bigger than the true motion between frames (0.1 m, 0.1 rad) plus a few centimetres."""
+    truth, _frames, slam, _states = loop_run
+    traj = slam.final_trajectory()
+    steps = [a.between(b) for (_t, a), (_u, b) in zip(traj[:-1], traj[1:], strict=True)]
+    assert max(math.hypot(s.x, s.y) for s in steps) < 0.16
+    assert max(abs(s.theta) for s in steps) < 0.13
+
+
 def test_bad_config_is_rejected():
     with pytest.raises(ValueError, match="robust_kernel"):
         SlamPlugin({"slam": {"robust_kernel": "tukey"}})
