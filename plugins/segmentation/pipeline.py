@@ -138,9 +138,33 @@ def _closest_visible(
     of the ``k`` nearest is visible)."""
     n = len(pts)
     k = min(k, n)
-    _, nn = tree.query(cells.astype(float), k=k)
-    nn = nn.reshape(len(cells), k)
-    out = nn[:, 0].copy()
+    q = cells.astype(float)
+    _, first = tree.query(q, k=1)  # most cells see their nearest point: one query for all
+    out = np.asarray(first, dtype=np.int64).reshape(len(cells))
+    todo = ~core.segments_clear(free, cells, pts[out], clearance)
+    if not todo.any() or k == 1:
+        return out, todo
+    _, nn = tree.query(q[todo], k=k)  # the rest try their k nearest, in order
+    idx = np.flatnonzero(todo)
+    sub_out = out[idx]
+    blind = _closest_of(free, pts, cells[idx], nn.reshape(-1, k), clearance, sub_out)
+    out[idx] = sub_out
+    todo[idx] = blind
+    return out, todo
+
+
+def _closest_of(
+    free: np.ndarray,
+    pts: np.ndarray,
+    cells: np.ndarray,
+    nn: np.ndarray,
+    clearance: np.ndarray | None,
+    out: np.ndarray,
+) -> np.ndarray:
+    """The first visible candidate of ``nn`` (rows in nearest-first order) for each cell,
+    written into ``out``; returns which cells saw none (``out`` keeps the nearest)."""
+    k = nn.shape[1]
+    out[:] = nn[:, 0]
     todo = np.ones(len(cells), dtype=bool)
     for j in range(k):
         idx = np.flatnonzero(todo)
@@ -149,7 +173,7 @@ def _closest_visible(
         ok = core.segments_clear(free, cells[idx], pts[nn[idx, j]], clearance)
         out[idx[ok]] = nn[idx[ok], j]
         todo[idx[ok]] = False
-    return out, todo
+    return todo
 
 
 def _propagate(labels: np.ndarray, free: np.ndarray, steps: int) -> np.ndarray:
