@@ -3,13 +3,14 @@
 - :func:`relations_benchmark` (STANDALONE): runs SLAM through the log body on the public logs
   of Kümmerle et al. 2009 in ``../shared/data/slam`` and scores the trajectory against the
   relations files (mean translational error m, rotational error deg), with the speed (log
-  duration / processing time) and the per-node update time (median, p99, ms).
+  duration / processing time) and the per-frame and per-node update times (median, p99, ms).
   ``quick`` runs only the MIT CSAIL log.
 - :func:`tour_slam_metrics` (TOUR_METRICS): on a finished simulated tour, the absolute
   trajectory error (RMSE after rigid alignment) of SLAM's poses and, beside it, of the raw
   odometry (``slam_ate_rmse_m``, ``odom_ate_rmse_m``), and the occupancy grid compared with
   the world's true map: the fraction of true wall cells seen from the path that the SLAM grid
-  reproduces within 0.1 m, and the fraction of SLAM wall cells with no true wall within 0.1 m.
+  reproduces within 0.1 m, and the fraction of SLAM wall cells with no true wall within 0.1 m;
+  also the plug-in's per-frame and per-node update times (median, p99, ms).
 """
 
 from __future__ import annotations
@@ -60,6 +61,9 @@ def relations_benchmark(quick: bool = False) -> dict[str, float]:
         out[f"slam_{name}_node_ms_median"] = s["node_update_median_ms"]
         out[f"slam_{name}_node_ms_p99"] = s["node_update_p99_ms"]
         out[f"slam_{name}_loop_closures"] = float(s["loop_closures"])
+        ft = np.array(s["plugin"].stats.frame_times) * 1e3
+        out[f"slam_{name}_frame_ms_median"] = float(np.median(ft))
+        out[f"slam_{name}_frame_ms_p99"] = float(np.percentile(ft, 99))
     return out
 
 
@@ -99,6 +103,16 @@ def tour_slam_metrics(run) -> dict[str, float]:
     pm = getattr(session, "pm", None)
     if pm is None or run.estimate_source != "slam":
         return out
+    plugin = pm.get_plugin("tourguide.slam")
+    stats = getattr(plugin, "stats", None)
+    if stats is not None and stats.frame_times and stats.node_times:
+        ft = np.array(stats.frame_times) * 1e3
+        nt = np.array(stats.node_times) * 1e3
+        out["slam_frame_ms_median"] = float(np.median(ft))
+        out["slam_frame_ms_p99"] = float(np.percentile(ft, 99))
+        out["slam_node_ms_median"] = float(np.median(nt))
+        out["slam_node_ms_p99"] = float(np.percentile(nt, 99))
+        out["slam_loop_closures"] = float(stats.loop_closures)
     grid = pm.hook.tourguide_slam_grid(floor=None)
     if grid is None:
         return out
