@@ -1,0 +1,46 @@
+"""The benchmark corpus and the compact recognition grammar agree with the parsing grammars."""
+
+from __future__ import annotations
+
+import pytest
+
+from tourguide.dialog.speech.corpus import IN_GRAMMAR, OUT_OF_GRAMMAR
+from tourguide.dialog.speech.speech_grammar import CompactGrammar, compact_grammar_provider
+from tourguide.grammars import load_grammar
+
+
+@pytest.fixture(scope="module")
+def grammars():
+    return {m: load_grammar(m) for m in ("tour", "navigation")}
+
+
+def test_corpus_sentences_parse_as_labelled(grammars):
+    assert len(IN_GRAMMAR) >= 100 and len(OUT_OF_GRAMMAR) >= 50
+    for mode, text in IN_GRAMMAR:
+        assert grammars[mode].parse(text).intent != "none", (mode, text)
+    for text in OUT_OF_GRAMMAR:
+        for mode, g in grammars.items():
+            assert g.parse(text).intent == "none", (mode, text)
+
+
+def test_compact_grammar_covers_the_corpus():
+    ps = pytest.importorskip("pocketsphinx")
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+
+    rec = PocketsphinxRecognizer(None)
+    for mode in ("tour", "navigation"):
+        rec.set_grammar(mode, compact_grammar_provider(mode, (), ()))
+        fsg = rec._fsgs[mode]
+        missing = [t for m, t in IN_GRAMMAR if m == mode and not fsg.accept(t)]
+        assert missing == [], missing
+        assert not fsg.accept("did you watch the game last night")
+    assert ps is not None
+
+
+def test_navigation_grammar_uses_learned_labels_only(grammars):
+    g = CompactGrammar("navigation", grammars["navigation"], places=("stata lobby",))
+    jsgf = g.to_jsgf()
+    assert "<place> = stata lobby;" in jsgf
+    assert "kitchen" not in jsgf
+    assert "kitchen" in CompactGrammar("navigation", grammars["navigation"]).to_jsgf()
+    assert g.parse("wheelchair take me to the kitchen").intent == "goto"  # parsing is the full one
