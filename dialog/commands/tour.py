@@ -181,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
                 break
             src = session.source
             if guide is None and src is not None and getattr(src, "exhausted", False):
-                session.advance(3.0) if hasattr(session, "advance") else None
+                session.advance(3.0)  # let the dialog answer the last line
                 break
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
