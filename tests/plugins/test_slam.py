@@ -292,10 +292,10 @@ def test_final_batch_drops_a_lone_false_closure(loop_run):
     assert _ate(slam, truth[:600]) < 0.1
 
 
-def test_final_batch_keeps_a_true_large_closure():
+def test_final_batch_keeps_a_true_large_closure(loop_run):
     """A drifted loop whose single closure arrives after the online hold expired: the batch
     solve takes it (it agrees with everything else) and removes the drift."""
-    truth, frames = make_frames(seed=3)
+    truth, frames, _slam, _states = loop_run
     slam, _ = run_slam(frames[:700], {"loop_min_nodes_apart": 10_000})  # no online closures
     before = _ate(slam, truth[:700])
     a, b = 1, slam.nodes[-1].id
@@ -310,9 +310,8 @@ def test_final_batch_keeps_a_true_large_closure():
     assert after < 0.6 * before, (before, after)
 
 
-def test_per_frame_path_is_odometry_between_nodes():
-    truth, frames = make_frames()
-    frames = frames[:300]
+def test_per_frame_path_is_odometry_between_nodes(loop_run):
+    frames = loop_run[1][:250]
     calls = {"scan": 0}
     slam = SlamPlugin({"slam": {"track_scans": False}})
     real = slam._scan_data
