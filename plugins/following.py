@@ -32,7 +32,12 @@ Per control cycle:
    drives along θ_B (still within 90° of the guide) as the thesis says.
 7. *People*: pause while a tracked person (not the guide) stands in the rectangle of the
    chair's width along θ_B reaching ``person_box_length`` (1 m) beyond the chair's front.
-8. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
+8. *Keeping pace* (options, see docs/tracking.md): ``speed_match`` replaces R_GAP·TV_max by
+   min(TV_max, v_guide + speed_gain·(d − standoff)) (v_guide: the guide's speed away from the
+   chair); ``standoff_narrow``: while the guide walks the follow zone starts at that distance,
+   and it is the standoff while an obstacle lies within ``narrow_clearance`` of the line of
+   sight to the guide (door frames, corners), so the chair closes up before doors.
+9. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
    bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT. Each event is
    raised once when its condition begins (and again only after it has cleared).
 """
@@ -293,14 +298,21 @@ class Follower:
 
     def side_gap(self, points: np.ndarray) -> float:
         """Closest lateral gap (m) between the chair's sides and points alongside it (from
-        its back to half a metre ahead of its front)."""
+        its back to half a metre ahead of its front, outside the chair's width: a point
+        straight ahead is not a side gap but R_DO's and the footprint check's business; it
+        used to make the gap 0 and stop the chair for good in front of a door jamb)."""
         fp = self.footprint
         front = fp.center_x + fp.length / 2 + 0.5
         back = fp.center_x - fp.length / 2
-        side = points[(points[:, 0] >= back) & (points[:, 0] <= front)] if len(points) else points
+        if len(points):
+            beside = (points[:, 0] >= back) & (points[:, 0] <= front)
+            beside &= np.abs(points[:, 1]) > fp.width / 2
+            side = points[beside]
+        else:
+            side = points
         if len(side) == 0:
             return math.inf
-        return float(max(0.0, (np.abs(side[:, 1]) - fp.width / 2).min()))
+        return float((np.abs(side[:, 1]) - fp.width / 2).min())
 
     def sight_clearance(self, points: np.ndarray, gx: float, gy: float) -> float:
         """Smallest distance (m) of an obstacle point to the line of sight from the chair's

@@ -47,6 +47,7 @@ STANDALONE: dict[str, str] = {
     "tracking_bag": "tourguide.plugins.tracking.bench:bag_clear_mot",
     "tracking_corridor": "tourguide.plugins.tracking.bench:corridor_follow",
     "tracking_replay": "tourguide.plugins.tracking.simbench:replay_benchmark",
+    "tracking_tours": "tourguide.plugins.tracking.simbench:tour_set_benchmark",
     "navigation": "tourguide.plugins.navigation.bench:nav_bench",
     "grammar": "tourguide.grammars.bench:grammar_bench",
     "asr_sentence_acc": "tourguide.dialog.speech.bench:sentence_accuracy",

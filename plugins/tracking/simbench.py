@@ -251,15 +251,15 @@ class Stretch:
 def record_stretch(
     tour: Any = "care_home",
     seconds: float = 40.0,
-    method: str = "thesis",
+    method: str | None = None,
     config: dict[str, Any] | None = None,
     seed: int | None = None,
     record_frames: bool = False,
 ) -> Stretch:
     """Play the first ``seconds`` of ``tour`` (name, path or TourScript) through a Session
     with only the tracking and following stages (and the dialog); ``method`` selects the
-    tracker. Ends early 2 s after the guide's finishing line. Returns a Stretch that
-    :func:`tour_metrics` accepts."""
+    tracker (None: the configuration's). Ends early 2 s after the guide's finishing line.
+    Returns a Stretch that :func:`tour_metrics` accepts."""
     from ...config import default_config
     from ...dialog.session import Session
     from ...robot.clock import VirtualClock
@@ -270,7 +270,8 @@ def record_stretch(
     if not isinstance(tour, TourScript):
         tour = load_tour(tour)
     cfg = copy.deepcopy(config) if config is not None else default_config()
-    cfg.setdefault("tracking", {})["method"] = method
+    if method is not None:
+        cfg.setdefault("tracking", {})["method"] = method
     plugins = cfg.setdefault("plugins", {})
     plugins["disable"] = sorted(set(plugins.get("disable", [])) | set(TOUR_ONLY_DISABLE))
     seed = tour.seed if seed is None else int(seed)
@@ -346,3 +347,184 @@ def replay_benchmark(quick: bool = False) -> dict[str, float]:
         out[f"replay_scan_ms_p50_{method}"] = r["scan_ms_p50"]
         out[f"replay_scan_ms_p99_{method}"] = r["scan_ms_p99"]
     return out
+
+
+# --------------------------------------------------------------------------- tour sets
+
+#: The thesis baseline on the simulator: the tracker as published (no occlusion handling,
+#: 0.4 m gate, 1 s timeout) and the follower of the second pass (seed 001's TV ratios with
+#: R_GAP, 0.6 m side-gap reference, θ_BIAS 100°, RV_max 1.2, 2 m standoff, trail goal and the
+#: swept footprint check, which are safety and path choices rather than tracking).
+BASELINE: dict[str, dict[str, Any]] = {
+    "tracking": {
+        "method": "thesis",
+        "guide_occlusion": False,
+        "guide_gate_growth": 0.0,
+        "guide_max_gate": 1.2,
+    },
+    "following": {
+        "speed_match": False,
+        "standoff_narrow": 0.0,
+        "standoff": 2.0,
+        "side_gap_ref": 0.6,
+        "bias_deg": 100.0,
+        "max_rot_vel": 1.2,
+    },
+}
+#: configurations compared by :func:`tour_set_benchmark` (overrides over defaults.toml)
+CONFIGS: dict[str, dict[str, dict[str, Any]]] = {
+    "thesis": BASELINE,
+    "best": {},  # defaults.toml as shipped
+    "cv": {"tracking": {"method": "cv"}},
+}
+
+
+def tour_set(quick: bool = False, seeds: int = 20) -> list[tuple[str, Any, float]]:
+    """The stretches of the tour-set benchmark: (name, tour, seconds). Both built-in tours
+    (the first 300 s; 90 s when ``quick``) and ``seeds`` procedural tours with three
+    pedestrians (6 rooms; the first 120 s, 45 s when ``quick``; 2 seeds when ``quick``)."""
+    from ...sim.procedural import procedural_tour
+
+    out: list[tuple[str, Any, float]] = []
+    for name in ("care_home", "office"):
+        out.append((name, name, 90.0 if quick else 300.0))
+    for seed in range(2 if quick else seeds):
+        out.append(
+            (
+                f"proc{seed}",
+                procedural_tour(seed, n_rooms=6, pedestrians=3),
+                45.0 if quick else 120.0,
+            )
+        )
+    return out
+
+
+def config_with(overrides: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """defaults.toml with the given section overrides."""
+    from ...config import default_config
+
+    cfg = default_config()
+    for section, values in overrides.items():
+        cfg.setdefault(section, {}).update(values)
+    return cfg
+
+
+def run_stretch_metrics(tour: Any, seconds: float, overrides: dict[str, dict[str, Any]]) -> dict:
+    """:func:`tour_metrics` of one stretch under a configuration, plus the distance the chair
+    travelled (m), the guide-alone and chair tour times (s) for pooling."""
+    cfg = config_with(overrides)
+    st = record_stretch(tour, seconds, cfg["tracking"]["method"], config=cfg)
+    m = tour_metrics(st)
+    total, alone = guide_alone_time(st)
+    m.update(
+        distance_m=float(st.body.distance_travelled),
+        tour_time_s=total,
+        guide_alone_s=alone,
+        wall_s=st.wall_time,
+    )
+    return m
+
+
+def pool(runs: list[dict[str, float]]) -> dict[str, float]:
+    """Pool per-stretch metrics: collisions and losses summed, losses per km over the total
+    distance, tour time ratio = total chair time / total guide-alone time, follow distance
+    and per-scan times as medians of the stretches, MOTA/MOTP weighted by the number of
+    ground-truth objects."""
+    if not runs:
+        return {}
+    km = sum(r.get("distance_m", 0.0) for r in runs) / 1000.0
+    losses = sum(r.get("guide_losses", 0.0) for r in runs)
+    alone = sum(r.get("guide_alone_s", 0.0) for r in runs)
+    objs = [r.get("mot_objects", 0.0) for r in runs]
+    wsum = sum(objs) or 1.0
+
+    def med(key: str) -> float:
+        vals = [r[key] for r in runs if key in r and math.isfinite(r[key])]
+        return float(np.median(vals)) if vals else float("nan")
+
+    return {
+        "stretches": float(len(runs)),
+        "distance_km": km,
+        "collisions": float(sum(r.get("collisions", 0.0) for r in runs)),
+        "collisions_while_moving": float(sum(r.get("collisions_while_moving", 0.0) for r in runs)),
+        "collision_stops": float(sum(r.get("collision_stops", 0.0) for r in runs)),
+        "guide_losses": float(losses),
+        "guide_losses_per_km": losses / km if km > 0 else float("nan"),
+        "tour_time_ratio": sum(r.get("tour_time_s", 0.0) for r in runs) / alone
+        if alone > 0
+        else float("nan"),
+        "tour_time_ratio_max": max(r.get("tour_time_ratio", float("nan")) for r in runs),
+        "follow_distance_mean_m": med("follow_distance_mean_m"),
+        "scan_ms_p50": med("scan_ms_p50"),
+        "scan_ms_p99": med("scan_ms_p99"),
+        "mota": sum(r.get("mota", 0.0) * w for r, w in zip(runs, objs, strict=True)) / wsum,
+        "motp_m": sum(r.get("motp_m", 0.0) * w for r, w in zip(runs, objs, strict=True)) / wsum,
+        "mota_guide": med("mota_guide"),
+    }
+
+
+def tour_set_benchmark(quick: bool = False) -> dict[str, float]:
+    """STANDALONE ``tracking_tours``: tracking + following only (dialog on; SLAM,
+    segmentation and navigation off) on :func:`tour_set`, for the thesis baseline and the
+    shipped defaults ("best"); pooled with :func:`pool`; keys ``<metric>_<config>``.
+    The full set is long (about 2 × 3000 s of simulated time; about real time on a loaded
+    2-core machine); ``quick`` plays 4 short stretches."""
+    out: dict[str, float] = {}
+    stretches = tour_set(quick)
+    for cname in ("thesis", "best"):
+        runs = [run_stretch_metrics(t, s, CONFIGS[cname]) for _n, t, s in stretches]
+        for k, v in pool(runs).items():
+            out[f"{k}_{cname}"] = v
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tourguide.plugins.tracking.simbench``: play stretches of the tour set for
+    some configurations, one JSON line per (config, stretch) appended to ``--out`` (partial
+    results survive an interrupted run), then the pooled table per configuration."""
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--configs", nargs="+", default=["thesis", "best"], choices=sorted(CONFIGS))
+    ap.add_argument("--only", nargs="*", default=None, help="stretch names (care_home, proc3)")
+    ap.add_argument("--seeds", type=int, default=20, help="procedural seeds")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--seconds", type=float, default=None, help="override every stretch's length")
+    ap.add_argument("--out", default="tracking_tours.jsonl")
+    args = ap.parse_args(argv)
+    stretches = tour_set(args.quick, args.seeds)
+    if args.only:
+        stretches = [s for s in stretches if s[0] in set(args.only)]
+    pooled: dict[str, list[dict]] = {c: [] for c in args.configs}
+    for cname in args.configs:
+        for name, tour, seconds in stretches:
+            secs = args.seconds if args.seconds is not None else seconds
+            m = run_stretch_metrics(tour, secs, CONFIGS[cname])
+            m.update(config=cname, stretch=name, seconds=secs)
+            pooled[cname].append(m)
+            with open(args.out, "a") as f:
+                f.write(json.dumps(m) + "\n")
+            print(
+                json.dumps(
+                    {
+                        k: m[k]
+                        for k in (
+                            "config",
+                            "stretch",
+                            "guide_losses",
+                            "collisions",
+                            "tour_time_ratio",
+                            "follow_distance_mean_m",
+                        )
+                    }
+                ),
+                flush=True,
+            )
+    for cname, runs in pooled.items():
+        print(cname, json.dumps(pool(runs)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -33,6 +33,18 @@ Pipeline per frame (all in the **robot frame**: x forward, y left, origin at the
 8. *Guide removal* (§5.1.10): the beams of the two leg segments closest to the guide (within
    ``removal_radius``) get range ``range_max`` (no return) in the scans handed to SLAM.
 
+9. *Occlusion-aware guide track* (``guide_occlusion``, our extension; off = the thesis): the
+   guide's observed positions (odometry frame) give a least-squares velocity over the last
+   ``guide_velocity_window_s``; while the guide's filter is unseen its particles coast with
+   that velocity (at most ``guide_coast_s``), and the unseen time counts toward the 1 s loss
+   only while some lidar has a clear view of the prediction (:func:`line_of_sight` on the
+   frame's own scans: a return more than ``guide_occlusion_margin`` in front of the predicted
+   position means a wall or door frame hides it); a hidden guide is lost after
+   ``guide_occluded_timeout_s`` anyway. Re-acquisition uses the growing gate
+   (``guide_gate_growth``, ``guide_max_gate``) around the coasted prediction, and an
+   observation beyond the normal gate is taken only when no static structure of the
+   previous scan lies within ``init_structure_radius`` of it.
+
 Methods (``[tracking] method``):
 
 - ``thesis``: the baseline above, exactly as the thesis describes it.
@@ -471,10 +483,11 @@ class PeopleTracker:
     def _coast_guide(self, dt: float, time: float) -> None:
         """guide_occlusion: while the guide's filter is unseen (since the previous frame),
         move its particles with the guide's last velocity (constant-velocity coast, at most
-        ``guide_coast_s`` after the last observation)."""
+        ``guide_coast_s`` after the last observation). The ``cv`` particles coast by
+        themselves."""
         gi = self._guide_index()
-        if gi is None or dt <= 0:
-            return
+        if gi is None or dt <= 0 or self.dim == 4:
+            return  # cv particles carry their own velocity
         t = self.tracks[gi]
         if self.prev_time is None or t.last_seen >= time - dt - 1e-9:
             return  # seen in the previous frame: the filter follows the observations

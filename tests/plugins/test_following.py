@@ -292,3 +292,13 @@ def test_narrow_standoff_closes_up_at_a_door():
     # a guide standing at 1.8 m: the thesis zones (face the guide, no translation)
     standing = step(Follower(params, Footprint()), walking_guide(1.8, 0.0, 0.0, 0.0), door)
     assert standing.command.v == 0.0 and standing.command.reason == "facing guide"
+
+
+def test_side_gap_counts_only_points_beside_the_chair():
+    f = Follower(FollowingParams(), Footprint())
+    fp = Footprint()
+    assert f.side_gap(np.array([[0.3, fp.width / 2 + 0.15]])) == pytest.approx(0.15)
+    # a door jamb straight ahead of the front is not a side gap (it used to read 0 and stop
+    # the chair for good); R_DO and the footprint check deal with it
+    ahead = fp.center_x + fp.length / 2 + 0.3
+    assert f.side_gap(np.array([[ahead, 0.1]])) == math.inf

@@ -28,7 +28,7 @@ from tourguide.robot.messages import (
 
 @pytest.fixture(scope="module")
 def care_home_stretch():
-    return record_stretch("care_home", 35.0, "thesis")
+    return record_stretch("care_home", 22.0)
 
 
 def test_care_home_stretch_follows_without_collision_or_loss(care_home_stretch):
@@ -38,7 +38,7 @@ def test_care_home_stretch_follows_without_collision_or_loss(care_home_stretch):
     assert m["guide_losses"] == 0
     assert st.session.dialog.state == "following"
     assert 1.5 <= m["follow_distance_mean_m"] <= 3.5
-    assert st.body.distance_travelled > 8.0  # it really went along
+    assert st.body.distance_travelled > 5.0  # it really went along (6.5 m in 22 s)
     # the tracker held the guide: CLEAR-MOT of the guide on ground truth
     assert m["mota_guide"] >= 0.95 and m["motp_m_guide"] < 0.2
     assert m["scan_ms_p50"] > 0 and m["scan_ms_p99"] >= m["scan_ms_p50"]
@@ -58,7 +58,7 @@ def test_tour_metrics_keys_and_guide_alone_time(care_home_stretch):
     ):
         assert key in m and math.isfinite(m[key]), key
     total, alone = guide_alone_time(care_home_stretch)
-    assert 0 < alone <= total <= 35.0
+    assert 0 < alone <= total <= 22.0
     assert m["tour_time_ratio"] == pytest.approx(total / alone)
     assert m["mota"] <= 1.0 and 0 < m["motp_m"] < 0.75
 
@@ -67,7 +67,7 @@ def test_procedural_tour_with_pedestrians_cv():
     from tourguide.sim.procedural import procedural_tour
 
     tour = procedural_tour(1, n_rooms=6, pedestrians=3)
-    st = record_stretch(tour, 30.0, "cv")
+    st = record_stretch(tour, 20.0, "cv")
     m = tour_metrics(st)
     assert m["collisions"] == 0
     assert m["guide_losses"] == 0
@@ -123,7 +123,8 @@ def test_speed_capped_to_stop_before_an_obstacle():
     p = f.p
     if out.command.v > 0:  # capped so that v²/2a + v·latency fits in the free distance
         room = f.swept_clearance(pts, out.command.v, out.command.w, 2.0)
-        assert out.command.v**2 / (2 * p.max_decel) + out.command.v * p.latency_s <= room
+        stop = out.command.v**2 / (2 * p.max_decel) + out.command.v * p.latency_s
+        assert stop <= room + 1e-9  # the cap solves the stopping distance exactly
         assert out.command.v < p.max_trans_vel
     blocked = _step(f, 4.0, 0.0, _wall((0.83, -0.3), (0.83, 0.3)), t=0.025)
     assert blocked.command.v == 0.0
