@@ -44,7 +44,7 @@ from ...robot.semantic_map import Region, SemanticMap
 from .. import hookimpl
 from ..following import Follower, FollowingParams
 from ..tracking.tracker import scan_points
-from .controller import DriveParams, drive_toward
+from .controller import DriveParams, _moved, drive_toward, footprint_clearance
 from .costmap import CostMap, CostMapParams
 from .footprint import FootprintParams, OrientedFootprint, plan_footprint, shortcut_footprint
 from .mcl import MCLParams, MonteCarloLocalizer
@@ -68,6 +68,9 @@ class NavigationParams:
     person_exclusion_m: float = 0.5
     lookahead_path_m: float = 5.0
     person_wait_s: float = 6.0
+    give_way_s: float = 12.0
+    give_way_back_m: float = 1.0
+    give_way_hold_s: float = 5.0
     blocked_timeout_s: float = 30.0
     stuck_timeout_s: float = 20.0
     max_replans: int = 12
@@ -150,6 +153,10 @@ class NavigationPlugin:
         self.footprint_path = False
         self._next_obstacle_check = time
         self._pause_since: float | None = None
+        self._person_since: float | None = None
+        self._give_way: tuple[str, float] | None = None  # ("back" | "hold", until time)
+        self._backed = 0
+        self._stuck_replans = 0
         self._blocked_since: float | None = None
         self._progress_time = time
         self._progress_cost = math.inf
@@ -489,6 +496,10 @@ class NavigationPlugin:
             self._plan_from(pose)
             target_map, remaining = self._lookahead(pose)
         target = pose.inverse_transform_points(target_map[None])[0]
+        if self._give_way is not None:
+            out = self._giving_way(points, t)
+            if out is not None:
+                return ControlOutput(out, tuple(events))
         slow_for = min(dist_goal, self._to_vertex + 0.3)
         res = drive_toward(self.follower, self.params.drive, points, target, tracking, slow_for)
         res = self._slow_near_people(res, tracking)
@@ -501,18 +512,26 @@ class NavigationPlugin:
         )
         if res.status == "person":
             self._pause_since = self._pause_since if self._pause_since is not None else t
+            self._person_since = self._person_since if self._person_since is not None else t
             if t - self._pause_since > self.params.person_wait_s:
                 self._mark_people(cur, pose, tracking, t)
                 self._replan(pose, t)
                 self._pause_since = None
+            if t - self._person_since > self.params.give_way_s and self._backed < 3:
+                self._backed += 1
+                self._give_way = ("back", t + self.params.give_way_back_m / 0.15)
         else:
             self._pause_since = None
+            if res.status == "drive":
+                self._person_since = None
         # progress watchdog
         cost = self.field.cost_at((pose.x, pose.y)) if self.field is not None else math.inf
         if cost < self._progress_cost - 0.3:
             self._progress_cost, self._progress_time = cost, t
         elif t - self._progress_time > self.params.stuck_timeout_s:
-            if self._replans >= self.params.max_replans or not self._replan(pose, t):
+            # only the watchdog's own replans count (not those around people or obstacles)
+            self._stuck_replans += 1
+            if self._stuck_replans > self.params.max_replans or not self._replan(pose, t):
                 return self._finish(
                     EventKind.NAVIGATION_FAILED, t, f"I am stuck on the way to the {name}.", events
                 )
@@ -520,6 +539,31 @@ class NavigationPlugin:
         if not res.command.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
         return ControlOutput(res.command, tuple(events))
+
+    def _giving_way(self, points: np.ndarray, t: float) -> VelocityCommand | None:
+        """Someone has stood in the chair's way for ``give_way_s`` (in the runs: a walker
+        who wants through the door the chair waits at, keeping off the chair while the chair
+        waits for them): back off at 0.15 m/s by ``give_way_back_m`` while the rear is
+        clear, hold still ``give_way_hold_s``, then drive on (at most 3 times a request).
+        Returns the command, or None when giving way is over."""
+        assert self._give_way is not None
+        phase, until = self._give_way
+        if phase == "back":
+            near = points[
+                np.hypot(points[:, 0], points[:, 1]) < self.follower.footprint.radius + 0.6
+            ]
+            rear_clear = (
+                len(near) == 0
+                or footprint_clearance(self.follower, _moved(near, -0.15, 0.0, 0.5)) >= 0.1
+            )
+            if t < until and rear_clear:
+                return VelocityCommand(-0.15, 0.0, "give way")
+            self._give_way = phase, until = ("hold", t + self.params.give_way_hold_s)
+        if t < until:
+            return VelocityCommand.stop("giving way")
+        self._give_way = None
+        self._person_since = None
+        return None
 
     def _slow_near_people(self, res, tracking: TrackingResult):
         """Cap the speed at ``people_max_vel`` while a tracked person is within
