@@ -232,6 +232,10 @@ def segment_min_value(image: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nda
     return out
 
 
+#: A doorway's narrowest clearance is below this fraction of both ends' clearance.
+DOOR_RATIO = 0.7
+
+
 def doorway_factor(
     pts: np.ndarray,
     pairs: np.ndarray,
@@ -242,10 +246,10 @@ def doorway_factor(
     """Similarity multiplier per link: ``factor`` for a link that passes a doorway, else 1.
 
     A link passes a doorway when the narrowest point along it has a clearance (cells) below
-    ``door_clearance_cells`` (half a door's width) and below half the clearance of both its
-    ends: a constriction between two open spaces. Links along a wall (low clearance at the
-    ends too) are not doorways. Links short enough to be covered by the free discs of their
-    ends cannot pass a constriction and are not sampled.
+    ``door_clearance_cells`` (half a door's width) and below ``DOOR_RATIO`` of the clearance
+    of both its ends: a constriction between two open spaces. Links along a wall (low
+    clearance at the ends too) are not doorways. Links short enough to be covered by the free
+    discs of their ends cannot pass a constriction and are not sampled.
     """
     out = np.ones(len(pairs))
     if len(pairs) == 0 or factor >= 1.0:
@@ -259,7 +263,7 @@ def doorway_factor(
     if todo.size == 0:
         return out
     narrow = segment_min_value(clearance, pa[todo], pb[todo])
-    door = (narrow < door_clearance_cells) & (narrow < 0.5 * ends[todo])
+    door = (narrow < door_clearance_cells) & (narrow < DOOR_RATIO * ends[todo])
     out[todo[door]] = factor
     return out
 

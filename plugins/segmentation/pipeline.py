@@ -58,6 +58,28 @@ class Place:
     cells: np.ndarray  # K×2 coarse cells (row, col)
 
 
+#: Positions said *inside* a place ("this is the kitchen", "we are facing the ..."). A tag
+#: said "entering" or "approaching" a place was spoken at its door or before it.
+INSIDE_POSITIONS = ("at", "facing", "", None)
+
+
+def _shaping_tags(tags: list[Tag]) -> tuple[list[Tag], list[Tag]]:
+    """Split tags into those that shape the segmentation and the rest (attached only).
+
+    Objects and "near" tags never shape it (seed 001). Of a place's tags, those said inside
+    it (``INSIDE_POSITIONS``) shape it; "entering"/"approaching" tags, spoken at a door or
+    on the way in, shape it only when the place has no tag said inside it (they are then
+    the best we know).
+    """
+    places = [t for t in tags if t.kind == "place" and t.position != "near"]
+    inside = {t.label.strip().lower() for t in places if t.position in INSIDE_POSITIONS}
+    shaping = [
+        t for t in places if t.position in INSIDE_POSITIONS or t.label.strip().lower() not in inside
+    ]
+    chosen = {id(t) for t in shaping}
+    return shaping, [t for t in tags if id(t) not in chosen]
+
+
 def _snap_cells(
     grid: OccupancyGrid, free: np.ndarray, tags: list[Tag], snap_radius_m: float, notes: list[str]
 ) -> np.ndarray:
@@ -237,7 +259,7 @@ def segment(
             raise SegmentationError(
                 f"tag {t.label!r}: kind must be place or object, not {t.kind!r}"
             )
-        (place_tags if t.kind == "place" and t.position != "near" else other_tags).append(t)
+    place_tags, other_tags = _shaping_tags(tags)
     fine_place = _snap_cells(grid, free, place_tags, p.snap_radius_m, notes)
     fine_other = _snap_cells(grid, free, other_tags, p.snap_radius_m, notes)
     coarse_place = fine_place // factor
@@ -602,8 +624,11 @@ def _attach_tags(
                     f"region {rid} holds the places {r.label!r} and {pl.label!r} "
                     f"({method} method); it is named {r.label!r}"
                 )
+    named = {r.label.strip().lower(): r.id for r in smap.regions if r.label}
     for t, cell in zip(other_tags, fine_other, strict=True):
         rid = region_of(cell)
+        if t.kind == "place" and t.label.strip().lower() in named:
+            rid = named[t.label.strip().lower()]  # "entering the lab" said at its door
         if not rid:
             continue
         if t.kind == "object":

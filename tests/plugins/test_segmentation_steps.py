@@ -200,3 +200,24 @@ def test_tour_metric_scores_in_the_slam_frame():
     # without the alignment (identity) the truth lands elsewhere and the score collapses
     bad = score_tour_map(grid, tags, world, np.eye(2), np.zeros(2))
     assert bad.get("seg_rooms_scored", 0) < 2 or bad["seg_iou_mean"] < 0.5
+
+
+def test_an_entering_tag_at_the_door_does_not_pull_the_corridor_into_the_room():
+    from tourguide.plugins.segmentation import segment
+    from tourguide.plugins.segmentation.evaluate import TruthRooms, score
+
+    world = _World()
+    truth = TruthRooms(world.labels, {1: "kitchen", 2: "lounge"})
+    # "we are entering the kitchen", said on the lounge side of the door (x 6.4..7)
+    tags = [
+        Tag("kitchen", pose=Pose2D(3.0, 3.0)),
+        Tag("kitchen", pose=Pose2D(6.8, 2.75), position="entering"),
+        Tag("lounge", pose=Pose2D(10.0, 2.0)),
+    ]
+    smap = segment(world.grid, tags, "semantic")
+    assert score(smap, truth)["iou_mean"] > 0.9
+    (kitchen,) = smap.find("kitchen")
+    assert {t.position for t in kitchen.tags} == {"at", "entering"}
+    # with only an "entering" tag, that tag still names (and shapes) the place
+    only = segment(world.grid, [tags[1], tags[2]], "semantic")
+    assert only.find("kitchen")
