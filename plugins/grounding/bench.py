@@ -3,7 +3,7 @@
 A tour is driven kinematically through a simulator ``World`` at 1 m/s along planned paths
 (``World.plan``), with exact range profiles ray cast at every node (the poses are the true
 ones: this measures grounding and questions, not SLAM). The guide tags some rooms on entry
-("we are in the kitchen", an egocentric language observation), tags the hallway at the
+("we are in the kitchen", an egocentric language observation, once two nodes are inside), tags the hallway at the
 start, and describes other rooms from afar before (or after) the chair passes them; those
 rooms are never tagged, so their labels can only come from the descriptions and the answers.
 The question plug-in is asked once per second of tour time; ``truth_answer`` answers from
@@ -32,7 +32,7 @@ from ...robot.messages import Pose2D, SpatialDescription
 from .grounding import entropy
 from .plugin import GroundingPlugin
 from .procedural import procedural_world
-from .scene import cast_profile
+from .scene import cast_profile, world_passage_width
 
 __all__ = [
     "TourPlan",
@@ -259,6 +259,9 @@ def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -
         pose = Pose2D(float(xy[0]), float(xy[1]), math.atan2(nxt[1] - xy[1], nxt[0] - xy[0]))
         t += 0.25
         added = False
+        if world.clearance_at(pose.x, pose.y) < 1.0:  # near a wall: maybe a doorway
+            width = world_passage_width(world, pose.x, pose.y, pose.theta)
+            grounding.observe_width(width, pose.x, pose.y)
         g = grounding.graph
         if (
             g is None
@@ -270,7 +273,9 @@ def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -
         if added and room is not None and grounding.graph is not None:
             label = room.name if room.type != "corridor" else "hallway"
             if (label in plan.tagged or label == "hallway") and label not in tagged_done:
-                inside = np.mean([world.room_at(*grounding.graph._xy[-1]) is room])
+                # the guide names the room once the chair is in it: two nodes inside
+                last = grounding.graph._xy[-2:]
+                inside = len(last) == 2 and all(world.room_at(*xy) is room for xy in last)
                 if inside:
                     tagged_done.add(label)
                     grounding.add_tag(label)

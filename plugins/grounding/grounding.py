@@ -37,6 +37,8 @@ __all__ = [
     "compatibility",
     "figure_likelihood",
     "ground",
+    "ground_evidence",
+    "mapped_probability",
     "entropy",
 ]
 
@@ -269,6 +271,32 @@ def ground(
     answer likelihoods (``answers``: (answer, p(z | a, R_i) per region)) multiplied in.
     ``label_prior``, ``others``, ``exclusion``: see ``compatibility``.
     None while the description cannot be grounded (no landmark or no candidate)."""
+    lik = ground_evidence(
+        regions, figure, relation, landmark, pose, params, answers, label_prior, others, exclusion
+    )
+    if lik is None:
+        return None
+    s = float(lik.sum())
+    if s <= 1e-12:
+        return None
+    return lik / s
+
+
+def ground_evidence(
+    regions: RegionSet,
+    figure: str,
+    relation: str,
+    landmark: str,
+    pose: Pose2D,
+    params: RelationParams,
+    answers: list[tuple[Answer, np.ndarray]] | None = None,
+    label_prior: float = 0.1,
+    others: list[np.ndarray] | None = None,
+    exclusion: float = 0.0,
+) -> np.ndarray | None:
+    """``ground`` before Eq. 3's normalization: per region the unnormalized likelihood
+    (Eq. 2 × compatibility × the answers' Eq. 9 factors), None while pending. Its sum is
+    the evidence that the figure is among the mapped regions (``mapped_probability``)."""
     lik, ok = figure_likelihood(
         regions, figure, relation, landmark, pose, params, label_prior, others, exclusion
     )
@@ -276,10 +304,22 @@ def ground(
         return None
     for _ans, like in answers or []:
         lik = lik * like
-    s = float(lik.sum())
-    if s <= 1e-12:
-        return None
-    return lik / s
+    return lik
+
+
+def mapped_probability(
+    evidence: float, unmapped_evidence: float, n_answers: int = 0, answer_factor: float = 0.475
+) -> float:
+    """p(the figure is one of the mapped regions) against a *not yet mapped* hypothesis
+    whose unnormalized likelihood is ``unmapped_evidence`` (as for one region that fits the
+    description and is compatible with being the figure, it would be ≈ 1) times an
+    uninformative answer likelihood ``answer_factor`` ((1 − ι)/2 for yes/no) per answer:
+    evidence / (evidence + u · answer_factor^n). Before
+    the described room is visited only tagged rooms and hallways (compatibility ≈ 0.1)
+    carry the evidence, and most of the mass is on "not yet mapped"."""
+    u = float(unmapped_evidence) * float(answer_factor) ** int(n_answers)
+    total = float(evidence) + u
+    return float(evidence) / total if total > 0 else 0.0
 
 
 def entropy(p: np.ndarray) -> float:

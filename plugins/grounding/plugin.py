@@ -24,9 +24,17 @@ import numpy as np
 
 from ...robot.messages import Event, EventKind, LaserScan, Pose2D, SpatialDescription
 from ..manager import hookimpl
-from .grounding import Answer, AnswerModel, RegionSet, entropy, ground, relation_to_landmark
+from .grounding import (
+    Answer,
+    AnswerModel,
+    RegionSet,
+    entropy,
+    ground_evidence,
+    mapped_probability,
+    relation_to_landmark,
+)
 from .relations import RelationParams
-from .scene import PROFILE_BINS, profile_from_points
+from .scene import PROFILE_BINS, passage_width, profile_from_points
 from .semantic_graph import GraphParams, Particle, SemanticGraph
 
 __all__ = ["Description", "GroundingPlugin", "make_plugin", "grounding_for", "profile_from_scans"]
@@ -35,6 +43,9 @@ __all__ = ["Description", "GroundingPlugin", "make_plugin", "grounding_for", "pr
 #: because bodies need not be hashable (SimBody is a dataclass); ``grounding_for`` checks the
 #: plug-in still holds that very body, so a recycled id cannot match.
 _BY_BODY: dict[int, weakref.ref] = {}
+
+#: A node is behind a doorway once it is this far (m) from the doorway's narrowest point.
+DOOR_CLEAR = 0.5
 
 
 def grounding_for(body: Any) -> GroundingPlugin | None:
@@ -96,8 +107,14 @@ class GroundingPlugin:
         self.descriptions: dict[int, Description] = {}
         self._next_id = 1
         self._cache: dict[int, tuple[Particle, tuple, RegionSet, dict[int, np.ndarray | None]]] = {}
+        self._evidence: dict[int, dict[int, float]] = {}
+        self.unmapped_evidence = float(section.get("unmapped_evidence", 0.5))
         self.pending_tags: list[tuple[str, float | None, float | None]] = []
         self.timings: list[float] = []
+        #: the narrowest free width across the chair's travel since the last node (m), and
+        #: where the last doorway not yet behind a node was (map frame, m)
+        self.min_width = math.inf
+        self._door_at: tuple[float, float] | None = None
 
     # ------------------------------------------------------------------ set-up
     def _ensure_graph(self) -> SemanticGraph:
@@ -123,9 +140,14 @@ class GroundingPlugin:
     # ------------------------------------------------------------------ observations
     def observe(self, time: float, pose: Pose2D, scans: tuple[LaserScan, ...]) -> bool:
         """One pose (map frame) and its scans; adds a node every ``node_spacing`` m.
+        Every call also measures the free width across the chair's travel from the scans
+        (``observe_width``), so doorways passed between nodes are seen.
         Returns True when a node was added."""
         if not self.enabled:
             return False
+        pts = [s.points_robot() for s in scans]
+        if pts:
+            self.observe_width(passage_width(np.vstack(pts)), pose.x, pose.y)
         graph = self._ensure_graph()
         last = graph._last_xy
         if (
@@ -135,14 +157,30 @@ class GroundingPlugin:
             return False
         return self.observe_profile(time, pose, profile_from_scans(pose, scans, self.max_range))
 
+    def observe_width(self, width: float, x: float, y: float) -> None:
+        """The free width (m) across the chair's travel at map point (x, y) (m;
+        ``scene.passage_width``). Below ``door_width`` it is a doorway: the first node at
+        least ``DOOR_CLEAR`` m (0.5) beyond the narrowest point is marked as behind it (a node
+        standing in the door frame would otherwise be cut off with the room it leaves)."""
+        if width < self.min_width:
+            self.min_width = float(width)
+            if width < self.graph_params.door_width:
+                self._door_at = (float(x), float(y))
+
     def observe_profile(self, time: float, pose: Pose2D, profile: np.ndarray) -> bool:
         """Like ``observe`` with the node's range profile already computed."""
         import time as _t
 
         graph = self._ensure_graph()
         t0 = _t.perf_counter()
-        node = graph.maybe_add_node(time, pose, profile)
+        door = self._door_at is not None and (
+            math.hypot(pose.x - self._door_at[0], pose.y - self._door_at[1]) >= DOOR_CLEAR
+        )
+        node = graph.maybe_add_node(time, pose, profile, door=door)
         if node is not None:
+            self.min_width = math.inf
+            if door:
+                self._door_at = None
             while self.pending_tags:
                 self.add_tag(*self.pending_tags.pop(0))
             self.timings.append(_t.perf_counter() - t0)
@@ -216,17 +254,20 @@ class GroundingPlugin:
                         d.sdc.figure, 0.0
                     ) + float(m)
         first = dict(out)
+        evidence: dict[int, float] = {}
         for d in self.descriptions.values():
             others = [
                 q
                 for e in self.descriptions.values()
                 if e.sdc.figure != d.sdc.figure and (q := first.get(e.id)) is not None
             ]
-            out[d.id] = self._ground(regions, d, others)
+            out[d.id] = self._ground(regions, d, others, evidence)
         self._cache[id(p)] = (p, key, regions, out)
+        self._evidence[id(p)] = evidence
         if len(self._cache) > 4 * len(graph.particles):
             live = {id(q) for q in graph.particles}
             self._cache = {k: v for k, v in self._cache.items() if k in live}
+            self._evidence = {k: v for k, v in self._evidence.items() if k in live}
         return regions, out
 
     def answer_likelihoods(
@@ -244,10 +285,14 @@ class GroundingPlugin:
         return out
 
     def _ground(
-        self, regions: RegionSet, d: Description, others: list[np.ndarray] | None = None
+        self,
+        regions: RegionSet,
+        d: Description,
+        others: list[np.ndarray] | None = None,
+        evidence: dict[int, float] | None = None,
     ) -> np.ndarray | None:
         s = d.sdc
-        return ground(
+        lik = ground_evidence(
             regions,
             s.figure,
             s.relation,
@@ -258,6 +303,24 @@ class GroundingPlugin:
             self.label_prior,
             others,
             self.exclusion,
+        )
+        if lik is None or float(lik.sum()) <= 1e-12:
+            return None
+        if evidence is not None:
+            evidence[d.id] = float(lik.sum())
+        return lik / float(lik.sum())
+
+    def mapped(self, p: Particle, description_id: int) -> float:
+        """p(the description's figure is one of particle ``p``'s regions) against the
+        *not yet mapped* hypothesis (``grounding.mapped_probability``, ``unmapped_evidence``);
+        0 while the description is pending."""
+        self.particle_groundings(p)
+        ev = self._evidence.get(id(p), {}).get(description_id)
+        if ev is None:
+            return 0.0
+        n = len(self.descriptions[description_id].answers)
+        return mapped_probability(
+            ev, self.unmapped_evidence, n, 0.5 * (1 - self.answer_model.invalid_rate)
         )
 
     def distribution(self, description_id: int) -> dict[int, float] | None:

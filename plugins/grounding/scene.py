@@ -28,6 +28,8 @@ __all__ = [
     "coarse_type",
     "profile_from_points",
     "cast_profile",
+    "passage_width",
+    "world_passage_width",
     "laser_features",
     "SceneClassifier",
     "sample_training_data",
@@ -91,6 +93,42 @@ def cast_profile(world, x: float, y: float, max_range: float = MAX_RANGE) -> np.
         active &= ~hit & (t < max_range)
         t = np.where(active, t + np.maximum(d - 0.5 * res, 0.5 * res), t)
     return np.minimum(t, max_range)
+
+
+def passage_width(points: np.ndarray, slab: float = 0.3, max_width: float = 8.0) -> float:
+    """The free width (m) across the chair's direction of travel: the nearest obstacle
+    point to the left plus the nearest to the right, among ``points`` (N×2, m, in the
+    chair's frame: x forward, y left) within ``slab`` m ahead or behind the chair's axle.
+    ``max_width`` when a side has no point. In a doorway it is the door's width (1-1.6 m);
+    along a hallway the hallway's width (2.3-3.2 m); in a room several metres."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    band = pts[np.abs(pts[:, 0]) <= slab]
+    left = band[band[:, 1] > 0, 1]
+    right = -band[band[:, 1] < 0, 1]
+    if len(left) == 0 or len(right) == 0:
+        return float(max_width)
+    return float(min(max_width, left.min() + right.min()))
+
+
+def world_passage_width(world, x: float, y: float, theta: float, radius: float = 3.0) -> float:
+    """``passage_width`` at pose (x, y, theta) (map frame) of a simulator ``World`` from the
+    blocked cells of its grid within ``radius`` m (the nearest obstacle beside the chair is
+    in line of sight, so no ray casting is needed)."""
+    g = world.grid
+    _dist, blocked = _world_arrays(world)
+    h, w = blocked.shape
+    res = g.resolution
+    c0 = int((x - radius - g.origin.x) / res)
+    r0 = int((y - radius - g.origin.y) / res)
+    n = int(2 * radius / res) + 1
+    c0, r0 = max(c0, 0), max(r0, 0)
+    sub = blocked[r0 : min(h, r0 + n), c0 : min(w, c0 + n)]
+    rows, cols = np.nonzero(sub)
+    px = g.origin.x + (cols + c0 + 0.5) * res - x
+    py = g.origin.y + (rows + r0 + 0.5) * res - y
+    c, s = math.cos(theta), math.sin(theta)
+    local = np.column_stack([c * px + s * py, -s * px + c * py])
+    return passage_width(local, max_width=2 * radius)
 
 
 _ARRAYS: dict[int, tuple[np.ndarray, np.ndarray]] = {}

@@ -22,10 +22,22 @@ hallway after a room re-joins the hallway region. Splits and merges are drawn fr
 session's generator, so particles are different topology samples (Algorithm 1, 1a-1c).
 Region edges join regions split apart or visited one after the other.
 
+Doorways. When the chair passed a doorway since the previous node (the free width across
+its travel, ``scene.passage_width``, fell below ``door_width``), each particle closes its
+open region there with probability ``door_split`` and opens a new one: rooms joined by an
+inner door, or facing each other across the hallway, see each other too well for the
+co-visibility cut alone. Coming back out through the door, the young region re-joins the
+hallway by the merge rule above, but never the region behind the doorway it was opened by
+(the kitchen seen from the lounge through their shared door).
+
 Weights (Algorithm 1, 4; 2). A particle's log-likelihood is the semantic evidence for its
 segmentation: per region, the Dirichlet-multinomial marginal likelihood of its nodes'
-classified types (coherent regions score high), and a penalty ``log(conflict_penalty)``
-for each extra distinct label tagged inside one region. Weights are multiplied by the change
+classified types (coherent regions score high), a penalty ``log(conflict_penalty)``
+for each extra distinct label tagged inside one region, and ``door_evidence`` (nats: the
+log-likelihood ratio of seeing a doorway at a region boundary rather than inside a region)
+for each doorway passed that separates two regions. Without that term the marginal's Occam
+factor (about 2 log n per region) made every particle that had split two rooms of the same
+type lose to one that had not, and resampling kept only the merged ones. Weights are multiplied by the change
 of that likelihood, normalized, and resampled (systematic) when the effective sample size
 falls below half the particles.
 
@@ -68,6 +80,9 @@ class GraphParams:
     merge_max_open: int = 12
     visibility_scale: float = 25.0
     conflict_penalty: float = 0.05
+    door_width: float = 2.0
+    door_split: float = 0.9
+    door_evidence: float = 4.0
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> GraphParams:
@@ -91,12 +106,14 @@ class Node:
     profile: np.ndarray
     types: np.ndarray
     tags: list[str] = field(default_factory=list)
+    door: bool = False
 
 
 @dataclass
 class Particle:
     """One semantic-graph sample: node → region, region → nodes, the open region, edges,
-    its log-likelihood and weight, and ``version`` (bumped when its regions change)."""
+    its log-likelihood and weight, ``version`` (bumped when its regions change) and
+    ``door_from``: the region behind the doorway that opened the open region (-1: none)."""
 
     region_of: list[int] = field(default_factory=list)
     regions: dict[int, list[int]] = field(default_factory=dict)
@@ -106,6 +123,7 @@ class Particle:
     log_lik: float = 0.0
     weight: float = 1.0
     version: int = 0
+    door_from: int = -1
 
 
 class SemanticGraph:
@@ -126,34 +144,44 @@ class SemanticGraph:
         for p in self.particles:
             p.weight = 1.0 / len(self.particles)
         self._last_xy: tuple[float, float] | None = None
+        self._door_ids: list[int] = []
         self.pending_tags: list[tuple[float, str]] = []
 
     # ------------------------------------------------------------------ nodes
-    def maybe_add_node(self, time: float, pose: Pose2D, profile: np.ndarray) -> Node | None:
+    def maybe_add_node(
+        self, time: float, pose: Pose2D, profile: np.ndarray, door: bool = False
+    ) -> Node | None:
         """Add a node when the chair moved ``node_spacing`` m since the last one (or for the
-        first pose); returns it, or None."""
+        first pose); returns it, or None. ``door``: the chair went through a doorway since
+        the previous node (see ``add_node``)."""
         if self._last_xy is not None:
             if (
                 math.hypot(pose.x - self._last_xy[0], pose.y - self._last_xy[1])
                 < self.params.node_spacing
             ):
                 return None
-        return self.add_node(time, pose, profile)
+        return self.add_node(time, pose, profile, door)
 
-    def add_node(self, time: float, pose: Pose2D, profile: np.ndarray) -> Node:
+    def add_node(self, time: float, pose: Pose2D, profile: np.ndarray, door: bool = False) -> Node:
         """Add a node now and update every particle (Algorithm 1, step 1).
+
+        ``door``: the chair passed a doorway (a free width across its travel below
+        ``door_width``, ``scene.passage_width``) since the previous node; each particle then
+        closes its open region there with probability ``door_split`` and opens a new one.
 
         The small eigenproblems run with one BLAS thread: with a multi-threaded BLAS on a
         busy machine a 30×30 ``eigh`` takes 20 ms instead of 0.3 ms."""
         with threadpool_limits(1, "blas"):
-            return self._add_node(time, pose, profile)
+            return self._add_node(time, pose, profile, door)
 
-    def _add_node(self, time: float, pose: Pose2D, profile: np.ndarray) -> Node:
+    def _add_node(self, time: float, pose: Pose2D, profile: np.ndarray, door: bool) -> Node:
         prof = np.asarray(profile, dtype=float).reshape(PROFILE_BINS)
         types = np.asarray(self.classify(prof[None]), dtype=float).reshape(len(TYPE_NAMES))
-        node = Node(len(self.nodes), float(time), pose, prof, types)
+        node = Node(len(self.nodes), float(time), pose, prof, types, door=bool(door))
         # tags said before the first node (or between nodes) attach to this node
         self.nodes.append(node)
+        if node.door and node.id > 0:
+            self._door_ids.append(node.id)
         self._xy = np.vstack([self._xy, [pose.x, pose.y]])
         self._profiles = np.vstack([self._profiles, prof[None]])
         self._last_xy = (pose.x, pose.y)
@@ -213,13 +241,25 @@ class SemanticGraph:
     # ------------------------------------------------------------------ particles
     def _propagate(self, p: Particle, nid: int) -> None:
         prm = self.params
+        changed = False
         if p.open_region < 0:
             p.open_region = p.next_id
             p.next_id += 1
             p.regions[p.open_region] = []
+        elif (
+            self.nodes[nid].door and p.regions[p.open_region] and self.rng.random() < prm.door_split
+        ):
+            # a doorway: the open region is closed behind it, a new one opens here
+            old = p.open_region
+            p.open_region = p.next_id
+            p.next_id += 1
+            p.regions[p.open_region] = []
+            p.edges.add((old, p.open_region))
+            p.door_from = old
+            changed = True
         p.regions[p.open_region].append(nid)
         p.region_of.append(p.open_region)
-        changed = self._maybe_merge(p)
+        changed |= self._maybe_merge(p)
         members = p.regions[p.open_region]
         if len(members) >= 2 * prm.min_region_nodes:
             changed |= self._maybe_split(p, members)
@@ -284,8 +324,8 @@ class SemanticGraph:
             return False
         best, best_score = None, 0.0
         for rid, nodes in p.regions.items():
-            if rid == p.open_region or not nodes:
-                continue
+            if rid == p.open_region or rid == p.door_from or not nodes:
+                continue  # never back through the doorway just passed
             ids = np.array(nodes)
             d = np.hypot(
                 self._xy[ids][:, None, 0] - self._xy[recent][None, :, 0],
@@ -311,6 +351,7 @@ class SemanticGraph:
         p.edges = {(a if a != old else best, b if b != old else best) for a, b in p.edges}
         p.edges = {(min(a, b), max(a, b)) for a, b in p.edges if a != b}
         p.open_region = best
+        p.door_from = -1
         return True
 
     def _log_likelihood(self, p: Particle) -> float:
@@ -326,7 +367,10 @@ class SemanticGraph:
             labels = {t for n in nodes for t in self.nodes[n].tags}
             if len(labels) > 1:
                 ll += (len(labels) - 1) * math.log(self.params.conflict_penalty)
-        return ll
+        # doorways passed that are region boundaries in this sample
+        ro = p.region_of
+        n_door = sum(1 for n in self._door_ids if ro[n] != ro[n - 1])
+        return ll + self.params.door_evidence * n_door
 
     def _reweight(self) -> None:
         lls = np.array([self._log_likelihood(p) for p in self.particles])

@@ -25,6 +25,7 @@ from .qmdp import (
     expected_value,
     question_cost,
     situated_relations,
+    with_unmapped,
 )
 
 __all__ = ["QuestionsPlugin", "make_plugin", "question_text"]
@@ -92,9 +93,10 @@ class QuestionsPlugin:
                             if lab != d.sdc.figure and tl(lab)[k] >= prm.landmark_confidence:
                                 labels.add(lab)
                 cands += [Candidate(d.id, "near", lab) for lab in sorted(labels)]
+            mapped = [g.mapped(p, d.id) for p in particles]
             for c in cands:
                 q = 0.0
-                for w, (regions, dists) in zip(weights, per_particle, strict=True):
+                for w, (regions, dists), pm in zip(weights, per_particle, mapped, strict=True):
                     p = dists.get(d.id)
                     value = 0.0
                     if p is not None and entropy(p) > 1e-6:
@@ -102,8 +104,9 @@ class QuestionsPlugin:
                             regions, c.relation, c.landmark, pose, g.relation_params,
                             g.answer_model, prm.question_range,
                         )  # fmt: skip
-                        if m is not None and float(p[m[1]].sum()) >= prm.min_mass:
-                            value = expected_value(p, m[0], prm.info_weight)
+                        if m is not None and pm * float(p[m[1]].sum()) >= prm.min_mass:
+                            pa, lik = with_unmapped(p, m[0], pm, g.answer_model)
+                            value = expected_value(pa, lik, prm.info_weight)
                             seen[c] = seen.get(c, 0.0) + w
                     q += w * (value - cost)  # Eqs. 4 and 7
                 totals[c] = q

@@ -19,6 +19,11 @@ For one particle (a semantic-graph sample) with grounding p(R_i) of the descript
 - Eq. 7, QMDP: Q̄(a) = Σ_particles w Q(a); A_F has Q̄ = −``follow_cost`` (no modelled
   information gain from exploring). The best action wins; a question only when it beats A_F.
 
+The *not yet mapped* hypothesis (``with_unmapped``): with probability 1 − m the figure is
+not among the particle's regions (m from ``grounding.mapped_probability``); it is appended
+to p with an uninformative answer likelihood before Eqs. 8-11, and the in-range mass that
+``min_mass`` bounds is m · p(in range).
+
 Regions farther than ``question_range`` (20 m, §V.A.2) from the question's reference (the
 chair, or the landmark region) are outside the question's meaningful range: their answer
 likelihood is uninformative (the same for yes and no), and a question whose candidate
@@ -45,7 +50,14 @@ import numpy as np
 from ..grounding.grounding import AnswerModel, RegionSet, entropy, relation_to_landmark
 from ..grounding.relations import SITUATED_RELATIONS, RelationParams
 
-__all__ = ["QuestionParams", "Candidate", "expected_value", "question_cost", "ANSWERS"]
+__all__ = [
+    "QuestionParams",
+    "Candidate",
+    "expected_value",
+    "with_unmapped",
+    "question_cost",
+    "ANSWERS",
+]
 
 ANSWERS = ("yes", "no", "invalid")
 
@@ -120,6 +132,20 @@ def answer_likelihood_matrix(
     r = np.where(in_range, r, 0.5)
     lik = np.vstack([model.likelihood(z, r) for z in ANSWERS])
     return lik, in_range
+
+
+def with_unmapped(
+    p: np.ndarray, lik: np.ndarray, mapped: float, model: AnswerModel
+) -> tuple[np.ndarray, np.ndarray]:
+    """The grounding with the *not yet mapped* hypothesis appended (seed 000 keeps unvisited
+    places in the graph): p' = (mapped · p, 1 − mapped), and its answer likelihood column,
+    uninformative ((1 − ι)/2 for yes and no, ι for invalid): an answer says nothing about
+    where in the unmapped part the place is. A question about a place most likely not
+    mapped yet gains little, so the chair asks once the candidates are there."""
+    pa = np.append(mapped * np.asarray(p, dtype=float), 1.0 - mapped)
+    inv = model.invalid_rate
+    col = np.array([0.5 * (1 - inv), 0.5 * (1 - inv), inv])[: lik.shape[0]]
+    return pa, np.column_stack([lik, col])
 
 
 def expected_value(p: np.ndarray, lik: np.ndarray, info_weight: float) -> float:
