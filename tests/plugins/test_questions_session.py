@@ -1,8 +1,7 @@
 """The simulated guide's answers to the chair's questions (issue 9, finding f).
 
-An end-to-end Session test (description, question, answer through the dialog) is not here
-yet: a short simulated tour leaves the semantic graph with one region, so nothing is
-uncertain enough to ask (see docs/grounding.md)."""
+The end-to-end Session test (description, question, answer through the dialog) is
+tests/plugins/test_grounding_session.py."""
 
 from __future__ import annotations
 
