@@ -171,7 +171,7 @@ class Session:
         if self.source is not None and hasattr(self.source, "pause"):
             self.source.pause(self.speaking_until)  # half-duplex: do not hear ourselves
         self.transcript.append(TranscriptLine(self.now, "robot", text))
-        self.hook.tourguide_robot_said(text=text, time=self.now)
+        self.hook.tourguide_robot_said(text=text, time=start, end_time=end)
 
     def hear(self, item: str | Utterance) -> None:
         """Queue a typed line or an utterance; it is handled in the next step."""

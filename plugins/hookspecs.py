@@ -250,8 +250,10 @@ def tourguide_utterance_heard(utterance: Utterance) -> None:
 
 
 @hookspec
-def tourguide_robot_said(text: str, time: float) -> None:
-    """The chair said ``text`` at ``time``. Broadcast."""
+def tourguide_robot_said(text: str, time: float, end_time: float) -> None:
+    """The chair says ``text`` from ``time`` to ``end_time`` (s, loop clock; the speaker's
+    estimate of when the speech ends). A listener that answers (the simulated guide) should
+    reply after ``end_time``: until then the chair does not listen (half duplex). Broadcast."""
 
 
 @hookspec

@@ -609,5 +609,6 @@ class GuidePlugin:
         self.guide = guide
 
     @hookimpl
-    def tourguide_robot_said(self, text: str, time: float) -> None:
-        self.guide.hear(text, time)
+    def tourguide_robot_said(self, text: str, time: float, end_time: float) -> None:
+        # a person answers once the chair has finished speaking (it does not listen before)
+        self.guide.hear(text, end_time)

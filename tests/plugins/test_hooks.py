@@ -334,7 +334,8 @@ def test_observer_hooks_see_utterances_speech_and_events(tmp_path):
             seen.append(("heard", utterance.intent))
 
         @hookimpl
-        def tourguide_robot_said(self, text, time):
+        def tourguide_robot_said(self, text, time, end_time):
+            assert end_time > time
             seen.append(("said", text))
 
         @hookimpl

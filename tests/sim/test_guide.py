@@ -87,13 +87,13 @@ def test_guide_hears_the_chair_and_answers_truthfully(two_rooms):
     for _ in range(40 * 2):
         body.read()
     assert guide.phase == "announce"
-    plugin.tourguide_robot_said("I see you.", body.time)
+    plugin.tourguide_robot_said("I see you.", body.time, body.time + 0.8)
     for _ in range(40 * 8):
         body.read()
         body.pose = Pose2D(guide.x - 2.0, guide.y, 0.0)
     assert any(s.intended == "we are now in the kitchen" for s in guide.said)
-    plugin.tourguide_robot_said("Did you say we are in the kitchen?", body.time)
-    plugin.tourguide_robot_said("Did you say we are in the lounge?", body.time)
+    plugin.tourguide_robot_said("Did you say we are in the kitchen?", body.time, body.time + 2.0)
+    plugin.tourguide_robot_said("Did you say we are in the lounge?", body.time, body.time + 2.0)
     for _ in range(40 * 5):
         body.read()
     answers = [s.intended for s in guide.said if s.kind == "answer"]
