@@ -531,11 +531,15 @@ class NavigationPlugin:
         elif t - self._progress_time > self.params.stuck_timeout_s:
             # only the watchdog's own replans count (not those around people or obstacles)
             self._stuck_replans += 1
-            if self._stuck_replans > self.params.max_replans or not self._replan(pose, t):
+            if self._stuck_replans > self.params.max_replans:
                 return self._finish(
                     EventKind.NAVIGATION_FAILED, t, f"I am stuck on the way to the {name}.", events
                 )
             self._progress_time = t
+            if not self._replan(pose, t):
+                # no way now (people or new obstacles marked): wait like any blocked way
+                self._next_retry = t + self.params.obstacle_check_s
+                return self._blocked(t, name, events)
         if not res.command.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
         return ControlOutput(res.command, tuple(events))
@@ -563,6 +567,7 @@ class NavigationPlugin:
             return VelocityCommand.stop("giving way")
         self._give_way = None
         self._person_since = None
+        self._progress_time = t  # the wait was deliberate: do not count it as stuck
         return None
 
     def _slow_near_people(self, res, tracking: TrackingResult):
