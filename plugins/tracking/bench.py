@@ -35,18 +35,27 @@ __all__ = ["bag_clear_mot", "corridor_follow", "CorridorWorld", "cast_scan"]
 
 
 def bag_clear_mot(quick: bool = False) -> dict[str, float]:
-    """MOTA/MOTP on the annotated bag for ``thesis`` and ``cv``; {} when the data is absent.
+    """MOTA/MOTP on the annotated bag for ``thesis``, ``cv`` and ``best`` (defaults.toml);
+    {} when the data is absent.
     ``quick`` scores the first 1500 scans only."""
     bag = default_bag_path()
     if bag is None:
         return {}
+    from ...config import default_config
+
     out: dict[str, float] = {}
-    for method in ("thesis", "cv"):
+    methods = {
+        "thesis": TrackingParams(method="thesis"),
+        "cv": TrackingParams(method="cv"),
+        # the shipped defaults (thesis filter + occlusion-aware guide track)
+        "best": TrackingParams.from_config(default_config()),
+    }
+    for method, params in methods.items():
         for mode in ("guide", "all"):
             run = track_log(
                 bag,
                 "/scan_base2",
-                TrackingParams(method=method),
+                params,
                 mode,
                 0,
                 1500 if quick else None,
@@ -59,8 +68,8 @@ def bag_clear_mot(quick: bool = False) -> dict[str, float]:
             if mode == "guide":
                 ms = np.asarray(run.scan_ms)
                 out[f"scan_ms_p50_{method}"] = float(np.median(ms))
-    out["mota"] = out["mota_cv"] if out["mota_cv"] > out["mota_thesis"] else out["mota_thesis"]
-    out["motp_m"] = min(out["motp_m_cv"], out["motp_m_thesis"])
+    out["mota"] = max(out[f"mota_{m}"] for m in methods)
+    out["motp_m"] = min(out[f"motp_m_{m}"] for m in methods)
     return out
 
 

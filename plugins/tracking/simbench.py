@@ -338,14 +338,16 @@ def replay_timing(stretch: Stretch, repeats: int = 5) -> dict[str, float]:
 
 def replay_benchmark(quick: bool = False) -> dict[str, float]:
     """STANDALONE ``tracking_replay``: the per-scan cost of tracking + following on a
-    recorded 60 s stretch of the care-home tour (30 s when ``quick``), both methods, median
-    over 5 replays (3 when ``quick``)."""
+    recorded 60 s stretch of the care-home tour (30 s when ``quick``), for the thesis
+    baseline (:data:`BASELINE`), the shipped defaults (``best``) and the ``cv`` method,
+    median over 5 replays (3 when ``quick``)."""
     out: dict[str, float] = {}
-    for method in ("thesis", "cv"):
-        st = record_stretch("care_home", 30.0 if quick else 60.0, method, record_frames=True)
+    for cname in ("thesis", "best", "cv"):
+        cfg = config_with(CONFIGS[cname])
+        st = record_stretch("care_home", 30.0 if quick else 60.0, config=cfg, record_frames=True)
         r = replay_timing(st, 3 if quick else 5)
-        out[f"replay_scan_ms_p50_{method}"] = r["scan_ms_p50"]
-        out[f"replay_scan_ms_p99_{method}"] = r["scan_ms_p99"]
+        out[f"replay_scan_ms_p50_{cname}"] = r["scan_ms_p50"]
+        out[f"replay_scan_ms_p99_{cname}"] = r["scan_ms_p99"]
     return out
 
 
