@@ -361,8 +361,11 @@ def _load_floor(d: Path, name: str) -> SemanticMap:
 
 def load_bundle(path: str | Path) -> list[SemanticMap]:
     """Read a map bundle folder written by ``save_bundle`` (one SemanticMap per floor, in the
-    order of ``bundle.json``). Raises BundleFormatError naming the file and field."""
+    order of ``bundle.json``); ``path`` is the folder or its ``bundle.json`` (what
+    ``save_bundle`` returns). Raises BundleFormatError naming the file and field."""
     root = Path(path)
+    if root.name == "bundle.json" and root.is_file():
+        root = root.parent
     ipath = root / "bundle.json"
     try:
         index = json.loads(ipath.read_text(encoding="utf-8"))

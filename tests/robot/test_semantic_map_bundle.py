@@ -44,6 +44,7 @@ def test_round_trip(tmp_path: Path):
     assert (tmp_path / "floor_1" / "regions.png").exists()
     back = load_bundle(tmp_path)
     assert [m.floor for m in back] == ["1", "second floor"]
+    assert [m.floor for m in load_bundle(path)] == ["1", "second floor"]  # bundle.json too
     m = back[0]
     assert np.array_equal(m.labels, maps[0].labels)
     assert m.grid.origin == maps[0].grid.origin and m.grid.shape == (20, 30)
