@@ -63,7 +63,7 @@ class SegmentationParams:
     max_regions: int = 80
     strict_links: bool = False
     absorb_fraction: float = 0.6
-    merge_ratio: float = 0.05
+    merge_ratio: float = 0.1
     door_clearance_m: float = 0.7
     door_weight: float = 0.1
     split_walk: bool = True
