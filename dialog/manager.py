@@ -526,7 +526,7 @@ class DialogManager:
         self.pending = Pending(
             "tag", utterance=utt, node=pending.node, guide=pending.guide, tried=tried
         )
-        self.say("Sorry. Where are we? Please say it again.")
+        self.say(replies.REASK_PLACE if utt.intent == "tag_place" else replies.REASK_OBJECT)
 
     # ------------------------------------------------------------------ end of tour
     def _save_record(self) -> None:

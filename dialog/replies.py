@@ -106,6 +106,8 @@ def describe_phrase(figure: str, relation: str, landmark: str) -> str:
 
 SORRY = "Sorry, I didn't understand."
 SAY_AGAIN = "Sorry. Please say it again."
+REASK_PLACE = "Sorry. Where are we? Please say it again."
+REASK_OBJECT = "Sorry. What is here? Please say it again."
 I_SEE_YOU = "I see you."
 STAND_IN_FRONT = "I can't see you. Please stand in front of me and say: I am in front of you."
 YES_I_SEE_YOU = "Yes, I see you."
