@@ -206,20 +206,23 @@ def synthetic_office(
 
 
 def runtime_benchmark(quick: bool = False, params: SegmentationParams | None = None) -> dict:
-    """Median wall time of ``segment`` (semantic, one tag per room) on synthetic floors of
-    about 500, 1000 and 2000 m² at 0.05 m; also their IoU (a sanity check)."""
+    """Median wall time and CPU time of ``segment`` (semantic, one tag per room) on synthetic
+    floors of about 500, 1000 and 2000 m² at 0.05 m; also their IoU (a sanity check)."""
     out: dict[str, float] = {}
     runs = 1 if quick else 3
     for area in (500, 1000, 2000):
         grid, truth, tags = synthetic_office(area)
         free_m2 = float(grid.free().sum() * grid.resolution**2)
-        times = []
+        times, cpu = [], []
         smap = None
         for _ in range(runs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             smap = segment(grid, tags, "semantic", params=params)
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
         out[f"seg_time_s_{area}m2"] = round(median(times), 3)
+        # CPU time of the process (all threads): what one free core would take
+        out[f"seg_cpu_s_{area}m2"] = round(median(cpu), 3)
         out[f"seg_free_m2_{area}m2"] = round(free_m2, 1)
         assert smap is not None
         out[f"seg_iou_{area}m2"] = round(score(smap, truth)["iou_mean"], 4)
