@@ -37,7 +37,11 @@ Per control cycle:
    chair); ``standoff_narrow``: while the guide walks the follow zone starts at that distance,
    and it is the standoff while an obstacle lies within ``narrow_clearance`` of the line of
    sight to the guide (door frames, corners), so the chair closes up before doors.
-9. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
+9. *Backing out* (``escape_speed`` > 0, our extension): when the swept check blocks every
+   wanted motion (wedged at a wall after a turn), or no bucket is free while something is
+   within twice ``footprint_margin`` of the footprint, the chair backs straight out at
+   ``escape_speed`` if the footprint swept backwards over ``escape_distance`` is free.
+10. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
    bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT. Each event is
    raised once when its condition begins (and again only after it has cleared).
 """
@@ -109,6 +113,8 @@ class FollowingParams:
     standoff_narrow: float = 0.0
     narrow_clearance: float = 0.5
     walking_speed: float = 0.3
+    escape_speed: float = 0.0
+    escape_distance: float = 0.3
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -453,6 +459,14 @@ class Follower:
         no_path = not np.isfinite(avg[best]) or dcf_avg[best] <= 0.05
         self._raise(EventKind.NO_PATH, no_path, t, "I cannot find a way to follow you", events)
         if no_path:
+            odo = frame.odometry
+            v_now = abs(odo.v) if odo is not None else 0.0
+            near = len(points) and float(self._rect_distance(points).min()) < 2 * p.footprint_margin
+            if p.escape_speed > 0 and near and self._can_back_out(points, v_now):
+                # nose against a wall with no way toward the guide: back out to open one
+                return ControlOutput(
+                    VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events)
+                )
             return self._safe(frame, points, 0.0, 0.0, "no path", events)
         heading = float(angles[best])
         if self.person_in_path(tracking, heading):
@@ -531,10 +545,25 @@ class Follower:
             EventKind.COLLISION_STOP, blocked, t, "I stopped: something is too close to me", events
         )
         if blocked and v == 0.0 and w == 0.0:
+            if p.escape_speed > 0 and self._can_back_out(points, v_now):
+                # wedged (a turn in place would swing a corner into the wall, forward is
+                # blocked): back out slowly along a swept-free straight line
+                return ControlOutput(
+                    VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events)
+                )
             return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
         if blocked:
             reason = f"{reason} (slowed)"
         return ControlOutput(VelocityCommand(v, w, reason), tuple(events))
+
+    def _can_back_out(self, points: np.ndarray, v_now: float) -> bool:
+        """Whether backing straight out at ``escape_speed`` is clear: the footprint swept
+        backwards over the braking distance plus ``escape_distance`` stays beyond the margin
+        (the rear lidar sees behind the chair)."""
+        p = self.p
+        speed = max(p.escape_speed, v_now)
+        need = speed * speed / (2 * p.max_decel) + speed * p.latency_s + p.escape_distance
+        return self.swept_clearance(points, -p.escape_speed, 0.0, need) >= need - 1e-9
 
     def _rv(self, angle: float) -> float:
         q = math.pi / 4

@@ -363,6 +363,7 @@ BASELINE: dict[str, dict[str, Any]] = {
         "guide_occlusion": False,
         "guide_gate_growth": 0.0,
         "guide_max_gate": 1.2,
+        "lock_recent_s": 0.0,
     },
     "following": {
         "speed_match": False,
@@ -371,6 +372,7 @@ BASELINE: dict[str, dict[str, Any]] = {
         "side_gap_ref": 0.6,
         "bias_deg": 100.0,
         "max_rot_vel": 1.2,
+        "escape_speed": 0.0,
     },
 }
 #: configurations compared by :func:`tour_set_benchmark` (overrides over defaults.toml)

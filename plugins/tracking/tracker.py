@@ -27,7 +27,9 @@ Pipeline per frame (all in the **robot frame**: x forward, y left, origin at the
    filter lives up to ``guide_max_range``. When the guide's filter ends a GUIDE_LOST event
    goes to the dialog.
 7. *Guide* (§5.1.8): ``lock_guide`` picks the closest estimate inside the front region
-   (|bearing| <= ``lock_half_angle``, distance <= ``lock_max_distance``). When no filter is there
+   (|bearing| <= ``lock_half_angle``, distance <= ``lock_max_distance``); with
+   ``lock_recent_s`` > 0 (our extension) estimates that moved 0.3 m within that many seconds
+   are preferred over long-static ones. When no filter is there
    (a guide standing still never made a leg move) and ``lock_from_observation`` is set, a filter
    is started on the closest leg observation inside the region.
 8. *Guide removal* (§5.1.10): the beams of the two leg segments closest to the guide (within
@@ -129,6 +131,7 @@ class TrackingParams:
     lock_half_angle: float = math.radians(35.0)
     lock_max_distance: float = 3.0
     lock_from_observation: bool = True
+    lock_recent_s: float = 0.0
     removal_radius: float = 0.5
     cv_accel_sigma: float = 2.0
     cv_position_sigma: float = 0.02
@@ -331,6 +334,8 @@ class _Track:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     last_mean: np.ndarray = field(default_factory=lambda: np.zeros(2))
     occluded: float = 0.0  # s of the current unseen spell spent hidden (guide only)
+    anchor: np.ndarray | None = None  # odometry-frame position when it last moved 0.3 m
+    last_moved: float = -math.inf  # time (s) it last moved 0.3 m (from its creation on)
 
 
 def line_of_sight(
@@ -623,6 +628,11 @@ class PeopleTracker:
             )
             t.origin = delta.inverse_transform_points(t.origin[None, :])[0]
             t.last_mean = m.copy()
+            w = self.odo.transform_points(m[None, :])[0]
+            if t.anchor is None:
+                t.anchor = w
+            elif math.hypot(w[0] - t.anchor[0], w[1] - t.anchor[1]) > 0.3:
+                t.anchor, t.last_moved = w, time
             if p.method == "cv" and not t.confirmed:
                 if t.hits >= p.cv_confirm_hits and t.moved >= p.cv_confirm_move:
                     t.confirmed = True
@@ -781,6 +791,13 @@ class PeopleTracker:
             dist = np.hypot(means[:, 0], means[:, 1])
             bearing = np.abs(np.arctan2(means[:, 1], means[:, 0]))
             ok = (bearing <= p.lock_half_angle) & (dist <= p.lock_max_distance)
+            if p.lock_recent_s > 0:
+                # "I am in front of you" is said by someone who just walked there: prefer
+                # estimates that moved within lock_recent_s over long-static ones (a track
+                # latched onto furniture or a wall fragment would win on distance alone)
+                recent = np.array([time - t.last_moved <= p.lock_recent_s for t in self.tracks])
+                if (ok & recent).any():
+                    ok = ok & recent
             if ok.any():
                 best = int(np.argmin(np.where(ok, dist, np.inf)))
         if best is None and p.lock_from_observation and self.last_obs is not None:

@@ -302,3 +302,24 @@ def test_side_gap_counts_only_points_beside_the_chair():
     # the chair for good); R_DO and the footprint check deal with it
     ahead = fp.center_x + fp.length / 2 + 0.3
     assert f.side_gap(np.array([[ahead, 0.1]])) == math.inf
+
+
+def test_wedged_chair_backs_out_when_the_rear_is_clear():
+    params = FollowingParams(goal="guide", escape_speed=0.15, escape_distance=0.3)
+    fp = Footprint()
+    front = fp.center_x + fp.length / 2
+    # a wall 3 cm in front of the chair and one 3 cm beside it: no forward motion, and a
+    # turn in place would swing a corner into them; the guide is ahead to the right
+    wedge = np.concatenate(
+        [wall((front + 0.03, -1.0), (front + 0.03, 1.0)), wall((-0.2, 0.38), (front, 0.38))]
+    )
+    out = step(Follower(params, fp), guide_at(3.0, -40), wedge)
+    assert out.command.v == pytest.approx(-0.15) and out.command.reason == "backing out"
+    # with something right behind the chair too it stays put and says so
+    back = fp.center_x - fp.length / 2
+    boxed = np.concatenate([wedge, wall((back - 0.1, -1.0), (back - 0.1, 1.0))])
+    stuck = step(Follower(params, fp), guide_at(3.0, -40), boxed)
+    assert stuck.command.is_stop and stuck.command.reason == "no path"
+    # off (the thesis): a plain stop
+    plain = step(Follower(FollowingParams(goal="guide"), fp), guide_at(3.0, -40), wedge)
+    assert plain.command.is_stop

@@ -440,3 +440,22 @@ def test_occlusion_aware_guide_vanishing_in_plain_view_is_still_lost():
         r = tracker.update(t, Pose2D(), (cast(time=t),))
         lost += [(t, e) for e in r.events if e.kind == EventKind.GUIDE_LOST]
     assert len(lost) == 1 and lost[0][0] == pytest.approx(1.975, abs=0.06)
+
+
+def test_lock_prefers_a_person_who_just_walked_up_over_a_static_estimate():
+    def run(params):
+        tracker = PeopleTracker(params, np.random.default_rng(1))
+        for k in range(161):
+            t = k * 0.025
+            # A walks in and has stood still at (1.4, -0.4) since t = 1 s (like a track that
+            # latched onto a static thing); B walks up to (2.2, 0.4) and stops at t = 3.5 s
+            ya = -0.4 + max(0.0, 1.0 - t) * 1.0
+            xb = 2.2 + max(0.0, 3.5 - t) * 0.8
+            circles = person(1.4, ya, 11 * min(t, 1.0)) + person(xb, 0.4, 11 * min(t, 3.5))
+            tracker.update(t, Pose2D(), (cast(circles, time=t),))
+        return tracker.lock_guide(4.0)
+
+    closest = run(TrackingParams())
+    assert closest is not None and abs(closest.x - 1.4) < 0.25  # person A (on one leg)
+    recent = run(TrackingParams(lock_recent_s=2.0))
+    assert recent is not None and abs(recent.x - 2.2) < 0.25  # person B
