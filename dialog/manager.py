@@ -20,7 +20,7 @@ import logging
 import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -375,6 +375,7 @@ class DialogManager:
             time=utt.start_time,
             pose=pose,
             node=pending.node,
+            floor=self.floor,
         )
         self.record.tags.append(tag)
         self._act(f"tag {kind} {tag.label}")
@@ -578,15 +579,13 @@ class DialogManager:
                     self.hook.tourguide_slam_locate(node=tag.node, perspective=tag.perspective)
                     or pose
                 )
-            refreshed.append(
-                Tag(tag.label, tag.kind, tag.perspective, tag.position, tag.time, pose, tag.node)
-            )
+            refreshed.append(replace(tag, pose=pose))
         self.record.tags[:] = refreshed
         self._save_record()
         method = str(self.config.get("segmentation", {}).get("method", "semantic"))
         maps = []
         for floor, grid in grids.items():
-            floor_tags = [t for t in refreshed if t.pose is not None]
+            floor_tags = [t for t in refreshed if t.pose is not None and t.floor == floor]
             smap = self.hook.tourguide_segmentation_segment(
                 grid=grid, tags=floor_tags, method=method, floor=floor
             )

@@ -311,7 +311,8 @@ class Tag:
     the tag takes: the guide's for "I am", the chair's for "you are", the guide's for "we are");
     ``position`` "at", "entering", "facing", "approaching" or "near"; ``time`` (s) is the start
     of the utterance; ``pose`` is where the tag lies in the map frame (None until SLAM gives it);
-    ``node`` is the SLAM node it is attached to (None when no SLAM runs).
+    ``node`` is the SLAM node it is attached to (None when no SLAM runs); ``floor`` the floor
+    it was said on (multi-floor tours).
     """
 
     label: str
@@ -321,6 +322,7 @@ class Tag:
     time: float = 0.0
     pose: Pose2D | None = None
     node: int | None = None
+    floor: str = "1"
 
 
 class EventKind(StrEnum):

@@ -472,3 +472,33 @@ def test_navigation_set_pose_gets_the_last_tour_pose_and_start_reasons_are_spoke
     s.step()
     assert s.robot_lines()[-1] == "I can't go to the lounge: the goal is inside an obstacle."
     assert s.dialog.state == "idle"
+
+
+def test_each_floor_is_segmented_with_its_own_tags(tmp_path):
+    seen = {}
+
+    class Slam:
+        @hookimpl
+        def tourguide_slam_finalize(self, out_dir):
+            return {"1": _grid(), "2": _grid()}
+
+    class Seg:
+        @hookimpl
+        def tourguide_segmentation_segment(self, grid, tags, method, floor):
+            seen[floor] = [t.label for t in tags]
+            return None
+
+    s = make_session(tmp_path, Guide(), Slam(), Seg())
+    for u in (
+        utt("tag_place", label="kitchen"),
+        utt("answer", value="yes"),
+        utt("floor", floor="2"),
+        utt("tag_place", label="lounge"),
+        utt("answer", value="yes"),
+        utt("end_tour"),
+        utt("answer", value="yes"),
+    ):
+        s.hear(u)
+    s.step()
+    assert seen == {"1": ["kitchen"], "2": ["lounge"]}
+    assert [t.floor for t in s.dialog.tags] == ["1", "2"]
