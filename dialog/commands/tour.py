@@ -78,6 +78,20 @@ class GuideLineSource(UtteranceSource):
         return False
 
 
+def _world_vocabulary(config, world) -> None:
+    """``speech.vocabulary`` "auto"/"world" on a simulated body: the recognizer listens for the
+    world's room and object names (the building's own), unless lists are configured."""
+    from ..speech.speech_grammar import normalize_names
+
+    sc = config.setdefault("speech", {})
+    if str(sc.get("vocabulary", "auto")) not in ("auto", "world"):
+        return
+    if sc.get("vocabulary_places") or sc.get("vocabulary_objects"):
+        return
+    sc["vocabulary_places"] = list(normalize_names(world.rooms))
+    sc["vocabulary_objects"] = list(normalize_names(world.objects))
+
+
 def _sim_session(args, config, speaker):
     from ...sim.guide import GuidePlugin, SimGuideSource
     from ...sim.scenario import build_sim
@@ -95,6 +109,7 @@ def _sim_session(args, config, speaker):
     config.setdefault("loop", {})["seed"] = seed
     clock = VirtualClock()
     spec = args.mic.strip()
+    _world_vocabulary(config, body.world)
     if spec == "sim":
         source = SimGuideSource(guide)
     elif spec == "sim-audio":

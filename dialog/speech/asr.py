@@ -18,7 +18,13 @@ Confidence (pocketsphinx; docs/speech.md has the measurements):
    ``1 / (1 + exp(-(margin - margin_mid) / margin_scale))``;
 3. the n-best list (deduplicated, grammar-checked) gives each alternative a posterior by a
    softmax of its path score (scaled by ``nbest_scale``); the best hypothesis's confidence is
-   the logistic times its posterior, so a near tie halves the confidence and the dialog asks.
+   the logistic times its posterior, so a near tie halves the confidence and the dialog asks;
+4. the logistic's midpoint grows with the time the hypothesis's words cover
+   (``margin_mid + margin_mid_per_s * max(0, min(word_s, 2) - 0.75)``): chatter forced through a long
+   sentence of the grammar scores per frame like a short command does;
+5. a best path that leaves more than ``max_unmatched_s`` of speech to silence and fillers
+   (between words, or beyond 0.5 s before the first word or after the last) is rejected:
+   "let me think about it" forced to "yes" leaves most of the speech unmatched.
 """
 
 from __future__ import annotations
@@ -138,6 +144,8 @@ class PocketsphinxRecognizer(Recognizer):
 
     name = "pocketsphinx"
     PHONE_SEARCH = "_phone_loop"
+    #: hypotheses whose words last up to this long (s) keep the plain ``margin_mid``.
+    SHORT_WORDS_S = 0.75
 
     def __init__(self, config: dict[str, Any] | None = None) -> None:
         try:
@@ -149,6 +157,8 @@ class PocketsphinxRecognizer(Recognizer):
         sc = speech_config(config)
         self.nbest = int(sc.get("nbest", 10))
         self.margin_mid = float(sc.get("margin_mid", -0.4))
+        self.margin_mid_per_s = float(sc.get("margin_mid_per_s", 0.6))
+        self.max_unmatched_s = float(sc.get("max_unmatched_s", 0.4))
         self.margin_scale = float(sc.get("margin_scale", 0.25))
         self.nbest_scale = float(sc.get("nbest_scale", 10.0))
         self.reject_below = float(sc.get("reject_below", 0.3))
@@ -216,6 +226,33 @@ class PocketsphinxRecognizer(Recognizer):
         d.end_utt()
         return d.hyp(), d.n_frames()
 
+    @staticmethod
+    def _coverage(d: Any) -> dict[str, float]:
+        """How much of the best path is words (not silence or fillers): ``word_s`` (s of
+        grammar words), ``filler_s`` (s of fillers/silence *between* the first and last word)
+        and ``outside_s`` (s of fillers/silence longer than 0.5 s before the first word or after
+        the last, beyond the SAD padding). Out-of-grammar speech forced through a short
+        command ("let me think about it" → "yes") leaves most of the speech to fillers."""
+        segs = [(s.word, s.start_frame, s.end_frame) for s in (d.seg() or ())]
+        is_word = [
+            not (w.startswith("<") or w.startswith("[") or w.startswith("++")) for w, *_ in segs
+        ]
+        word_f = sum(e - b + 1 for (w, b, e), k in zip(segs, is_word, strict=True) if k)
+        idx = [i for i, k in enumerate(is_word) if k]
+        inner_f = 0
+        outer_f = 0
+        if idx:
+            first, last = idx[0], idx[-1]
+            for i, (_w, b, e) in enumerate(segs):
+                if is_word[i]:
+                    continue
+                if first < i < last:
+                    inner_f += e - b + 1
+            lead = segs[first][1]
+            tail = (d.n_frames() - 1) - segs[last][2]
+            outer_f = max(0, lead - 50) + max(0, tail - 50)
+        return {"word_s": word_f / 100.0, "filler_s": inner_f / 100.0, "outside_s": outer_f / 100.0}
+
     def recognize(self, samples: np.ndarray) -> Recognition:
         if self._active is None:
             raise SpeechError("no grammar set: call set_grammar() first")
@@ -237,6 +274,7 @@ class PocketsphinxRecognizer(Recognizer):
                 cands[text] = _ln(nb.score)
         posterior = float(d.get_prob()) if raw else 0.0
         feats: dict[str, float] = {"frames": float(n_frames), "posterior": posterior}
+        feats.update(self._coverage(d))
         if not cands:
             why = "partial path" if raw else "no hypothesis"
             d.activate_search(self._searches[self._active])
@@ -250,7 +288,13 @@ class PocketsphinxRecognizer(Recognizer):
         # 1000 * ln(value) is close to natural-log likelihood units.
         margin = (best_ln - phone_ln) * 1000.0 / max(1, n_frames)
         feats.update(margin=margin, grammar_ln=best_ln, phone_ln=phone_ln)
-        accept = 1.0 / (1.0 + math.exp(-(margin - self.margin_mid) / self.margin_scale))
+        # Length calibration: a long hypothesis must fit the audio better per frame than a
+        # short one ("yes", "stop" score low per frame; chatter forced through a sentence of
+        # the grammar scores like a short command), so the midpoint rises with the words' time.
+        longer = min(feats["word_s"], 2.0) - self.SHORT_WORDS_S
+        mid = self.margin_mid + self.margin_mid_per_s * max(0.0, longer)
+        accept = 1.0 / (1.0 + math.exp(-(margin - mid) / self.margin_scale))
+        feats["margin_mid"] = mid
         ordered = sorted(cands.items(), key=lambda kv: kv[1], reverse=True)
         lns = np.array([v for _, v in ordered]) * 1000.0 / self.nbest_scale
         post = np.exp(lns - lns.max())
@@ -261,6 +305,10 @@ class PocketsphinxRecognizer(Recognizer):
             for (text, score), p in zip(ordered, post, strict=True)
         )
         elapsed = time.perf_counter() - t0
+        unmatched = feats["filler_s"] + feats["outside_s"]
+        if unmatched > self.max_unmatched_s:
+            why = f"speech outside the grammar's words ({unmatched:.2f} s)"
+            return Recognition((), why, raw, elapsed, audio_s, feats)
         if hyps[0].confidence < self.reject_below:
             return Recognition((), "low confidence", raw, elapsed, audio_s, feats)
         return Recognition(hyps, "", raw, elapsed, audio_s, feats)

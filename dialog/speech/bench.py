@@ -29,6 +29,9 @@ __all__ = ["run_asr_bench", "sentence_accuracy", "false_accept", "latency"]
 
 RATES = (150, 170, 140, 180)
 
+#: ``[speech]`` overrides of the registered bench entries (``main --vocabulary`` sets them).
+_OVERRIDES: tuple[tuple[str, Any], ...] = ()
+
 
 def _pctl(values: list[float], q: float) -> float:
     return float(np.percentile(values, q)) if values else float("nan")
@@ -49,6 +52,13 @@ def run_asr_bench(
 
     config = default_config()
     config["speech"].update(dict(speech_overrides))
+    if config["speech"].get("vocabulary") == "corpus":
+        # A building whose rooms and objects are the ones the corpus names (the setting a
+        # care home would configure), instead of every name of the word lists.
+        places, objects = corpus_vocabulary()
+        config["speech"].update(
+            vocabulary="listed", vocabulary_places=places, vocabulary_objects=objects
+        )
     rng = np.random.default_rng(seed)
     ig = list(IN_GRAMMAR[::3] if quick else IN_GRAMMAR)
     oog = list(OUT_OF_GRAMMAR[::3] if quick else OUT_OF_GRAMMAR)
@@ -120,6 +130,10 @@ def run_asr_bench(
                 (r.features.get("nbest_posterior", 0.0) for r in recs), default=0.0
             ),
             "confidence": u.confidence if u else 0.0,
+            **{
+                k: max((r.features.get(k, -1.0) for r in recs), default=-1.0)
+                for k in ("word_s", "filler_s", "outside_s", "frames")
+            },
         }
 
     trials = []
@@ -148,23 +162,48 @@ def run_asr_bench(
         n_in_grammar=float(len(ig)),
         n_out_of_grammar=float(len(oog) * 2),
         n_voices=float(len(VOICES)),
+        n_place_names=float(len(recognizer_places(sources["tour"]))),
     )
     return {"trials": trials, "summary": summary}
 
 
+def recognizer_places(source: Any) -> list[str]:
+    """The place names a source's compact grammar listens for (the bench's vocabulary)."""
+    return list(getattr(source._grammar, "places", []))
+
+
+def corpus_vocabulary() -> tuple[list[str], list[str]]:
+    """The place and object labels the in-grammar corpus uses (parsed, in order)."""
+    from ...grammars import load_grammar
+    from .corpus import IN_GRAMMAR
+
+    parsers = {m: load_grammar(m) for m in ("tour", "navigation")}
+    places: dict[str, None] = {}
+    objects: dict[str, None] = {}
+    for mode, text in IN_GRAMMAR:
+        p = parsers[mode].parse(text)
+        label = p.slots.get("label", "")
+        if label:
+            (objects if p.intent == "tag_object" else places)[label] = None
+        if p.slots.get("landmark") not in (None, "", "robot", "guide"):
+            places[p.slots["landmark"]] = None
+    return list(places), list(objects)
+
+
 def sentence_accuracy(quick: bool) -> dict[str, float]:
     """``asr_sentence_acc``: exact and semantic sentence accuracy per condition."""
-    s = run_asr_bench(quick)["summary"]
+    s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
     keys = [f"{c}_{m}" for c in ("clean", "white10", "babble10") for m in ("exact", "semantic")]
     return {k: round(s[k], 4) for k in keys} | {
         "n_sentences": s["n_in_grammar"],
+        "n_place_names": s["n_place_names"],
         "n_voices": s["n_voices"],
     }
 
 
 def false_accept(quick: bool) -> dict[str, float]:
     """``asr_false_accept``: out-of-grammar sentences accepted as an intent."""
-    s = run_asr_bench(quick)["summary"]
+    s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
     return {
         "clean": round(s["oog_clean"], 4),
         "white10": round(s["oog_white10"], 4),
@@ -174,7 +213,7 @@ def false_accept(quick: bool) -> dict[str, float]:
 
 def latency(quick: bool) -> dict[str, float]:
     """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
-    s = run_asr_bench(quick)["summary"]
+    s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
     return {k: round(s[k], 4) for k in ("latency_p50", "latency_p95", "latency_max", "rtf_median")}
 
 
@@ -187,7 +226,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m tourguide.dialog.speech.bench")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--json", metavar="FILE", help="also write summary and trials as JSON")
+    parser.add_argument(
+        "--vocabulary",
+        choices=("all", "corpus"),
+        default="all",
+        help="place/object names listened for: every name of the word lists (default) or "
+        "only those the corpus uses (a building's configured rooms)",
+    )
     args = parser.parse_args(argv)
+    if args.vocabulary == "corpus":
+        global _OVERRIDES
+        _OVERRIDES = (("vocabulary", "corpus"),)
     out = {
         "asr_sentence_acc": sentence_accuracy(args.quick),
         "asr_false_accept": false_accept(args.quick),
@@ -196,7 +245,9 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(out, indent=2))
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({**out, "trials": run_asr_bench(args.quick)["trials"]}, fh, indent=1)
+            json.dump(
+                {**out, "trials": run_asr_bench(args.quick, 0, _OVERRIDES)["trials"]}, fh, indent=1
+            )
     return 0
 
 

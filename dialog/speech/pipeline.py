@@ -15,6 +15,7 @@ benchmarks.
 
 from __future__ import annotations
 
+import functools
 import queue
 import threading
 import time as _time
@@ -65,9 +66,12 @@ def default_grammar_provider(config: dict[str, Any] | None) -> GrammarProvider:
     """The provider ``speech.grammar`` names: "compact" (default) or "full"."""
     kind = str(speech_config(config).get("grammar", "compact"))
     if kind == "compact":
-        from .speech_grammar import compact_grammar_provider
+        from .speech_grammar import compact_grammar_provider, vocabulary_from_config
 
-        return compact_grammar_provider
+        vocabulary = vocabulary_from_config(config)
+        if vocabulary is None:
+            return compact_grammar_provider
+        return functools.partial(compact_grammar_provider, vocabulary=vocabulary)
     if kind == "full":
         return full_grammar_provider
     raise SpeechError(f"speech.grammar: expected 'compact' or 'full', got {kind!r}")

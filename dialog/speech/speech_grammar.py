@@ -14,9 +14,15 @@ sentences parse to an intent.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 from typing import Any
 
-__all__ = ["CompactGrammar", "compact_grammar_provider"]
+__all__ = [
+    "CompactGrammar",
+    "compact_grammar_provider",
+    "normalize_names",
+    "vocabulary_from_config",
+]
 
 _TOUR_RULES = """
 <det> = the | a | an | my | our | your;
@@ -76,6 +82,22 @@ def _spoken_names(grammar: Any, list_name: str, vocab: str) -> list[str]:
     return names
 
 
+def _with_synonyms(grammar: Any, list_name: str, names: list[str]) -> list[str]:
+    """``names`` plus every spoken form the grammar's word list maps to the same label
+    ("restroom" → "bathroom", "washroom", ...): a configured label is heard however it is
+    said."""
+    wanted = {" ".join(n.lower().split()) for n in names}
+    out = list(names)
+    lists = getattr(getattr(grammar, "source", None), "lists", None)
+    if lists and list_name in lists:
+        for v in lists[list_name].values:
+            canon = " ".join(str(getattr(v, "out", "")).lower().split())
+            if canon in wanted:
+                text = str(getattr(v, "text", "") or canon)
+                out.extend(t.strip() for t in text.strip("()").split("|") if t.strip())
+    return out
+
+
 class CompactGrammar:
     """A small JSGF for one mode over the full grammar's labels; ``parse`` is the full
     grammar's. ``places``/``objects`` are extra labels (learned on the tour)."""
@@ -87,18 +109,28 @@ class CompactGrammar:
         places: tuple[str, ...] = (),
         objects: tuple[str, ...] = (),
         keyword: str = "wheelchair",
+        vocabulary: tuple[tuple[str, ...], tuple[str, ...]] | None = None,
     ) -> None:
         if mode not in ("tour", "navigation"):
             raise ValueError(f"unknown mode {mode!r}")
         self.mode = mode
         self.full = full
+        #: the place and object names listened for before anything is learned: a building's
+        #: own (``vocabulary``) or every spoken form of the word lists.
+        self.vocabulary = vocabulary
+        if vocabulary is not None:
+            base_places = _with_synonyms(full, "place", list(vocabulary[0]))
+            base_objects = _with_synonyms(full, "object", list(vocabulary[1]))
+        else:
+            base_places = _spoken_names(full, "place", "places")
+            base_objects = _spoken_names(full, "object", "objects")
         if mode == "navigation" and places:
             # After a tour the resident can only go where the map has a name: the learned
             # labels alone keep the place list short (fewer confusions, thesis §3.5.4).
             self.places = list(places)
         else:
-            self.places = _spoken_names(full, "place", "places") + list(places)
-        self.objects = _spoken_names(full, "object", "objects") + list(objects)
+            self.places = base_places + list(places)
+        self.objects = base_objects + list(objects)
         self.keyword = keyword
         self._jsgf: str | None = None
 
@@ -131,11 +163,53 @@ class CompactGrammar:
         return self.full.parse(text)
 
 
-def compact_grammar_provider(mode: str, places: tuple[str, ...], objects: tuple[str, ...]):
-    """Grammar provider for :class:`~tourguide.dialog.speech.pipeline.AudioPipelineSource`."""
+def compact_grammar_provider(
+    mode: str,
+    places: tuple[str, ...],
+    objects: tuple[str, ...],
+    vocabulary: tuple[tuple[str, ...], tuple[str, ...]] | None = None,
+):
+    """Grammar provider for :class:`~tourguide.dialog.speech.pipeline.AudioPipelineSource`.
+    ``vocabulary`` = (places, objects) restricts the names listened for to a building's own
+    (``None``: every name of the word lists); its names are added to the parsing grammar too,
+    so a room the word lists lack ("john's room") still parses to its label."""
     from ...grammars import load_grammar
 
     full = load_grammar(mode)
-    if places or objects:
-        full = full.with_labels(places=list(places), objects=list(objects))
-    return CompactGrammar(mode, full, tuple(places), tuple(objects))
+    extra_p = list(places) + (list(vocabulary[0]) if vocabulary else [])
+    extra_o = list(objects) + (list(vocabulary[1]) if vocabulary else [])
+    if extra_p or extra_o:
+        full = full.with_labels(places=extra_p, objects=extra_o)
+    return CompactGrammar(mode, full, tuple(places), tuple(objects), vocabulary=vocabulary)
+
+
+def normalize_names(names: Iterable[str]) -> tuple[str, ...]:
+    """Lower-case, single-spaced, de-duplicated spoken names (order kept)."""
+    out = (" ".join(str(n).lower().replace("_", " ").split()) for n in names)
+    return tuple(dict.fromkeys(n for n in out if n))
+
+
+def vocabulary_from_config(
+    config: dict[str, Any] | None,
+) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
+    """``speech.vocabulary``: "all" → ``None`` (every name of the word lists); "listed" →
+    (``speech.vocabulary_places``, ``speech.vocabulary_objects``). ("auto" and "world" are
+    resolved by the tour command, which knows the simulated world; here they mean "listed"
+    when lists were filled in, else "all".)"""
+    from .base import SpeechError, speech_config
+
+    sc = speech_config(config)
+    kind = str(sc.get("vocabulary", "auto"))
+    if kind not in ("all", "listed", "auto", "world"):
+        raise SpeechError(
+            f"speech.vocabulary: expected 'auto', 'all', 'listed' or 'world', got {kind!r}"
+        )
+    places = normalize_names(sc.get("vocabulary_places", []) or [])
+    objects = normalize_names(sc.get("vocabulary_objects", []) or [])
+    if kind == "all":
+        return None
+    if kind == "listed" and not places:
+        raise SpeechError("speech.vocabulary = 'listed' needs speech.vocabulary_places")
+    if not places and not objects:
+        return None
+    return places, objects

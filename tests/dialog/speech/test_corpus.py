@@ -44,3 +44,35 @@ def test_navigation_grammar_uses_learned_labels_only(grammars):
     assert "kitchen" not in jsgf
     assert "kitchen" in CompactGrammar("navigation", grammars["navigation"]).to_jsgf()
     assert g.parse("wheelchair take me to the kitchen").intent == "goto"  # parsing is the full one
+
+
+def test_vocabulary_restricts_names_and_keeps_synonyms(grammars):
+    g = CompactGrammar("tour", grammars["tour"], vocabulary=(("restroom", "kitchen"), ("piano",)))
+    jsgf = g.to_jsgf()
+    place_rule = next(line for line in jsgf.splitlines() if line.startswith("<place> ="))
+    assert "kitchen" in place_rule and "bathroom" in place_rule  # a synonym of restroom
+    assert "mailroom" not in place_rule and "bedroom" not in place_rule
+    assert "<object> = piano;" in jsgf
+    # Learned labels are added to the building's names.
+    g2 = compact_grammar_provider("tour", ("stata lobby",), (), (("kitchen",), ()))
+    assert "stata lobby" in g2.places and "kitchen" in g2.places
+    assert g2.parse("we are in the stata lobby").slots["label"] == "stata lobby"
+
+
+def test_vocabulary_from_config():
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.base import SpeechError
+    from tourguide.dialog.speech.speech_grammar import vocabulary_from_config
+
+    config = default_config()
+    assert vocabulary_from_config(config) is None  # auto without lists: every name
+    config["speech"]["vocabulary_places"] = ["Kitchen", "john's  room"]
+    assert vocabulary_from_config(config) == (("kitchen", "john's room"), ())
+    config["speech"]["vocabulary"] = "all"
+    assert vocabulary_from_config(config) is None
+    config["speech"].update(vocabulary="listed", vocabulary_places=[])
+    with pytest.raises(SpeechError, match="vocabulary_places"):
+        vocabulary_from_config(config)
+    config["speech"]["vocabulary"] = "some"
+    with pytest.raises(SpeechError, match="speech.vocabulary"):
+        vocabulary_from_config(config)

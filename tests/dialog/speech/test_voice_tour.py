@@ -30,7 +30,9 @@ def _run(max_time: float, mic: str = "sim-audio"):
 
 
 def test_voice_tour_start_ci():
-    session, guide = _run(max_time=7.5)
+    """The first 23 s: tracking, following, and the first place tagged by voice (the guide's
+    "yes" to the confirmation comes after the chair stops speaking; half duplex)."""
+    session, guide = _run(max_time=23.0)
     log = session.source.log
     heard = [r.utterance.intent for r in log if r.utterance is not None]
     assert heard[:2] == ["init_tracking", "follow"], [(r.raw, r.rejected) for r in log]
@@ -39,6 +41,11 @@ def test_voice_tour_start_ci():
     # The utterance's start (where a tag would go) is the start of the guide's speech.
     first = next(r for r in log if r.utterance is not None)
     assert first.start_time == pytest.approx(guide.said[0].start, abs=0.2)
+    # The recognizer listens for the simulated building's own names (speech.vocabulary auto).
+    places = session.source._grammar.places
+    assert "elevator lobby" in places and "mailroom" not in places
+    labels = [t.label for t in session.dialog.tags]
+    assert labels == ["elevator lobby"], ([(r.raw, r.rejected) for r in log], said)
 
 
 @pytest.mark.slow
