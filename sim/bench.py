@@ -108,7 +108,11 @@ def sim_speed(quick: bool) -> dict[str, float]:
         t0 = time.perf_counter()
         for _ in range(n):
             body.read()
-            body.send(oracle.command(body.pose, guide, body.bumped, body.world))
+            body.send(
+                oracle.command(
+                    body.pose, guide, body.bumped, body.world, body.agents[1:], (body.v, body.w)
+                )
+            )
         wall = time.perf_counter() - t0
         factors.append(n * body.dt / wall)
         frame_ms.append(wall / n * 1000)

@@ -32,7 +32,7 @@ import numpy as np
 from ..robot.body import Footprint, LidarMount, RobotBody
 from ..robot.messages import LaserScan, Odometry, Pose2D, SensorFrame, VelocityCommand, wrap_angle
 from .people import Agent, SimContext
-from .raycast import cast_circles_fan, cast_rays, compact_distance
+from .raycast import cast_scans, compact_distance, rect_touch
 from .world import World, load_world
 
 __all__ = ["SimSettings", "SimBody", "Collision", "default_lidars"]
@@ -144,11 +144,34 @@ class SimBody(RobotBody):
         self._blocked = ~g.free()
         self._dist_cells = compact_distance(self.world.distance / g.resolution)
         self._circles = np.zeros((0, 3))
+        self._owners = np.zeros(0, dtype=np.int64)
+        self._gather_circles()
+        #: people who walked into the chair (not the chair's collisions; docs/simulator.md)
+        self.people_contacts: list[Collision] = []
+        self._touching: set[str] = set()
         self._gt: list[tuple] = []
         self._gt_dicts: list[dict] | None = None
         self._angles = {
             m.name: m.angle_min + m.angle_increment * np.arange(m.beams) for m in self._lidars
         }
+        m0 = self._lidars[0]
+        self._same_fan = all(
+            (m.angle_min, m.angle_increment, m.beams, m.range_min, m.range_max)
+            == (m0.angle_min, m0.angle_increment, m0.beams, m0.range_min, m0.range_max)
+            for m in self._lidars
+        )
+        # noise is drawn in blocks of frames (one generator call per second of data)
+        self._noise_block = np.zeros((0, len(self._lidars), m0.beams), dtype=np.float32)
+        self._noise_next = 0
+        self._beam_count = 0  # beams emitted so far (the dropout stream position)
+        self._drops = np.zeros(0, dtype=np.int64)
+        self._fp_radius = self._fp.radius
+        fp = self._fp
+        self._fp_rect = (
+            fp.center_x - fp.length / 2,
+            fp.center_x + fp.length / 2,
+            fp.width / 2,
+        )
         # footprint outline samples (robot frame) for wall contact, every ~5 cm
         c = self._fp.corners()
         pts = []
@@ -208,7 +231,9 @@ class SimBody(RobotBody):
         self.v += max(-s.max_acc_v * dt, min(s.max_acc_v * dt, tv - self.v))
         self.w += max(-s.max_acc_w * dt, min(s.max_acc_w * dt, tw - self.w))
         new = _integrate(self.pose, self.v, self.w, dt)
-        hit = self._contact(new)
+        moving = abs(self.v) > 1e-9 or abs(self.w) > 1e-9
+        # a stopped chair collides with nothing; people already touching it walked into it
+        hit = (self._contact(new) - self._touching) if moving else set()
         if hit:
             for what in hit - self._in_contact:
                 self.collisions.append(Collision(self.time + dt, what, self.pose.x, self.pose.y))
@@ -234,14 +259,17 @@ class SimBody(RobotBody):
         # odometry
         self.odom_pose, mv, mw = self._odometry(ds, dth)
         # people
-        ctx = SimContext(self.world, self.pose, self._fp.radius, self.agents, self.rng)
+        ctx = SimContext(
+            self.world, self.pose, self._fp_radius, self.agents, self.rng, self._fp_rect
+        )
         for a in self.agents:
             a.step(self.time, dt, ctx)
-        self._circles = (
-            np.vstack([a.circles() for a in self.agents]) if self.agents else np.zeros((0, 3))
-        )
-        noise = self._noise()
-        scans = tuple(self._scan(m, noise[i]) for i, m in enumerate(self._lidars))
+        self._gather_circles()
+        touching = self._agent_contact(self.pose) if self.agents else set()
+        for name in touching - self._touching:  # someone walked into the chair
+            self.people_contacts.append(Collision(self.time, name, self.pose.x, self.pose.y))
+        self._touching = touching
+        scans = self._scans()
         if self.record:
             self._record()
         return SensorFrame(self.time, Odometry(self.time, self.odom_pose, mv, mw), scans)
@@ -273,63 +301,101 @@ class SimBody(RobotBody):
             if not ok.all() or self._blocked[rc[:, 0], rc[:, 1]].any():
                 hit.add("wall")
         if self.agents:
-            fp = self._fp
-            f, b, h = fp.center_x + fp.length / 2, fp.center_x - fp.length / 2, fp.width / 2
-            for a in self.agents:
-                if math.hypot(a.x - pose.x, a.y - pose.y) > fp.radius + a.body_radius + 0.5:
-                    continue
-                circ = a.circles()  # legs, or another chair's wheels
-                local = pose.inverse_transform_points(circ[:, :2])
-                rad = circ[:, 2]
-                dx = np.maximum(np.maximum(b - local[:, 0], local[:, 0] - f), 0.0)
-                dy = np.maximum(np.abs(local[:, 1]) - h, 0.0)
-                if np.any(np.hypot(dx, dy) < rad):
-                    hit.add(a.name)
+            hit |= self._agent_contact(pose)
         return hit
 
-    def _noise(self) -> list[tuple[np.ndarray | None, np.ndarray | None]]:
-        """Range noise (m) and dropout beam indices for every lidar. Dropouts: a binomial
-        count of beams, then that many beam indices (the same law as one draw per beam)."""
-        s, n, k = self.settings, self.settings.beams, len(self._lidars)
+    def _gather_circles(self) -> None:
+        """Every agent's circles (legs, wheels) at their current positions, with owners."""
+        if not self.agents:
+            return
+        rows: list[tuple[float, float, float]] = []
+        owners: list[int] = []
+        for i, a in enumerate(self.agents):
+            c = a.circle_list()
+            rows += c
+            owners += [i] * len(c)
+        self._circles = np.array(rows, dtype=float).reshape(-1, 3)
+        self._owners = np.array(owners, dtype=np.int64)
+
+    def _agent_contact(self, pose: Pose2D) -> set[str]:
+        """Names of the agents whose circles touch the footprint at ``pose``."""
+        if len(self._circles) == 0:
+            return set()
+        b, f, h = self._fp_rect
+        k = rect_touch(self._circles, pose.x, pose.y, pose.theta, b, f, h)
+        return {self.agents[int(i)].name for i in self._owners[k]} if len(k) else set()
+
+    def _frame_noise(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Range noise (S×beams, m) and the flat indices of dropped beams for this frame.
+
+        Gaussian noise is drawn a block of 40 frames at a time. Dropouts: the beams of all
+        frames form one Bernoulli(dropout_rate) stream; the gaps between dropped beams are
+        geometric, drawn in blocks (the same law as one draw per beam, ~400x fewer draws).
+        """
+        s = self.settings
+        k, n = len(self._lidars), self._lidars[0].beams
         gauss = None
         if s.range_noise > 0:
-            gauss = self.rng.standard_normal((k, n), dtype=np.float32) * np.float32(s.range_noise)
-        out = []
-        for i in range(k):
-            drop = None
-            if s.dropout_rate > 0:
-                drop = self.rng.integers(0, n, int(self.rng.binomial(n, s.dropout_rate)))
-            out.append((None if gauss is None else gauss[i], drop))
-        return out
+            if self._noise_next >= len(self._noise_block):
+                self._noise_block = self.rng.standard_normal((40, k, n), dtype=np.float32)
+                self._noise_block *= np.float32(s.range_noise)
+                self._noise_next = 0
+            gauss = self._noise_block[self._noise_next]
+            self._noise_next += 1
+        drops = None
+        if s.dropout_rate > 0:
+            start, end = self._beam_count, self._beam_count + k * n
+            # self._drops: absolute stream positions of the next dropped beams (sorted)
+            while len(self._drops) == 0 or self._drops[-1] < end:
+                last = self._drops[-1] if len(self._drops) else -1
+                more = last + np.cumsum(self.rng.geometric(s.dropout_rate, 256))
+                self._drops = np.concatenate([self._drops, more])
+            cut = int(np.searchsorted(self._drops, end))
+            drops = self._drops[:cut] - start
+            self._drops = self._drops[cut:]
+        self._beam_count += k * n
+        return gauss, drops
 
-    def _scan(self, m: LidarMount, noise: tuple[np.ndarray | None, np.ndarray | None]) -> LaserScan:
+    def _scans(self) -> tuple[LaserScan, ...]:
+        """Cast every lidar at the current true pose (one compiled call for all of them)."""
         g = self.world.grid
-        sensor = self.pose.compose(m.pose)
-        u0 = (sensor.x - g.origin.x) / g.resolution
-        v0 = (sensor.y - g.origin.y) / g.resolution
-        angles = self._angles[m.name] + sensor.theta
-        ranges = cast_rays(self._dist_cells, u0, v0, angles, m.range_max / g.resolution)
-        ranges *= g.resolution
-        if len(self._circles):
-            a0 = m.angle_min + sensor.theta
-            cast_circles_fan(sensor.x, sensor.y, a0, m.angle_increment, self._circles, ranges)
-        nomax = ranges < m.range_max
-        gauss, drop = noise
-        if gauss is not None:
-            ranges += gauss * nomax
-        if drop is not None:
-            ranges[drop] = m.range_max
-        ranges[~nomax] = m.range_max
-        np.clip(ranges, m.range_min, m.range_max, out=ranges)
-        return LaserScan(
-            self.time,
-            ranges,
-            m.angle_min,
-            m.angle_increment,
-            m.range_min,
-            m.range_max,
-            m.pose,
-            m.name,
+        sensors = np.empty((len(self._lidars), 3))
+        for i, m in enumerate(self._lidars):
+            sp = self.pose.compose(m.pose)
+            sensors[i] = (sp.x, sp.y, sp.theta)
+        gauss, drops = self._frame_noise()
+        origin = (g.origin.x, g.origin.y)
+        m0 = self._lidars[0]
+        if self._same_fan:
+            ranges = cast_scans(
+                self._dist_cells, origin, g.resolution, sensors, m0.angle_min,
+                m0.angle_increment, m0.beams, m0.range_min, m0.range_max, self._circles,
+                gauss, drops,
+            )  # fmt: skip
+        else:  # lidars of different geometry: one call each
+            ranges = np.empty((len(self._lidars), m0.beams))
+            for i, m in enumerate(self._lidars):
+                sel = None
+                if drops is not None:
+                    d = drops[(drops >= i * m0.beams) & (drops < (i + 1) * m0.beams)]
+                    sel = d - i * m0.beams
+                ranges[i] = cast_scans(
+                    self._dist_cells, origin, g.resolution, sensors[i : i + 1], m.angle_min,
+                    m.angle_increment, m.beams, m.range_min, m.range_max, self._circles,
+                    None if gauss is None else gauss[i : i + 1], sel,
+                )[0]  # fmt: skip
+        return tuple(
+            LaserScan(
+                self.time,
+                ranges[i],
+                m.angle_min,
+                m.angle_increment,
+                m.range_min,
+                m.range_max,
+                m.pose,
+                m.name,
+            )
+            for i, m in enumerate(self._lidars)
         )
 
     def _record(self) -> None:

@@ -41,6 +41,37 @@ class SimContext:
     chair_radius: float
     agents: list[Agent]
     rng: np.random.Generator
+    #: the chair's footprint rectangle in its own frame: (back, front, half_width), m
+    chair_rect: tuple[float, float, float] | None = None
+
+    def chair_gap(self, x: float, y: float) -> tuple[float, float, float]:
+        """Distance (m) from the map point (x, y) to the chair's footprint rectangle (0 on
+        or inside it) and the outward unit normal (map frame) pointing away from it."""
+        c = self.chair
+        if self.chair_rect is None:  # no rectangle given: the footprint circle
+            dx, dy = x - c.x, y - c.y
+            n = math.hypot(dx, dy) or 1e-9
+            return max(0.0, n - self.chair_radius), dx / n, dy / n
+        b, f, h = self.chair_rect
+        ct, st = math.cos(c.theta), math.sin(c.theta)
+        lx = ct * (x - c.x) + st * (y - c.y)
+        ly = -st * (x - c.x) + ct * (y - c.y)
+        ex = lx - f if lx > f else (lx - b if lx < b else 0.0)
+        ey = ly - h if ly > h else (ly + h if ly < -h else 0.0)
+        d = math.hypot(ex, ey)
+        if d < 1e-9:  # inside: push out through the nearest side
+            sides = (
+                (f - lx, 1.0, 0.0),
+                (lx - b, -1.0, 0.0),
+                (h - ly, 0.0, 1.0),
+                (ly + h, 0.0, -1.0),
+            )
+            _, ex, ey = min(sides)
+            d = 0.0
+            n = 1.0
+        else:
+            n = d
+        return d, (ct * ex - st * ey) / n, (st * ex + ct * ey) / n
 
 
 @dataclass
@@ -70,14 +101,21 @@ class Gait:
 
     def legs(self, x: float, y: float, heading: float, speed: float) -> np.ndarray:
         """The two leg circles (2×3, map frame) for a body at (x, y) facing ``heading``."""
+        return np.array(self.leg_list(x, y, heading, speed))
+
+    def leg_list(
+        self, x: float, y: float, heading: float, speed: float
+    ) -> list[tuple[float, float, float]]:
+        """``legs`` as two (cx, cy, r) tuples (no array: the per-frame fast path)."""
         amp = 0.5 * self.stride * min(1.0, abs(speed) / 0.8)
         fwd = amp * math.sin(self.phase)
         c, s = math.cos(heading), math.sin(heading)
         # leg 1 left, leg 2 right; forward offsets in antiphase
-        l1 = (x + c * fwd - s * self.hip, y + s * fwd + c * self.hip)
-        l2 = (x - c * fwd + s * self.hip, y - s * fwd - c * self.hip)
         r = self.leg_radius
-        return np.array([[l1[0], l1[1], r], [l2[0], l2[1], r]])
+        return [
+            (x + c * fwd - s * self.hip, y + s * fwd + c * self.hip, r),
+            (x - c * fwd + s * self.hip, y - s * fwd - c * self.hip, r),
+        ]
 
 
 @dataclass
@@ -98,7 +136,11 @@ class Agent:
         return np.array([self.x, self.y])
 
     def circles(self) -> np.ndarray:
-        return self.gait.legs(self.x, self.y, self.heading, self.speed)
+        return np.array(self.circle_list()).reshape(-1, 3)
+
+    def circle_list(self) -> list[tuple[float, float, float]]:
+        """``circles()`` as (cx, cy, r) tuples (what the body gathers every frame)."""
+        return self.gait.leg_list(self.x, self.y, self.heading, self.speed)
 
     def step(self, t: float, dt: float, ctx: SimContext) -> None:
         pass
@@ -114,7 +156,7 @@ class Agent:
             "speed": round(self.speed, 3),
         }
 
-    # -- motion helpers shared by walkers
+    # -- motion helpers shared by walkers (scalar math: this runs for every agent every frame)
     def _move_towards(
         self,
         target: np.ndarray,
@@ -125,36 +167,107 @@ class Agent:
     ) -> float:
         """Walk toward ``target`` at up to ``desired_speed`` with repulsion from the chair and
         other agents; never into walls. Returns the distance walked (m)."""
-        pos = self.position
-        to = target - pos
-        dist = float(np.hypot(*to))
+        px, py = self.x, self.y
+        tgx, tgy = float(target[0]), float(target[1])
+        if avoid:
+            tgx, tgy = self._around_chair(px, py, tgx, tgy, ctx)
+        tox, toy = tgx - px, tgy - py
+        dist = math.hypot(tox, toy)
         if dist < 1e-6:
             self.speed = 0.0
             return 0.0
-        want = to / dist * min(desired_speed, dist / dt)
+        plain = min(desired_speed, dist / dt) / dist
+        wx, wy = tox * plain, toy * plain
         if avoid:
-            want = want + self._repulsion(ctx)
-        sp = float(np.hypot(*want))
+            rx, ry = self._repulsion(ctx)
+            wx, wy = wx + rx, wy + ry
+        sp = math.hypot(wx, wy)
         if sp > desired_speed and sp > 0:
-            want = want * (desired_speed / sp)
-            sp = desired_speed
-        new = pos + want * dt
-        if ctx.world.clearance_at(new[0], new[1]) < self.body_radius * 0.8:
-            new = pos + to / dist * min(desired_speed, dist / dt) * dt  # plain path step
-            sp = float(np.hypot(*(new - pos))) / dt
-        moved = float(np.hypot(*(new - pos)))
+            k = desired_speed / sp
+            wx, wy, sp = wx * k, wy * k, desired_speed
+        nx, ny = px + wx * dt, py + wy * dt
+        if ctx.world.clearance_at(nx, ny) < self.body_radius * 0.8:
+            nx, ny = px + tox * plain * dt, py + toy * plain * dt  # plain path step
+            sp = math.hypot(nx - px, ny - py) / dt
+        if avoid:
+            nx, ny = self._keep_off_chair(px, py, nx, ny, ctx)
+            sp = math.hypot(nx - px, ny - py) / dt
+        moved = math.hypot(nx - px, ny - py)
         if moved > 1e-6:
-            target_heading = math.atan2(new[1] - pos[1], new[0] - pos[0])
+            target_heading = math.atan2(ny - py, nx - px)
             dh = math.atan2(
                 math.sin(target_heading - self.heading), math.cos(target_heading - self.heading)
             )
             self.heading += max(-4.0 * dt, min(4.0 * dt, dh))  # turn at most 4 rad/s
-        self.x, self.y = float(new[0]), float(new[1])
+        self.x, self.y = nx, ny
         self.speed = sp
         self.gait.advance(moved)
         return moved
 
-    def _repulsion(self, ctx: SimContext) -> np.ndarray:
+    def _around_chair(
+        self, px: float, py: float, tx: float, ty: float, ctx: SimContext
+    ) -> tuple[float, float]:
+        """Where to head for to reach (tx, ty) without walking into the chair: the target
+        itself when the straight line misses the chair's footprint (grown by the body
+        radius), else the corner of the grown footprint that makes the shortest way round
+        among those with room to stand (people walk around a chair, not through it)."""
+        if ctx.chair_rect is None:
+            return tx, ty
+        c = ctx.chair
+        reach = math.hypot(tx - px, ty - py) + 2.0
+        if math.hypot(c.x - px, c.y - py) > reach and math.hypot(c.x - tx, c.y - ty) > reach:
+            return tx, ty
+        b, f, h = ctx.chair_rect
+        grow = self.body_radius + 0.07
+        ct, st = math.cos(c.theta), math.sin(c.theta)
+
+        def local(x: float, y: float) -> tuple[float, float]:
+            return ct * (x - c.x) + st * (y - c.y), -st * (x - c.x) + ct * (y - c.y)
+
+        ax, ay = local(px, py)
+        bx, by = local(tx, ty)
+        if not _segment_hits_box(ax, ay, bx, by, b - grow, f + grow, -h - grow, h + grow):
+            return tx, ty
+        g2 = grow + 0.08  # corners a little outside the grown box, so the next leg is clear
+        best, best_cost = (tx, ty), math.inf
+        for cx_, cy_ in ((f + g2, h + g2), (f + g2, -h - g2), (b - g2, h + g2), (b - g2, -h - g2)):
+            wx, wy = c.x + ct * cx_ - st * cy_, c.y + st * cx_ + ct * cy_
+            if ctx.world.clearance_at(wx, wy) < self.body_radius * 0.8:
+                continue
+            if _segment_hits_box(ax, ay, cx_, cy_, b - grow, f + grow, -h - grow, h + grow):
+                cost = 2.0 * (f - b + 2 * h)  # a corner behind the chair: go round another first
+            else:
+                cost = 0.0
+            cost += math.hypot(wx - px, wy - py) + math.hypot(tx - wx, ty - wy)
+            if cost < best_cost:
+                best, best_cost = (wx, wy), cost
+        return best
+
+    def _keep_off_chair(
+        self, px: float, py: float, nx: float, ny: float, ctx: SimContext
+    ) -> tuple[float, float]:
+        """People do not walk into the chair: a step that would bring the body within
+        ``body_radius`` + 5 cm of the footprint (and closer than now) slides along it
+        (the part of the step toward the chair is dropped), or is not taken."""
+        keep = self.body_radius + 0.05
+        gap, gx, gy = ctx.chair_gap(nx, ny)
+        if gap >= keep:
+            return nx, ny
+        gap0, _, _ = ctx.chair_gap(px, py)
+        if gap >= gap0:
+            return nx, ny  # moving away (or along): always allowed
+        mx, my = nx - px, ny - py
+        toward = mx * gx + my * gy
+        if toward < 0.0:
+            sx, sy = px + mx - toward * gx, py + my - toward * gy
+            if (
+                ctx.chair_gap(sx, sy)[0] >= min(keep, gap0)
+                and ctx.world.clearance_at(sx, sy) >= self.body_radius * 0.8
+            ):
+                return sx, sy
+        return px, py
+
+    def _repulsion(self, ctx: SimContext) -> tuple[float, float]:
         """Social-force repulsion (m/s) from the chair and the other agents: 0.8 e^(-gap/0.4)
         away from each within 1.5 m (gap between body circles)."""
         fx = fy = 0.0
@@ -169,7 +282,29 @@ class Agent:
             f = 0.8 * math.exp(-max(gap, 0.0) / 0.4) / n
             fx += dx * f
             fy += dy * f
-        return np.array([fx, fy])
+        return fx, fy
+
+
+def _segment_hits_box(
+    ax: float, ay: float, bx: float, by: float, x0: float, x1: float, y0: float, y1: float
+) -> bool:
+    """Whether the segment a–b meets the axis-aligned box [x0, x1] × [y0, y1]
+    (Liang–Barsky clipping)."""
+    t0, t1 = 0.0, 1.0
+    dx, dy = bx - ax, by - ay
+    for p, q in ((-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)):
+        if abs(p) < 1e-12:
+            if q < 0:
+                return False
+            continue
+        r = q / p
+        if p < 0:
+            t0 = max(t0, r)
+        else:
+            t1 = min(t1, r)
+        if t0 > t1:
+            return False
+    return True
 
 
 @dataclass
@@ -202,7 +337,7 @@ class Walker(Agent):
                 self.path = np.array([goal])
         target = self.path[0]
         self._move_towards(target, self.walk_speed, dt, ctx)
-        if np.hypot(*(self.position - target)) < 0.25:
+        if math.hypot(self.x - target[0], self.y - target[1]) < 0.25:
             self.path = self.path[1:]
             if len(self.path) == 0:
                 self._goal_index += 1
@@ -232,9 +367,8 @@ class OtherWheelchair(Walker):
     body_radius: float = 0.6
     walk_speed: float = 0.6
 
-    def circles(self) -> np.ndarray:
+    _DISCS = ((0.55, 0.3, 0.05), (0.55, -0.3, 0.05), (-0.3, 0.3, 0.17), (-0.3, -0.3, 0.17))
+
+    def circle_list(self) -> list[tuple[float, float, float]]:
         c, s = math.cos(self.heading), math.sin(self.heading)
-        pts = np.array([[0.55, 0.3], [0.55, -0.3], [-0.3, 0.3], [-0.3, -0.3]])
-        rad = np.array([0.05, 0.05, 0.17, 0.17])
-        xy = pts @ np.array([[c, s], [-s, c]]) + np.array([self.x, self.y])
-        return np.column_stack([xy, rad])
+        return [(self.x + c * u - s * v, self.y + s * u + c * v, r) for u, v, r in self._DISCS]

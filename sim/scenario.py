@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..robot.messages import Pose2D, VelocityCommand
+from ..robot.messages import Pose2D, VelocityCommand, wrap_angle
 from .body import SimBody, SimSettings
 from .guide import (
     Guide,
@@ -83,20 +83,104 @@ class TourRun:
 
 
 class OracleFollower:
-    """A ground-truth follower: pure pursuit along the guide's true trail (breadcrumbs every
-    0.3 m, so it goes through doors the way the guide did), stopping ``standoff`` m from the
-    guide and turning in place when the target is far off the heading."""
+    """A ground-truth follower: the simulator's stand-in for the whole program.
 
-    def __init__(self, standoff: float = 2.0, max_v: float = 1.0, max_w: float = 1.0):
+    It follows the guide's true trail (breadcrumbs every 0.3 m, so it goes through doors the
+    way the guide did) with a dynamic-window controller: ten times a second it simulates
+    1.2 s of each of 54 (v, w) commands (v from -0.25 to 1 m/s, reached within the
+    acceleration limits) from the chair's true pose and velocity, drops those whose
+    footprint would come within ``margin`` m of a wall or a person, and takes the one that
+    ends nearest the breadcrumb ``lookahead`` m ahead (ties: faster, straighter; backing
+    up costs extra). It stops ``standoff`` m from the guide, turning in place to face it.
+    With no safe command it stands still; after a bump it plans a path to the guide.
+    """
+
+    _V = (-0.25, 0.0, 0.25, 0.5, 0.75, 1.0)
+    _W = (-1.0, -0.6, -0.3, -0.1, 0.0, 0.1, 0.3, 0.6, 1.0)
+
+    def __init__(
+        self,
+        standoff: float = 1.8,
+        max_v: float = 1.0,
+        max_w: float = 1.0,
+        margin: float = 0.08,
+        lookahead: float = 1.2,
+        acc_v: float = 0.8,
+        acc_w: float = 1.5,
+    ):
+        from ..robot.body import Footprint
+
         self.standoff, self.max_v, self.max_w = standoff, max_v, max_w
+        self.margin, self.lookahead = margin, lookahead
+        self.acc_v, self.acc_w = acc_v, acc_w
         self.trail: list[tuple[float, float]] = []
-        self._backoff = 0
+        self._bumped = False
+        self._hold = 0
+        self._last = VelocityCommand.stop("oracle")
+        fp = Footprint()
+        f, b, h = fp.center_x + fp.length / 2, fp.center_x - fp.length / 2, fp.width / 2
+        # outline samples 0.14 m apart: with ``margin`` >= 0.07 no corner slips between them
+        xs, ys = np.linspace(b, f, 9), np.linspace(-h, h, 6)[1:-1]
+        self._outline = np.array(
+            [(x, y) for x in xs for y in (-h, h)] + [(f, y) for y in ys] + [(b, y) for y in ys]
+        )
+        vv, ww = np.meshgrid(np.array(self._V) * max_v, np.array(self._W) * max_w)
+        self._cand = np.column_stack([vv.ravel(), ww.ravel()])
+        self._times = np.linspace(0.2, 1.2, 6)
+
+    def _rollout(self, chair: Pose2D, vel: tuple[float, float]) -> tuple[np.ndarray, ...]:
+        """Poses (K×J x, y, theta) of every candidate at ``self._times``, reaching the
+        commanded (v, w) from the current ``vel`` within the acceleration limits."""
+        k = len(self._cand)
+        v = np.full(k, float(vel[0]))
+        w = np.full(k, float(vel[1]))
+        x = np.full(k, chair.x)
+        y = np.full(k, chair.y)
+        th = np.full(k, chair.theta)
+        xs, ys, ths = [], [], []
+        dt, n = 0.1, int(round(self._times[-1] / 0.1))
+        for i in range(1, n + 1):
+            v = v + np.clip(self._cand[:, 0] - v, -self.acc_v * dt, self.acc_v * dt)
+            w = w + np.clip(self._cand[:, 1] - w, -self.acc_w * dt, self.acc_w * dt)
+            mid = th + 0.5 * w * dt
+            x = x + v * dt * np.cos(mid)
+            y = y + v * dt * np.sin(mid)
+            th = th + w * dt
+            if i % 2 == 0:
+                xs.append(x)
+                ys.append(y)
+                ths.append(th)
+        return np.column_stack(xs), np.column_stack(ys), np.column_stack(ths)
+
+    def _safe(self, poses: tuple[np.ndarray, ...], chair: Pose2D, world, agents) -> np.ndarray:
+        """Whether each candidate's swept footprint keeps the margin (K booleans)."""
+        x, y, th = poses
+        c, s_ = np.cos(th)[..., None], np.sin(th)[..., None]
+        ox, oy = self._outline[:, 0], self._outline[:, 1]
+        px = x[..., None] + c * ox - s_ * oy
+        py = y[..., None] + s_ * ox + c * oy
+        pts = np.column_stack([px.ravel(), py.ravel()])
+        ok = (world.clearance(pts) > self.margin).reshape(px.shape).all(axis=(1, 2))
+        for a in agents:
+            if math.hypot(a.x - chair.x, a.y - chair.y) > 3.0:
+                continue
+            d = np.hypot(px - a.x, py - a.y) - (a.body_radius * 0.6 + self.margin)
+            ok &= (d > 0).all(axis=(1, 2))
+        return ok
 
     def command(
-        self, chair: Pose2D, guide: Agent, bumped: bool = False, world=None
+        self,
+        chair: Pose2D,
+        guide: Agent,
+        bumped: bool = False,
+        world=None,
+        agents=(),
+        velocity: tuple[float, float] = (0.0, 0.0),
     ) -> VelocityCommand:
-        if bumped:  # back off a bump, then take a planned path instead of the guide's trail
-            self._backoff = 20
+        """The next command for the chair at true pose ``chair`` moving at ``velocity``
+        (v m/s, w rad/s) after ``guide``; ``agents`` are the other people to keep off."""
+        if bumped and not self._bumped:  # take a planned path instead of the guide's trail
+            self._hold = 0
             if world is not None:
                 for clearance in (0.5, 0.42):
                     try:
@@ -105,31 +189,62 @@ class OracleFollower:
                         break
                     except ValueError:
                         continue
-        if self._backoff > 0:
-            self._backoff -= 1
-            return VelocityCommand(-0.2, 0.0, "oracle back off")
+        self._bumped = bumped
         if (
             not self.trail
             or math.hypot(guide.x - self.trail[-1][0], guide.y - self.trail[-1][1]) > 0.3
         ):
             self.trail.append((guide.x, guide.y))
-        # drop breadcrumbs the chair has reached
-        while (
-            len(self.trail) > 1
-            and math.hypot(self.trail[0][0] - chair.x, self.trail[0][1] - chair.y) < 0.9
-        ):
-            self.trail.pop(0)
+        # drop the breadcrumbs before the one nearest the chair (it has passed them)
+        near = min(
+            range(len(self.trail)),
+            key=lambda i: math.hypot(self.trail[i][0] - chair.x, self.trail[i][1] - chair.y),
+        )
+        del self.trail[:near]
         gap = math.hypot(guide.x - chair.x, guide.y - chair.y)
-        tx, ty = self.trail[0]
-        local = chair.inverse_transform_points(np.array([[tx, ty]]))[0]
-        bearing = math.atan2(local[1], local[0])
-        w = max(-self.max_w, min(self.max_w, 1.8 * bearing))
+        # the target: the first breadcrumb at least ``lookahead`` m away (or the last)
+        tx, ty = self.trail[-1]
+        for bx, by in self.trail:
+            if math.hypot(bx - chair.x, by - chair.y) >= self.lookahead:
+                tx, ty = bx, by
+                break
+        bearing = wrap_angle(math.atan2(ty - chair.y, tx - chair.x) - chair.theta)
+        face = wrap_angle(math.atan2(guide.y - chair.y, guide.x - chair.x) - chair.theta)
         if gap < self.standoff:
-            return VelocityCommand(0.0, w if gap > 1.0 else 0.0, "oracle standoff")
-        if abs(bearing) > 0.8:
-            return VelocityCommand(0.0, w, "oracle rotate")
-        v = min(self.max_v, 0.8 * (gap - self.standoff) + 0.3) * max(0.0, math.cos(bearing))
-        return VelocityCommand(v, w, "oracle follow")
+            w = max(-self.max_w, min(self.max_w, 1.5 * face)) if abs(face) > 0.2 else 0.0
+            if world is not None and w != 0.0:  # turn in place only where the front clears
+                turns = np.abs(self._cand[:, 0]) < 1e-9
+                ok = self._safe(self._rollout(chair, velocity), chair, world, agents) & turns
+                if not ok.any():
+                    return VelocityCommand(0.0, 0.0, "oracle standoff")
+                k = int(np.argmin(np.where(ok, np.abs(self._cand[:, 1] - w), np.inf)))
+                w = float(self._cand[k, 1])
+            return VelocityCommand(0.0, w, "oracle standoff")
+        if world is None:  # plain pure pursuit
+            w = max(-self.max_w, min(self.max_w, 1.8 * bearing))
+            if abs(bearing) > 0.8:
+                return VelocityCommand(0.0, w, "oracle rotate")
+            v = min(self.max_v, 0.8 * (gap - self.standoff) + 0.3) * max(0.0, math.cos(bearing))
+            return VelocityCommand(v, w, "oracle follow")
+        if self._hold > 0:
+            self._hold -= 1
+            return self._last
+        self._hold = 3  # decide at 10 Hz
+        poses = self._rollout(chair, velocity)
+        ok = self._safe(poses, chair, world, agents)
+        v = self._cand[:, 0]
+        ex, ey, th = poses[0][:, -1], poses[1][:, -1], poses[2][:, -1]
+        end_bearing = np.abs(np.angle(np.exp(1j * (np.arctan2(ty - ey, tx - ex) - th))))
+        cost = np.hypot(tx - ex, ty - ey) + 0.3 * end_bearing - 0.05 * v
+        slow = min(self.max_v, 0.8 * (gap - self.standoff) + 0.3)
+        cost = np.where(v > slow + 1e-9, cost + 2.0 * (v - slow), cost)
+        cost = np.where(v < 0, cost + 0.5, cost)  # backing up only when it clearly helps
+        if ok.any():
+            k = int(np.argmin(np.where(ok, cost, np.inf)))
+            self._last = VelocityCommand(float(v[k]), float(self._cand[k, 1]), "oracle follow")
+        else:  # nothing is safe: stand still (the guide comes back for the chair)
+            self._last = VelocityCommand(0.0, 0.0, "oracle blocked")
+        return self._last
 
 
 def _pedestrians(tour: TourScript, rng: np.random.Generator) -> list[Agent]:
@@ -254,7 +369,10 @@ def run_tour(
         run.session = session
     elif controller == "oracle":
         guide.settings.listen = False
-        oracle = OracleFollower()
+        st = body.settings
+        oracle = OracleFollower(
+            max_v=st.max_v, max_w=st.max_w, acc_v=st.max_acc_v, acc_w=st.max_acc_w
+        )
     else:
         raise ValueError(f"controller must be 'session' or 'oracle', got {controller!r}")
     start = body.pose
@@ -276,7 +394,9 @@ def run_tour(
             if guide.phase in ("lead", "finish", "done") and not following:
                 following = True
             cmd = (
-                oracle.command(body.pose, guide, body.bumped, body.world)
+                oracle.command(
+                    body.pose, guide, body.bumped, body.world, body.agents[1:], (body.v, body.w)
+                )
                 if following
                 else VelocityCommand.stop()
             )
