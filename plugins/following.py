@@ -215,6 +215,7 @@ class Follower:
         self.last_debug: dict[str, float] = {}
         self.trail: list[tuple[float, float]] = []  # the guide's path, odometry frame (m)
         self._trail_guide: int | None = None
+        self._w_now = 0.0  # |odometry turn rate| of the current frame (rad/s)
 
     # ---------------------------------------------------------------- helpers
     @property
@@ -391,6 +392,7 @@ class Follower:
         p = self.p
         t = frame.time
         events: list[Event] = []
+        self._w_now = abs(frame.odometry.w) if frame.odometry is not None else 0.0
         if frame.scans:
             self.last_scan_time = t
         elif self.last_scan_time is None:
@@ -561,6 +563,8 @@ class Follower:
         backwards over the braking distance plus ``escape_distance`` stays beyond the margin
         (the rear lidar sees behind the chair)."""
         p = self.p
+        if self._w_now > 0.05:
+            return False  # still turning: a straight sweep would not be the motion we get
         speed = max(p.escape_speed, v_now)
         need = speed * speed / (2 * p.max_decel) + speed * p.latency_s + p.escape_distance
         return self.swept_clearance(points, -p.escape_speed, 0.0, need) >= need - 1e-9
