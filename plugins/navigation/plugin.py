@@ -264,6 +264,9 @@ class NavigationPlugin:
             destination = elevator
             run["floor"] = semantic_map.floor
         assert floor is not None
+        # obstacles seen during the last run are stale by now (the layer only expires while
+        # driving): a walker marked at the last goal must not wall the chair in for good
+        floor.costmap.expire(time)
         try:
             self.goal = self.goal_point(destination, floor)
             self.field = cost_to_goal(floor.costmap, self.goal)
@@ -280,7 +283,12 @@ class NavigationPlugin:
             try:
                 self._plan_from(pose)
             except PlanError as exc:
-                return self._fail_start(f"no way to {name}: {exc}")
+                self._static_ok = None
+                if not self._static_way(floor):
+                    return self._fail_start(f"no way to {name}: {exc}")
+                # only obstacles seen just now (people) block it: wait for them like any
+                # blocked way (the per-frame branch retries and fails after blocked_timeout_s)
+                self.path = None
             self.state = "driving"
         else:
             self.path = None

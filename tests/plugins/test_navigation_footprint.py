@@ -146,3 +146,31 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
     moving = [k * 0.125 for k, o in enumerate(outs, 1) if o is not None and o.command.v > 0]
     assert moving and timeout < moving[0] < timeout + 2.0  # and drove once the mark expired
     assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
+
+
+def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in():
+    """After arriving, a walker marked around the chair at the goal stayed in the dynamic
+    layer (it expired only while driving): every later request failed with "no way"."""
+    grid = door_grid()
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    labels[:, : int(6.0 / RES)] = 1
+    labels[:, int(6.0 / RES) :] = 2
+    rooms = [
+        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
+        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
+    ]
+    smap = SemanticMap(grid, labels, rooms, "1")
+    nav = make_plugin(default_config())
+    nav.set_maps([smap])
+    nav.set_initial_pose(Pose2D(3.0, 4.0, 0.0), "1")
+    cm = nav.current.costmap
+    ang = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    ring = np.column_stack([3.0 + 0.6 * np.cos(ang), 4.0 + 0.6 * np.sin(ang)])
+    cm.add_obstacles(ring, 0.0)  # people all around the chair, seen at t = 0
+    # right away: no way now, but the static map has one -> wait (True), no path yet
+    assert nav.tourguide_navigation_start(rooms[1], smap, 1.0) is True
+    assert nav.path is None and nav.state == "driving"
+    nav.tourguide_navigation_cancel(2.0)
+    # a later request: the marks are stale and expire at the start
+    assert nav.tourguide_navigation_start(rooms[1], smap, 60.0) is True
+    assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
