@@ -257,6 +257,7 @@ class PocketsphinxRecognizer(Recognizer):
         if self._active is None:
             raise SpeechError("no grammar set: call set_grammar() first")
         t0 = time.perf_counter()
+        c0 = time.thread_time()
         pcm = np.asarray(samples, dtype=np.int16).astype("<i2").tobytes()
         audio_s = len(samples) / 16000.0
         d = self._decoder
@@ -277,6 +278,7 @@ class PocketsphinxRecognizer(Recognizer):
         feats.update(self._coverage(d))
         if not cands:
             why = "partial path" if raw else "no hypothesis"
+            feats["decode_cpu_s"] = time.thread_time() - c0
             d.activate_search(self._searches[self._active])
             return Recognition((), why, raw, time.perf_counter() - t0, audio_s, feats)
         phone_hyp, _ = self._decode(self.PHONE_SEARCH, pcm)
@@ -305,6 +307,7 @@ class PocketsphinxRecognizer(Recognizer):
             for (text, score), p in zip(ordered, post, strict=True)
         )
         elapsed = time.perf_counter() - t0
+        feats["decode_cpu_s"] = time.thread_time() - c0
         unmatched = feats["filler_s"] + feats["outside_s"]
         if unmatched > self.max_unmatched_s:
             why = f"speech outside the grammar's words ({unmatched:.2f} s)"

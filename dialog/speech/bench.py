@@ -10,8 +10,10 @@ audio path (SAD + pocketsphinx + NLU, :class:`AudioPipelineSource`) clean, with 
 - ``asr_false_accept``: the fraction of out-of-grammar sentences (in both modes) that reach the
   dialog as some intent, clean and in white noise;
 - ``asr_latency``: end of speech → intent (s; the SAD's offset hangover plus the decode time,
-  measured on this machine) at the 50th/95th percentile and maximum, and the recognizer's
-  real-time factor (decode time / audio duration).
+  measured on this machine) at the 50th/95th percentile and maximum, the same with the
+  decode's CPU time instead of its wall time (``latency_cpu_*``: what an idle core takes; the
+  shared machine inflates wall time), and the recognizer's real-time factor (decode time /
+  audio duration).
 
 ``quick`` uses a third of the sentences. Results are cached per process so the three
 registered entries share one run.
@@ -106,10 +108,14 @@ def run_asr_bench(
         true_end = lead + len(x) / SAMPLE_RATE
         ref = parsers[mode].parse(text)
         u = heard[0] if heard else None
-        latency = None
+        latency = latency_cpu = None
         if recs:
             r = recs[-1] if u is None else next(r for r in recs if r.utterance is u)
             latency = max(0.0, r.detected_time - true_end) + r.decode_s
+            # The same with the decode's CPU time: what an idle core would take.
+            latency_cpu = max(0.0, r.detected_time - true_end) + r.features.get(
+                "decode_cpu_s", r.decode_s
+            )
         return {
             "mode": mode,
             "cond": cond,
@@ -121,6 +127,7 @@ def run_asr_bench(
             "accepted": u is not None,
             "segments": len(recs),
             "latency": latency,
+            "latency_cpu": latency_cpu,
             "decode_s": sum(r.decode_s for r in recs),
             "audio_s": sum(r.audio_s for r in recs),
             "rejected": ";".join(r.rejected for r in recs if r.rejected),
@@ -154,7 +161,12 @@ def run_asr_bench(
         summary[f"oog_{cond}"] = sum(r["accepted"] for r in t) / len(t)
     lat = [r["latency"] for r in trials if r["kind"] == "ig" and r["latency"] is not None]
     rtf = [r["decode_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
+    lat_cpu = [
+        r["latency_cpu"] for r in trials if r["kind"] == "ig" and r["latency_cpu"] is not None
+    ]
     summary.update(
+        latency_cpu_p50=_pctl(lat_cpu, 50),
+        latency_cpu_p95=_pctl(lat_cpu, 95),
         latency_p50=_pctl(lat, 50),
         latency_p95=_pctl(lat, 95),
         latency_max=max(lat) if lat else float("nan"),
@@ -214,7 +226,8 @@ def false_accept(quick: bool) -> dict[str, float]:
 def latency(quick: bool) -> dict[str, float]:
     """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
     s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
-    return {k: round(s[k], 4) for k in ("latency_p50", "latency_p95", "latency_max", "rtf_median")}
+    keys = ("latency_p50", "latency_p95", "latency_max", "latency_cpu_p50", "latency_cpu_p95")
+    return {k: round(s[k], 4) for k in (*keys, "rtf_median")}
 
 
 def main(argv: list[str] | None = None) -> int:
