@@ -50,8 +50,9 @@ def test_voice_tour_start_ci():
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    reason="measured 2026-12-13: the text tour records 8 tags, the voice tour 0 "
-    "(confirmations/tag lines lost between half duplex and recognition; not yet diagnosed)",
+    reason="first pass: the voice tour recorded 0 tags (text tour 8); after the guide waits "
+    "for the chair's speech and the building vocabulary, the first 180 s record 5 of 7 "
+    "(two names misheard as partial paths); the whole tour was not re-run",
     strict=False,
 )
 def test_full_voice_tour_matches_the_text_tour():
