@@ -76,3 +76,29 @@ def test_vocabulary_from_config():
     config["speech"]["vocabulary"] = "some"
     with pytest.raises(SpeechError, match="speech.vocabulary"):
         vocabulary_from_config(config)
+
+
+def test_coverage_counts_speech_left_to_fillers():
+    from types import SimpleNamespace
+
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+
+    def dec(segs, n_frames):
+        seg = [SimpleNamespace(word=w, start_frame=b, end_frame=e) for w, b, e in segs]
+        return SimpleNamespace(seg=lambda: seg, n_frames=lambda: n_frames)
+
+    # "yes" at the end of 2 s of chatter: 1.2 s of silence/noise before the word.
+    f = PocketsphinxRecognizer._coverage(dec([("<sil>", 0, 149), ("yes", 150, 189)], 220))
+    assert f["word_s"] == pytest.approx(0.4)
+    assert f["outside_s"] == pytest.approx(1.0)  # 150 frames before, 50 of them allowed
+    assert f["filler_s"] == 0.0
+    # A sentence with a long filler in the middle, then the SAD padding only.
+    f = PocketsphinxRecognizer._coverage(
+        dec([("<sil>", 0, 29), ("we", 30, 49), ("++noise++", 50, 109), ("are", 110, 139)], 170)
+    )
+    assert f["filler_s"] == pytest.approx(0.6) and f["outside_s"] == 0.0
+    assert PocketsphinxRecognizer._coverage(dec([], 100)) == {
+        "word_s": 0.0,
+        "filler_s": 0.0,
+        "outside_s": 0.0,
+    }
