@@ -84,9 +84,13 @@ def compute_tour_metrics(run, names: list[str] | None = None) -> dict[str, float
 def sim_speed(quick: bool) -> dict[str, float]:
     """The simulator alone: the chair (oracle follower), the guide walking the care-home tour
     and its pedestrians, both lidars at 40 Hz with 1081 beams. Steps 15 minutes of sensor
-    data (``quick``: 2 minutes) three times (once when quick) and reports the median
-    ``sim_realtime_factor`` (simulated s per wall s) and ``sim_frame_ms`` (wall ms per frame).
-    Single-threaded: numba kernels and numpy on one core."""
+    data (``quick``: 2 minutes) three times (once when quick) and reports the medians of
+    ``sim_realtime_factor`` (simulated s per s of this process's CPU time spent in
+    ``SimBody.read``, i.e. the simulator alone: the one-core figure, honest on a shared,
+    loaded machine), ``sim_loop_realtime_factor`` (the same with the oracle controller's CPU
+    time included), ``sim_realtime_factor_wall`` (simulated s per wall s of the whole loop)
+    and ``sim_frame_ms`` (wall ms per frame). Single-threaded: numba kernels and
+    numpy on one core (OpenBLAS/OMP threads are 1)."""
     import numpy as np
 
     from .body import SimBody
@@ -95,8 +99,8 @@ def sim_speed(quick: bool) -> dict[str, float]:
 
     tour = load_tour("care_home")
     seconds = 120.0 if quick else 900.0
-    repeats = 1 if quick else 3
-    factors, frame_ms = [], []
+    repeats = 3
+    factors, frame_ms, cpu_factors, loop_factors = [], [], [], []
     for rep in range(repeats):
         rng = np.random.default_rng(100 + rep)
         body, guide = build_sim(tour, None, rng)
@@ -105,19 +109,27 @@ def sim_speed(quick: bool) -> dict[str, float]:
         oracle = OracleFollower()
         body.read()  # compile / warm the kernels outside the timing
         n = int(seconds * body.settings.rate_hz)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
+        sim_cpu = 0.0
         for _ in range(n):
+            a = time.process_time()
             body.read()
+            sim_cpu += time.process_time() - a
             body.send(
                 oracle.command(
                     body.pose, guide, body.bumped, body.world, body.agents[1:], (body.v, body.w)
                 )
             )
         wall = time.perf_counter() - t0
+        cpu = time.process_time() - c0
         factors.append(n * body.dt / wall)
+        cpu_factors.append(n * body.dt / sim_cpu)
+        loop_factors.append(n * body.dt / cpu)
         frame_ms.append(wall / n * 1000)
     return {
-        "sim_realtime_factor": statistics.median(factors),
+        "sim_realtime_factor": statistics.median(cpu_factors),
+        "sim_realtime_factor_wall": statistics.median(factors),
+        "sim_loop_realtime_factor": statistics.median(loop_factors),
         "sim_frame_ms": statistics.median(frame_ms),
         "sim_seconds_simulated": seconds,
     }

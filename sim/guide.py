@@ -36,6 +36,7 @@ from typing import Protocol
 
 import numpy as np
 
+from ..dialog import replies
 from ..plugins import hookimpl
 from ..robot.messages import Pose2D, Utterance
 from .people import Agent, Gait, SimContext
@@ -56,6 +57,22 @@ __all__ = [
 ]
 
 WORDS_PER_SECOND = 2.6
+
+_CANT_SEE = r"(can ?not|can't|cannot|don't|do not) see you"
+# the chair's lines the guide reacts to, in the lead's wording (dialog/replies.py); the
+# keyword patterns in ``Guide.hear`` catch paraphrases
+_ACK_LINES = (replies.I_SEE_YOU, replies.YES_I_SEE_YOU)
+_FRONT_LINES = (replies.STAND_IN_FRONT, replies.NO_I_DONT_SEE_YOU, replies.GUIDE_LOST)
+
+
+def _norm(text: str) -> str:
+    return " ".join(re.findall(r"[a-z0-9']+", text.lower()))
+
+
+def _matches(text: str, lines: tuple[str, ...]) -> bool:
+    """Whether ``text`` contains one of ``lines`` (case and punctuation ignored)."""
+    t = _norm(text)
+    return any(_norm(line) and _norm(line) in t for line in lines)
 
 
 def speech_duration(text: str) -> float:
@@ -318,13 +335,12 @@ class Guide(Agent):
         if is_question:
             self._replies.append((t, text))
             return
-        if re.search(r"\bsee you\b", low) and not re.search(
-            r"(can ?not|can't|don't|do not) see you", low
+        if _matches(low, _ACK_LINES) or (
+            re.search(r"\bsee you\b", low) and not re.search(_CANT_SEE, low)
         ):
             self._acked = True
-        if re.search(
-            r"(stand in front|can ?not see you|can't see you|don't see you|do not see you|lost you|where are you)",
-            low,
+        if _matches(low, _FRONT_LINES) or re.search(
+            _CANT_SEE + r"|stand in front|lost you|where are you", low
         ):
             self._need_front = True
 
@@ -362,7 +378,15 @@ class Guide(Agent):
                     continue
         if len(self._path) == 0:
             return True
+        self._path = self._skip_chair_points(self._path, ctx)
         target = self._path[0]
+        if len(self._path) == 1 and self._under_chair(target[0], target[1], ctx):
+            # the goal is where the chair stands: near enough is there
+            if math.hypot(self.x - target[0], self.y - target[1]) < 1.5 or (
+                ctx.chair_gap(self.x, self.y)[0] < self.body_radius + 0.3
+            ):
+                self._path = self._path[1:]
+                return True
         self._move_towards(np.asarray(target), speed, dt, ctx, avoid=True)
         if math.hypot(self.x - target[0], self.y - target[1]) < 0.2:
             self._path = self._path[1:]

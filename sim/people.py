@@ -204,6 +204,18 @@ class Agent:
         self.gait.advance(moved)
         return moved
 
+    def _under_chair(self, x: float, y: float, ctx: SimContext) -> bool:
+        """Whether (x, y) is too close to the chair for this body to stand there."""
+        if ctx.chair_rect is None:
+            return False
+        return ctx.chair_gap(x, y)[0] < self.body_radius + 0.07
+
+    def _skip_chair_points(self, path: np.ndarray, ctx: SimContext) -> np.ndarray:
+        """Drop leading path points the chair stands on (walking round it reaches the next)."""
+        while len(path) > 1 and self._under_chair(float(path[0][0]), float(path[0][1]), ctx):
+            path = path[1:]
+        return path
+
     def _around_chair(
         self, px: float, py: float, tx: float, ty: float, ctx: SimContext
     ) -> tuple[float, float]:
@@ -234,6 +246,8 @@ class Agent:
             wx, wy = c.x + ct * cx_ - st * cy_, c.y + st * cx_ + ct * cy_
             if ctx.world.clearance_at(wx, wy) < self.body_radius * 0.8:
                 continue
+            if math.hypot(wx - px, wy - py) < 0.15:
+                continue  # standing at this corner already: on to the next one
             if _segment_hits_box(ax, ay, cx_, cy_, b - grow, f + grow, -h - grow, h + grow):
                 cost = 2.0 * (f - b + 2 * h)  # a corner behind the chair: go round another first
             else:
@@ -335,6 +349,7 @@ class Walker(Agent):
                 self.path = ctx.world.plan((self.x, self.y), goal, clearance=0.3)[1:]
             except ValueError:
                 self.path = np.array([goal])
+        self.path = self._skip_chair_points(self.path, ctx)
         target = self.path[0]
         self._move_towards(target, self.walk_speed, dt, ctx)
         if math.hypot(self.x - target[0], self.y - target[1]) < 0.25:

@@ -115,6 +115,7 @@ class OracleFollower:
         self.acc_v, self.acc_w = acc_v, acc_w
         self.trail: list[tuple[float, float]] = []
         self._bumped = False
+        self._anchor: tuple[float, float, int] | None = None
         self._hold = 0
         self._last = VelocityCommand.stop("oracle")
         fp = Footprint()
@@ -190,6 +191,24 @@ class OracleFollower:
                     except ValueError:
                         continue
         self._bumped = bumped
+        gap0 = math.hypot(guide.x - chair.x, guide.y - chair.y)
+        if (
+            self._anchor is None
+            or math.hypot(chair.x - self._anchor[0], chair.y - self._anchor[1]) > 0.3
+            or gap0 < self.standoff + 0.5
+        ):
+            self._anchor = (chair.x, chair.y, 0)
+        else:
+            self._anchor = (self._anchor[0], self._anchor[1], self._anchor[2] + 1)
+            if self._anchor[2] >= 200 and world is not None:  # 5 s stuck: plan a way round
+                self._anchor = (chair.x, chair.y, 0)
+                for clearance in (0.6, 0.5, 0.42):
+                    try:
+                        path = world.plan((chair.x, chair.y), (guide.x, guide.y), clearance)
+                        self.trail = [tuple(p) for p in path[1:]]
+                        break
+                    except ValueError:
+                        continue
         if (
             not self.trail
             or math.hypot(guide.x - self.trail[-1][0], guide.y - self.trail[-1][1]) > 0.3
@@ -239,6 +258,10 @@ class OracleFollower:
         slow = min(self.max_v, 0.8 * (gap - self.standoff) + 0.3)
         cost = np.where(v > slow + 1e-9, cost + 2.0 * (v - slow), cost)
         cost = np.where(v < 0, cost + 0.5, cost)  # backing up only when it clearly helps
+        # standing still while the guide walks away is never the answer (a local minimum
+        # where the short way round is blocked): turning the long way or backing up beats it
+        idle = (np.abs(v) < 1e-9) & (np.abs(self._cand[:, 1]) < 0.15)
+        cost = np.where(idle, cost + 1.0, cost)
         if ok.any():
             k = int(np.argmin(np.where(ok, cost, np.inf)))
             self._last = VelocityCommand(float(v[k]), float(self._cand[k, 1]), "oracle follow")
