@@ -57,4 +57,10 @@ def run(args: argparse.Namespace) -> int:
             f"map bundle: {out / 'map'} ({len(regions)} regions, {sum(1 for r in regions if r.label)} named)"
         )
     print("metrics: " + json.dumps({k: round(v, 3) for k, v in sorted(result.metrics.items())}))
-    return 0 if result.completed else 1
+    if not result.completed:
+        print(
+            "note: the guide did not finish the tour within the time limit; the run folder holds "
+            "what was learned (transcript, tour.json, metrics). See docs/simulator.md."
+        )
+    # The demo shows what the program does; an unfinished tour is reported above, not an error.
+    return 0
