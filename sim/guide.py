@@ -75,6 +75,12 @@ def _matches(text: str, lines: tuple[str, ...]) -> bool:
     return any(_norm(line) and _norm(line) in t for line in lines)
 
 
+#: The guide re-plans its way to the chair's front every this many seconds (s) ...
+APPROACH_REPLAN_S = 5.0
+#: ... and announces from where it stands after this long without getting there (s).
+APPROACH_GIVE_UP_S = 20.0
+
+
 def speech_duration(text: str) -> float:
     """How long (s) the guide takes to say ``text``: 2.6 words/s plus 0.3 s."""
     return 0.3 + len(text.split()) / WORDS_PER_SECOND
@@ -315,6 +321,8 @@ class Guide(Agent):
     _pause_until: float = 0.0
     _done_at: float | None = None
     _rng: np.random.Generator | None = None
+    _approach_since: float | None = None
+    _approach_replan_at: float = 0.0
 
     # ------------------------------------------------------------------ speech
     def say(self, text: str, t: float, kind: str = "line") -> None:
@@ -410,12 +418,21 @@ class Guide(Agent):
 
     def _phase_approach(self, t: float, dt: float, ctx: SimContext) -> None:
         self.activity = "approaching"
+        if self._approach_since is None:
+            self._approach_since = self._approach_replan_at = t
         spot = self._front_spot(ctx)
+        waited = t - self._approach_since
+        if t - self._approach_replan_at > APPROACH_REPLAN_S:
+            self._approach_replan_at = t
+            self._path = None  # the spot moved with the chair, or the way was blocked: re-plan
         if (
             not self.settings.start_in_front
             or self._walk_path(spot, dt, ctx, self.settings.speed)
             or (math.hypot(self.x - spot[0], self.y - spot[1]) < 0.3)
+            # a real guide who cannot get round to the front says so from where they stand
+            or waited > APPROACH_GIVE_UP_S
         ):
+            self._approach_since = None
             self._path = None
             self.speed = 0.0
             self._face(ctx.chair.x, ctx.chair.y)
