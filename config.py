@@ -13,7 +13,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ConfigError", "load_config", "default_config", "apply_overrides"]
+__all__ = [
+    "ConfigError",
+    "load_config",
+    "default_config",
+    "apply_overrides",
+    "dataclass_from_section",
+]
 
 
 class ConfigError(ValueError):
@@ -95,3 +101,16 @@ def apply_overrides(config: dict[str, Any], overrides: list[str]) -> dict[str, A
         node[parts[-1]] = value
         merge_config(config, nested, f"--set {item}")
     return config
+
+
+def dataclass_from_section(cls, section: dict[str, Any] | None, name: str):
+    """An instance of the dataclass ``cls`` from the configuration section ``[name]``.
+
+    Every key must be a field of ``cls`` (else ConfigError naming the section and the keys);
+    the stages' parameter dataclasses use this so their checks stay in one place.
+    """
+    section = dict(section or {})
+    unknown = set(section) - set(cls.__dataclass_fields__)
+    if unknown:
+        raise ConfigError(f"[{name}]: unknown keys {sorted(unknown)}")
+    return cls(**section)

@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from ..config import dataclass_from_section
 from ..robot.body import Footprint
 from ..robot.messages import (
     ControlOutput,
@@ -119,13 +120,9 @@ class FollowingParams:
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
         section = dict((config or {}).get("following", {}))
-        known = set(FollowingParams.__dataclass_fields__)
-        unknown = set(section) - known
-        if unknown:
-            raise ValueError(f"[following]: unknown keys {sorted(unknown)}")
         if "scan_timeout_s" not in section and config and "loop" in config:
             section["scan_timeout_s"] = float(config["loop"].get("scan_timeout_s", 0.2))
-        params = FollowingParams(**section)
+        params = dataclass_from_section(FollowingParams, section, "following")
         if params.expansion not in ("radius", "half_width"):
             raise ValueError(
                 f"[following] expansion: {params.expansion!r} is not 'radius' or 'half_width'"

@@ -54,3 +54,19 @@ def test_set_overrides_parse_toml_values():
     assert config["plugins"]["disable"] == ["a"]
     with pytest.raises(ConfigError, match="expected section.key=value"):
         apply_overrides(default_config(), ["loop.seed"])
+
+
+def test_dataclass_from_section_rejects_unknown_keys():
+    from dataclasses import dataclass
+
+    from tourguide.config import dataclass_from_section
+
+    @dataclass
+    class P:
+        a: float = 1.0
+        b: int = 2
+
+    assert dataclass_from_section(P, {"a": 3.0}, "stage") == P(3.0, 2)
+    assert dataclass_from_section(P, None, "stage") == P()
+    with pytest.raises(ConfigError, match=r"\[stage\]: unknown keys \['c'\]"):
+        dataclass_from_section(P, {"c": 1}, "stage")

@@ -43,6 +43,7 @@ from typing import Any
 import gtsam
 import numpy as np
 
+from ...config import dataclass_from_section
 from ...robot.mapio import OccupancyGrid, save_map
 from ...robot.messages import (
     Event,
@@ -112,12 +113,7 @@ class SlamConfig:
 
     @staticmethod
     def from_config(config: dict[str, Any]) -> SlamConfig:
-        section = dict(config.get("slam", {}))
-        known = set(SlamConfig.__dataclass_fields__)
-        unknown = set(section) - known
-        if unknown:
-            raise ValueError(f"[slam]: unknown keys {sorted(unknown)}")
-        cfg = SlamConfig(**section)
+        cfg = dataclass_from_section(SlamConfig, config.get("slam"), "slam")
         for key in ("robust_kernel", "robust_kernel_large"):
             if getattr(cfg, key) not in ("cauchy", "huber", "none"):
                 raise ValueError(

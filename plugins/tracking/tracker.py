@@ -69,6 +69,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from ...config import dataclass_from_section
 from ...robot.messages import (
     Event,
     EventKind,
@@ -147,11 +148,7 @@ class TrackingParams:
         section = dict((config or {}).get("tracking", {}))
         if "lock_half_angle_deg" in section:
             section["lock_half_angle"] = math.radians(float(section.pop("lock_half_angle_deg")))
-        known = set(TrackingParams.__dataclass_fields__)
-        unknown = set(section) - known
-        if unknown:
-            raise ValueError(f"[tracking]: unknown keys {sorted(unknown)}")
-        params = TrackingParams(**section)
+        params = dataclass_from_section(TrackingParams, section, "tracking")
         if params.method not in METHODS:
             raise ValueError(
                 f"[tracking] method: {params.method!r} is not one of {', '.join(METHODS)}"
