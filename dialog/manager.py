@@ -108,6 +108,7 @@ class DialogManager:
         dialog_cfg = config.get("dialog", {})
         self.keyword = str(dialog_cfg.get("keyword", "wheelchair"))
         self.min_confidence = float(dialog_cfg.get("min_confidence", 0.5))
+        self.answer_timeout = float(dialog_cfg.get("answer_timeout_s", 10.0))
         self.bundle_dir = Path(dialog_cfg.get("bundle_dir", "runs/map"))
         self.mode = str(dialog_cfg.get("start_mode", "tour"))
         self.state = "waiting" if self.mode == "tour" else "idle"
@@ -125,6 +126,12 @@ class DialogManager:
         self._history: deque[tuple[float, Pose2D, PersonEstimate | None]] = deque(maxlen=4000)
         self._on_mode_change = on_mode_change
         self._utterance_node: int | None = None
+        # the pending prompt: the Pending it belongs to, its text, when it was last spoken
+        # and whether it has been repeated (see check_pending)
+        self._prompted: Pending | None = None
+        self._prompt_text = ""
+        self._prompt_repeated = False
+        self._spoken_until = 0.0
 
     # ------------------------------------------------------------------ properties
     @property
@@ -146,7 +153,43 @@ class DialogManager:
         return self.pending is None and self.listening
 
     def say(self, text: str) -> None:
-        self._say(text)
+        """Speak ``text``. The first line said after a new ``pending`` is set is its prompt
+        (the question or confirmation), repeated by :meth:`check_pending` when unanswered."""
+        if self.pending is not None and self.pending is not self._prompted:
+            self._prompted, self._prompt_text, self._prompt_repeated = self.pending, text, False
+        end = self._say(text)
+        self._spoken_until = max(self.now, float(end) if isinstance(end, (int, float)) else 0.0)
+
+    def check_pending(self, now: float) -> None:
+        """Repeat an unanswered question or confirmation once, then drop it.
+
+        A pending prompt that gets no answer within ``dialog.answer_timeout_s`` seconds after
+        the chair last finished speaking (a notice spoken after the question could have
+        drowned the answer) is said again; after a second timeout it is dropped, so the
+        dialog is free again (an unanswered question counts as "invalid": nothing learned).
+        0 disables the timeout.
+        """
+        pending = self.pending
+        if pending is None or self.answer_timeout <= 0 or pending is not self._prompted:
+            return
+        if now - self._spoken_until < self.answer_timeout:
+            return
+        self.now = max(self.now, now)
+        if not self._prompt_repeated:
+            self._act("repeat prompt")
+            text = self._prompt_text
+            self.say(text)
+            self._prompt_repeated = True
+            return
+        self.pending = None
+        self._prompted = None
+        self._act("prompt unanswered")
+        if pending.kind == "question" and pending.question is not None:
+            self.hook.tourguide_questions_answer(
+                question=pending.question, answer="invalid", time=self.now
+            )
+        else:
+            self.say(replies.NEVER_MIND)
 
     def _act(self, action: str) -> None:
         self.actions.append((self.now, action))
@@ -458,10 +501,10 @@ class DialogManager:
             self.hook.tourguide_questions_answer(
                 question=pending.question, answer=answer, time=self.now
             )
-            self.say("Thank you." if answer != "invalid" else "Okay, never mind.")
+            self.say(replies.THANK_YOU if answer != "invalid" else replies.NEVER_MIND)
             return
         if answer == "invalid":
-            self.say("Okay, never mind.")
+            self.say(replies.NEVER_MIND)
             return
         if pending.kind == "tag":
             if answer == "yes":

@@ -164,7 +164,8 @@ class Session:
         self._event(Event(self.now, EventKind.MODE_CHANGED, mode, {"mode": mode}))
 
     # ------------------------------------------------------------------ speech
-    def _say(self, text: str) -> None:
+    def _say(self, text: str) -> float:
+        """Speak ``text`` after anything still being said; returns when the speech ends (s)."""
         start = max(self.now, self.speaking_until)
         end = float(self.speaker.say(text, start))
         self.speaking_until = max(self.speaking_until, end)
@@ -172,6 +173,7 @@ class Session:
             self.source.pause(self.speaking_until)  # half-duplex: do not hear ourselves
         self.transcript.append(TranscriptLine(self.now, "robot", text))
         self.hook.tourguide_robot_said(text=text, time=start, end_time=end)
+        return end
 
     def hear(self, item: str | Utterance) -> None:
         """Queue a typed line or an utterance; it is handled in the next step."""
@@ -278,6 +280,8 @@ class Session:
         self.body.send(cmd)
         self.last_command = cmd
 
+        if frame.time >= self.speaking_until:
+            self.dialog.check_pending(frame.time)
         if frame.time >= self._next_question_check and frame.time >= self.speaking_until:
             self._next_question_check = frame.time + 1.0
             self.dialog.maybe_ask()
