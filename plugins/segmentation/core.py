@@ -35,6 +35,8 @@ from scipy.sparse.linalg import ArpackNoConvergence, eigsh
 from scipy.spatial import cKDTree
 from sklearn.cluster import KMeans
 
+from ...config import dataclass_from_section
+
 __all__ = [
     "SegmentationParams",
     "coarse_free",
@@ -78,12 +80,10 @@ class SegmentationParams:
 
     @staticmethod
     def from_config(section: dict) -> SegmentationParams:
-        known = SegmentationParams.__dataclass_fields__
-        kwargs = {}
-        for key, value in section.items():
-            if key in known:
-                kwargs[key] = type(getattr(SegmentationParams(), key))(value)
-        return SegmentationParams(**kwargs)
+        """The parameters from ``[segmentation]``; ``method`` picks the algorithm and is not
+        a parameter; any other unknown key is a ConfigError naming it."""
+        params = {k: v for k, v in dict(section or {}).items() if k != "method"}
+        return dataclass_from_section(SegmentationParams, params, "segmentation")
 
 
 # --------------------------------------------------------------------------- line kernels
