@@ -43,8 +43,6 @@ __all__ = ["DialogManager", "Pending", "TourRecord"]
 
 log = logging.getLogger(__name__)
 
-#: Seconds between two spoken notices of the same kind ("please slow down").
-NOTICE_INTERVAL_S = 8.0
 
 
 @dataclass
@@ -109,6 +107,7 @@ class DialogManager:
         self.keyword = str(dialog_cfg.get("keyword", "wheelchair"))
         self.min_confidence = float(dialog_cfg.get("min_confidence", 0.5))
         self.answer_timeout = float(dialog_cfg.get("answer_timeout_s", 10.0))
+        self.notice_interval = float(dialog_cfg.get("notice_interval_s", 20.0))
         self.bundle_dir = Path(dialog_cfg.get("bundle_dir", "runs/map"))
         self.mode = str(dialog_cfg.get("start_mode", "tour"))
         self.state = "waiting" if self.mode == "tour" else "idle"
@@ -250,7 +249,7 @@ class DialogManager:
         if notice is None:
             return
         last = self._notice_times.get(kind)
-        if last is not None and self.now - last < NOTICE_INTERVAL_S:
+        if last is not None and self.now - last < self.notice_interval:
             return
         self._notice_times[kind] = self.now
         self.say(notice)
