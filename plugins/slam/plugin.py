@@ -159,7 +159,8 @@ class _History:
 
 @dataclass
 class SlamStats:
-    """Counters and timings (s) of one run."""
+    """Counters and timings (s) of one run: ``node_times`` wall clock, ``node_cpu_times``
+    process CPU time of each node update."""
 
     frames: int = 0
     nodes: int = 0
@@ -170,6 +171,7 @@ class SlamStats:
     match_failures: int = 0
     jumps: int = 0
     node_times: list[float] = field(default_factory=list)
+    node_cpu_times: list[float] = field(default_factory=list)
     frame_times: list[float] = field(default_factory=list)
     loop_log: list[dict] = field(default_factory=list)
     final: dict[str, float] = field(default_factory=dict)
@@ -476,6 +478,7 @@ class SlamPlugin:
         first: bool = False,
     ) -> int:
         t0 = _time.perf_counter()
+        c0 = _time.process_time()
         c = self.cfg
         nid = len(self.nodes)
         filtered = voxel_filter(points, c.voxel_m)
@@ -568,6 +571,7 @@ class SlamPlugin:
         grid.insert(self._est[nid], node.origins, node.endpoints)
         node.rendered_at = self._est[nid]
         self.stats.node_times.append(_time.perf_counter() - t0)
+        self.stats.node_cpu_times.append(_time.process_time() - c0)
         return nid
 
     def _close_loops(self, node: Node) -> bool:

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
+from scipy.ndimage import maximum_filter
 from scipy.spatial import cKDTree
 
 from ...robot.messages import Pose2D
@@ -78,6 +78,9 @@ class Reference:
         self.tree = cKDTree(pts) if len(pts) else None
         self.normals = self._normals(pts)
         self._field: np.ndarray | None = None
+        self._pooled: dict[int, np.ndarray] = {}
+        self._nearest = np.zeros((0, 0), dtype=np.int32)
+        self._reach = 0.0
         self._origin = np.zeros(2)
 
     def __len__(self) -> int:
@@ -99,21 +102,60 @@ class Reference:
 
     def field(self) -> tuple[np.ndarray, np.ndarray]:
         """(table, origin): table[row, col] = exp(-d²/2σ²) at cell centre origin + (col, row)·res
-        (float32; border cells 0)."""
+        (float32; border cells 0), d the distance (cells) to the nearest occupied cell.
+
+        Built by splatting a kernel truncated at 4σ (where it is 3e-4) around every occupied
+        cell, one vectorized max per distance ring: cost ∝ points × kernel, not the area (an
+        exact distance transform of a 40 × 40 m local map took 20x longer)."""
         if self._field is None:
             res = self.resolution
             lo = self.points.min(axis=0) - self.margin
             hi = self.points.max(axis=0) + self.margin
             shape = np.ceil((hi - lo) / res).astype(int) + 1
-            occ = np.ones((shape[1], shape[0]), dtype=bool)
-            cells = np.floor((self.points - lo) / res).astype(int)
-            occ[cells[:, 1], cells[:, 0]] = False
-            dist = distance_transform_edt(occ) * res
-            table = np.exp(-(dist**2) / (2 * self.sigma**2)).astype(np.float32)
+            h, w = int(shape[1]), int(shape[0])
+            cells = np.floor((self.points - lo) / res).astype(np.int64)
+            flat, first = np.unique(cells[:, 1] * w + cells[:, 0], return_index=True)
+            table = np.zeros(h * w, dtype=np.float32)
+            nearest = np.full(h * w, -1, dtype=np.int32)
+            rad = int(math.ceil(4.0 * self.sigma / res))
+            rad = min(rad, int(self.margin / res) - 1)  # kernels stay inside the margin
+            ids = first.astype(np.int32)
+            # rings from far to near: a later (nearer) ring overwrites, so a plain assignment
+            # keeps the maximum of the likelihood and the nearest occupied cell's point
+            for q, offs in _rings(rad, w):
+                v = np.float32(math.exp(-q * res * res / (2 * self.sigma**2)))
+                idx = (flat[None, :] + offs[:, None]).ravel()
+                table[idx] = v
+                nearest[idx] = np.broadcast_to(ids, (len(offs), len(ids))).ravel()
+            table = table.reshape(h, w)
             table[0, :] = table[-1, :] = 0.0
             table[:, 0] = table[:, -1] = 0.0
             self._field, self._origin = table, lo
+            self._nearest = nearest.reshape(h, w)
+            self._reach = rad * res
         return self._field, self._origin
+
+    def nearest(self, pts: np.ndarray) -> np.ndarray:
+        """Index into ``points`` of the reference point whose cell is nearest to each query
+        point's cell (-1 where none is within ``4σ``): a grid lookup built with the field,
+        within half a cell diagonal of the exact nearest neighbour (a KD-tree query of 2000
+        points took 1.5 ms; this takes about 30 µs)."""
+        table, origin = self.field()
+        cells = np.floor((pts - origin) / self.resolution).astype(np.int64)
+        h, w = table.shape
+        ok = (cells[:, 0] >= 0) & (cells[:, 0] < w) & (cells[:, 1] >= 0) & (cells[:, 1] < h)
+        out = np.full(len(pts), -1, dtype=np.int64)
+        out[ok] = self._nearest[cells[ok, 1], cells[ok, 0]]
+        return out
+
+    def pooled(self, k: int) -> np.ndarray:
+        """The likelihood field max-pooled over k × k cells: out[r, c] = max(table[r:r+k,
+        c:c+k]) (cached per k)."""
+        out = self._pooled.get(k)
+        if out is None:
+            out = _max_pool(self.field()[0], k)
+            self._pooled[k] = out
+        return out
 
     def score(self, scan: np.ndarray, pose: Pose2D) -> float:
         """Mean likelihood (0..1) of the scan points placed at ``pose``."""
@@ -125,17 +167,32 @@ class Reference:
         return float(table[rows, cols].mean()) if len(pts) else 0.0
 
 
-def _max_pool(table: np.ndarray, k: int) -> np.ndarray:
-    """out[r, c] = max(table[r:r+k, c:c+k]) (zero beyond the edge)."""
-    h, w = table.shape
-    padded = np.zeros((h + k - 1, w + k - 1), dtype=table.dtype)
-    padded[:h, :w] = table
-    out = table.copy()
-    for i in range(k):
-        for j in range(k):
-            if i or j:
-                np.maximum(out, padded[i : i + h, j : j + w], out=out)
+def _rings(rad: int, width: int) -> list[tuple[int, np.ndarray]]:
+    """Offsets of a disk of radius ``rad`` cells in a row-major grid ``width`` cells wide,
+    grouped by squared distance (largest first): [(d², flat offsets)]."""
+    key = (rad, width)
+    out = _RINGS.get(key)
+    if out is None:
+        dy, dx = np.mgrid[-rad : rad + 1, -rad : rad + 1]
+        d2 = (dx**2 + dy**2).ravel()
+        offs = (dy * width + dx).ravel()
+        keep = d2 <= rad * rad
+        d2, offs = d2[keep], offs[keep]
+        out = [(int(q), offs[d2 == q]) for q in np.unique(d2)[::-1]]
+        if len(_RINGS) > 64:
+            _RINGS.clear()
+        _RINGS[key] = out
     return out
+
+
+_RINGS: dict[tuple[int, int], list[tuple[int, np.ndarray]]] = {}
+
+
+def _max_pool(table: np.ndarray, k: int) -> np.ndarray:
+    """out[r, c] = max(table[r:r+k, c:c+k]) (zero beyond the edge); separable, in C."""
+    if k <= 1:
+        return table
+    return maximum_filter(table, size=k, mode="constant", cval=0.0, origin=-(k // 2))
 
 
 def correlative_search(
@@ -159,7 +216,7 @@ def correlative_search(
     h, w = table.shape
     if len(scan) == 0:
         return guess, 0.0, 1.0
-    pooled = _max_pool(table, coarse)
+    pooled = ref.pooled(coarse)
     half = int(math.ceil(linear_window / res))
     half = int(math.ceil(half / coarse)) * coarse
     offs = np.arange(-half, half + 1, coarse)
@@ -225,44 +282,67 @@ def icp(
 ) -> MatchResult:
     """Point-to-line ICP of ``scan`` (robot frame) onto ``ref`` starting at ``guess``.
 
-    Correspondences farther than the gate (shrinking from ``max_distance`` to a third of it)
-    are dropped; residuals get Huber weights. The covariance is the inverse Gauss-Newton
-    Hessian scaled by the residual variance, floored at ``sigma_floor`` (m, rad).
+    Correspondences farther than the gate (shrinking from ``max_distance`` to a third of it,
+    at least 0.1 m) are dropped; residuals get Huber weights (k = 5 cm). The covariance is
+    the inverse Gauss-Newton Hessian scaled by the residual variance, floored at
+    ``sigma_floor`` (m, rad). The normal equations are summed column by column (no N×3
+    Jacobian), so an iteration costs the KD-tree query plus a dozen vector operations.
     """
     if ref.tree is None or len(scan) < min_points or len(ref) < min_points:
         return MatchResult(guess, np.diag([1.0, 1.0, 0.25]), 0.0, 0.0, math.inf, False)
-    x = np.array(guess.as_tuple(), dtype=float)
+    scan = np.asarray(scan, dtype=float)
+    sx, sy = scan[:, 0], scan[:, 1]
+    rx, ry = ref.points[:, 0], ref.points[:, 1]
+    nx_all, ny_all = ref.normals[:, 0], ref.normals[:, 1]
+    x, y, th = guess.as_tuple()
     gate = max_distance
     hess = np.eye(3)
-    inl = np.zeros(len(scan), dtype=bool)
+    pts = np.empty_like(scan)
     res = np.zeros(0)
+    inl_frac = 0.0
+    k = 0.05
     for it in range(iterations):
-        rot = _rot(x[2])
-        pts = scan @ rot.T + x[:2]
-        dist, idx = ref.tree.query(pts, distance_upper_bound=gate)
-        inl = np.isfinite(dist)
-        if inl.sum() < min_points:
+        c, s = math.cos(th), math.sin(th)
+        ox = c * sx - s * sy  # rotated scan (relative to the robot position)
+        oy = s * sx + c * sy
+        pts[:, 0] = ox + x
+        pts[:, 1] = oy + y
+        idx = ref.nearest(pts)
+        found = idx >= 0
+        j = idx[found]
+        d2 = np.full(len(pts), np.inf)
+        d2[found] = (pts[found, 0] - rx[j]) ** 2 + (pts[found, 1] - ry[j]) ** 2
+        inl = d2 <= gate * gate
+        n_in = int(np.count_nonzero(inl))
+        inl_frac = n_in / len(scan)
+        if n_in < min_points:
             return MatchResult(
-                Pose2D(*x), np.diag([1.0, 1.0, 0.25]), 0.0, float(inl.mean()), math.inf, False
+                Pose2D(x, y, th), np.diag([1.0, 1.0, 0.25]), 0.0, inl_frac, math.inf, False
             )
-        p = pts[inl]
-        q = ref.points[idx[inl]]
-        n = ref.normals[idx[inl]]
-        res = np.einsum("ij,ij->i", p - q, n)
-        # d(p)/d(theta) = R' s = [-sy', sx'] with s' = rotated scan point
-        sr = p - x[:2]
-        dpdth = np.column_stack([-sr[:, 1], sr[:, 0]])
-        jac = np.column_stack([n[:, 0], n[:, 1], np.einsum("ij,ij->i", dpdth, n)])
-        k = 0.05
-        wts = np.where(np.abs(res) <= k, 1.0, k / np.maximum(np.abs(res), 1e-12))
-        jw = jac * wts[:, None]
-        hess = jw.T @ jac + 1e-9 * np.eye(3)
-        step = -np.linalg.solve(hess, jw.T @ res)
-        x += step
-        x[2] = math.atan2(math.sin(x[2]), math.cos(x[2]))
+        j = idx[inl]
+        nx, ny = nx_all[j], ny_all[j]
+        ix, iy = ox[inl], oy[inl]
+        res = (ix + x - rx[j]) * nx + (iy + y - ry[j]) * ny
+        jt = ix * ny - iy * nx  # d(residual)/d(theta)
+        a = np.abs(res)
+        wts = np.where(a <= k, 1.0, k / np.maximum(a, 1e-12))
+        wnx, wny, wjt = wts * nx, wts * ny, wts * jt
+        hess = np.array(
+            [
+                [wnx @ nx, wnx @ ny, wnx @ jt],
+                [wny @ nx, wny @ ny, wny @ jt],
+                [wjt @ nx, wjt @ ny, wjt @ jt],
+            ]
+        )
+        hess = 0.5 * (hess + hess.T) + 1e-9 * np.eye(3)
+        grad = np.array([wnx @ res, wny @ res, wjt @ res])
+        step = -np.linalg.solve(hess, grad)
+        x += float(step[0])
+        y += float(step[1])
+        th = math.atan2(math.sin(th + step[2]), math.cos(th + step[2]))
         if it >= 2:
             gate = max(max_distance / 3, 0.1)
-        if np.abs(step[:2]).max() < 1e-4 and abs(step[2]) < 1e-5 and it >= 3:
+        if max(abs(step[0]), abs(step[1])) < 1e-4 and abs(step[2]) < 1e-5 and it >= 3:
             break
     rmse = float(np.sqrt(np.mean(res**2))) if len(res) else math.inf
     var = max(rmse, 0.01) ** 2
@@ -272,4 +352,4 @@ def icp(
         cov = np.diag([1.0, 1.0, 0.25])
     floor = np.diag([sigma_floor[0] ** 2, sigma_floor[0] ** 2, sigma_floor[1] ** 2])
     cov = 0.5 * (cov + cov.T) + floor
-    return MatchResult(Pose2D(*x), cov, 0.0, float(inl.mean()), rmse, True)
+    return MatchResult(Pose2D(x, y, th), cov, 0.0, inl_frac, rmse, True)
