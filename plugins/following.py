@@ -116,6 +116,8 @@ class FollowingParams:
     walking_speed: float = 0.3
     escape_speed: float = 0.0
     escape_distance: float = 0.3
+    stop_notice_s: float = 0.0
+    stop_rearm_s: float = 0.0
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -213,6 +215,11 @@ class Follower:
         self.trail: list[tuple[float, float]] = []  # the guide's path, odometry frame (m)
         self._trail_guide: int | None = None
         self._w_now = 0.0  # |odometry turn rate| of the current frame (rad/s)
+        # safety-stop notice: start of the current blocked episode, last blocked frame (s),
+        # and whether this episode has been announced
+        self._block_since: float | None = None
+        self._last_blocked = -math.inf
+        self._stop_said = False
 
     # ---------------------------------------------------------------- helpers
     @property
@@ -228,6 +235,26 @@ class Follower:
             out.append(Event(time, kind, msg))
         elif not cond:
             self._active.discard(kind)
+
+    def _stop_notice(self, blocked: bool, time: float, events: list, now: bool = False) -> None:
+        """COLLISION_STOP to the dialog ("stop and say so"), debounced: said when the chair
+        has been held by the safety check for ``stop_notice_s`` (at once for a contact,
+        ``now``), and not again until nothing held it for ``stop_rearm_s``. Brief holds
+        at door jambs (the swept check zeroing the speed for a frame or two) stay silent;
+        with both at 0 every new stop is said, as before."""
+        p = self.p
+        if blocked:
+            if self._block_since is None or time - self._last_blocked > 0.25:
+                self._block_since = time  # a new episode (gaps under 0.25 s join episodes)
+            self._last_blocked = time
+            if not self._stop_said and (now or time - self._block_since >= p.stop_notice_s):
+                self._stop_said = True
+                events.append(
+                    Event(time, EventKind.COLLISION_STOP, "I stopped: something is too close to me")
+                )
+        elif self._stop_said and time - self._last_blocked >= max(p.stop_rearm_s, 1e-9):
+            self._stop_said = False
+            self._block_since = None
 
     def _rect_distance(self, local: np.ndarray) -> np.ndarray:
         """Distance (m) of robot-frame points (…×2) to the footprint rectangle (0 inside)."""
@@ -260,8 +287,14 @@ class Follower:
             return horizon
         rotate = abs(v) <= 1e-6
         step = 0.05
-        k = max(1, int(math.ceil(horizon / step)))
-        s = np.minimum(step * np.arange(1, k + 1), horizon)  # travel (m) or turn (rad)
+        if not rotate and abs(w) > 1e-9:
+            # sample so that consecutive poses differ by <= 5 cm AND <= 0.05 rad: a slow
+            # forward creep with a fast turn (v 0.005, w 1) is mostly rotation, and one 5 cm
+            # step of that arc is 10 rad of turn (the check skipped the corner's swing and
+            # the chair turned its front corner into a wall: the RV_max 2.0 wedging)
+            step = min(step, 0.05 * abs(v) / abs(w))
+        k = max(1, min(400, int(math.ceil(horizon / step))))
+        s = np.minimum(horizon * np.arange(1, k + 1) / k, horizon)  # travel (m) or turn (rad)
         if rotate:
             th = math.copysign(1.0, w) * s
             x = np.zeros(k)
@@ -408,14 +441,12 @@ class Follower:
 
         hit = self.footprint_hit(points)
         if hit:
-            self._raise(
-                EventKind.COLLISION_STOP, True, t, "I stopped: something is too close to me", events
-            )
+            self._stop_notice(True, t, events, now=True)
             return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
 
         guide = tracking.guide
         if guide is None:
-            self._raise(EventKind.COLLISION_STOP, False, t, "", events)
+            self._stop_notice(False, t, events)
             return ControlOutput(VelocityCommand.stop("no guide"), tuple(events))
         d = guide.distance
         bearing = guide.bearing
@@ -522,27 +553,34 @@ class Follower:
         blocked = False
         if abs(v) > 1e-6:
             speed = max(abs(v), v_now)
-            horizon = speed * speed / (2 * p.max_decel) + speed * p.latency_s + 0.05
+            lat = p.latency_s
+            horizon = _stop_distance(speed, p.max_decel, lat) + 0.05
+            # the arc (m of travel) over which the turn stops: with a fast turn and a slow
+            # creep the rotation, not the travel, decides how far the corners swing
+            kappa = abs(w) / abs(v)
+            if kappa > 1e-6:
+                turn = max(abs(w), w_now)
+                horizon = max(horizon, (_stop_distance(turn, p.max_rot_decel, lat) + 0.05) / kappa)
             free = self.swept_clearance(points, v, w, horizon)
             if free < horizon:
-                room = max(0.0, free - 0.05)
-                # v²/(2a) + v·latency <= room
-                a, lat = p.max_decel, p.latency_s
-                cap = -a * lat + math.sqrt((a * lat) ** 2 + 2 * a * room)
-                if cap < 0.05:
+                # scale v and w together (same arc) so that both stop within the free arc
+                f = _stop_cap(max(0.0, free - 0.05), p.max_decel, lat) / abs(v)
+                if kappa > 1e-6:
+                    room_rot = max(0.0, free * kappa - 0.05)
+                    f = min(f, _stop_cap(room_rot, p.max_rot_decel, lat) / abs(w))
+                f = min(1.0, f)
+                if f * abs(v) < 0.05 and f * abs(w) < 0.05:
                     blocked = True
-                    v = 0.0
+                    v = w = 0.0
                 else:
-                    v = math.copysign(min(abs(v), cap), v)
+                    v, w = v * f, w * f
         if abs(w) > 1e-6 and abs(v) <= 1e-6:
             turn = max(abs(w), w_now)
-            horizon = turn * turn / (2 * p.max_rot_decel) + turn * p.latency_s + 0.05
+            horizon = _stop_distance(turn, p.max_rot_decel, p.latency_s) + 0.05
             if self.swept_clearance(points, 0.0, w, horizon) < horizon:
                 blocked = True
                 w = 0.0
-        self._raise(
-            EventKind.COLLISION_STOP, blocked, t, "I stopped: something is too close to me", events
-        )
+        self._stop_notice(blocked and v == 0.0 and w == 0.0, t, events)
         if blocked and v == 0.0 and w == 0.0:
             if p.escape_speed > 0 and self._can_back_out(points, v_now):
                 # wedged (a turn in place would swing a corner into the wall, forward is
@@ -569,6 +607,17 @@ class Follower:
     def _rv(self, angle: float) -> float:
         q = math.pi / 4
         return min(max(angle, -q), q) / (math.pi / 2) * self.p.max_rot_vel
+
+
+def _stop_distance(speed: float, decel: float, latency: float) -> float:
+    """Travel (m, or rad for a turn) until stopped from ``speed`` after ``latency`` s at
+    ``decel``."""
+    return speed * speed / (2 * decel) + speed * latency
+
+
+def _stop_cap(room: float, decel: float, latency: float) -> float:
+    """The largest speed whose :func:`_stop_distance` fits in ``room``."""
+    return -decel * latency + math.sqrt((decel * latency) ** 2 + 2 * decel * room)
 
 
 class FollowingPlugin:

@@ -42,6 +42,7 @@ __all__ = [
     "replay_timing",
     "replay_benchmark",
     "SCORE_RADIUS",
+    "loss_diagnosis",
 ]
 
 #: people are scored within this distance (m) of the chair (the tracker's track_radius)
@@ -221,6 +222,85 @@ def tour_metrics(run) -> dict[str, float]:
             out["scan_ms_p99"] = float(np.percentile(per_scan, 99))
     out.update(clear_mot_on_groundtruth(run))
     return out
+
+
+def loss_diagnosis(run) -> list[dict[str, Any]]:
+    """Why the guide was lost, and where the chair stopped for safety: one record per
+    GUIDE_LOST and COLLISION_STOP event of a finished run — its time (s), the chair's and the
+    guide's true positions (map frame, m), their distance, whether a lidar had a line of sight
+    to the guide then, the guide's activity, the tracker's last guide estimate (robot frame)
+    and its error against the truth, and for losses how long before the event the tracker's
+    guide estimate was last within 0.5 m of the true guide (``last_good_s``: small = hidden
+    guide timed out, large = the filter had latched onto something else)."""
+    session = run.session
+    if session is None:
+        return []
+    gt = run.body.groundtruth
+    by_t = {round(r["t"], 4): r for r in gt}
+    times = sorted(by_t)
+    mounts = [m.pose for m in run.body.lidars]
+    tp = _plugin(run, "tourguide.tracking")
+    est: dict[float, tuple[float, float] | None] = {}
+    if tp is not None:
+        for t, people, gid in zip(tp.log.times, tp.log.people, tp.log.guide, strict=True):
+            pos = next(((x, y) for pid, x, y in people if pid == gid), None)
+            est[round(t, 4)] = pos
+    out: list[dict[str, Any]] = []
+    for e in session.events:
+        if e.kind not in (EventKind.GUIDE_LOST, EventKind.COLLISION_STOP):
+            continue
+        k = int(np.searchsorted(times, round(e.time, 4)))
+        rec = by_t[times[min(k, len(times) - 1)]]
+        row: dict[str, Any] = {"t": round(e.time, 3), "kind": e.kind.value}
+        chair = Pose2D(rec["x"], rec["y"], rec["theta"])
+        row.update(chair=(rec["x"], rec["y"], rec["theta"]), v=rec["v"], w=rec["w"])
+        g = rec.get("guide")
+        if g is not None:
+            gl = chair.inverse_transform_points(np.array([[g["x"], g["y"]]]))[0]
+            row.update(
+                guide=(g["x"], g["y"]),
+                guide_local=(round(float(gl[0]), 2), round(float(gl[1]), 2)),
+                distance=round(float(np.hypot(*gl)), 2),
+                in_sight=_visible(run.world, chair, mounts, np.array([g["x"], g["y"]])),
+                activity=g["activity"],
+            )
+        if e.kind == EventKind.GUIDE_LOST:
+            row["estimate"] = (e.data.get("x"), e.data.get("y"))
+            last_good = None
+            for tt in reversed(times[: k + 1]):
+                if e.time - tt > 10.0:
+                    break
+                pos, r2 = est.get(tt), by_t[tt]
+                if pos is None or "guide" not in r2:
+                    continue
+                ch = Pose2D(r2["x"], r2["y"], r2["theta"])
+                gl2 = ch.inverse_transform_points(
+                    np.array([[r2["guide"]["x"], r2["guide"]["y"]]])
+                )[0]
+                if math.hypot(pos[0] - gl2[0], pos[1] - gl2[1]) < 0.5:
+                    last_good = round(e.time - tt, 2)
+                    break
+            row["last_good_s"] = last_good
+            if g is not None and row["estimate"][0] is not None:
+                row["estimate_error"] = round(
+                    math.hypot(row["estimate"][0] - gl[0], row["estimate"][1] - gl[1]), 2
+                )
+        out.append(row)
+    for c in run.body.collisions:
+        k = int(np.searchsorted(times, round(c.time, 4)))
+        rec = by_t[times[min(k, len(times) - 1)]]
+        out.append(
+            {
+                "t": round(c.time, 3),
+                "kind": "contact",
+                "what": str(getattr(c, "what", "")),
+                "chair": (rec["x"], rec["y"], rec["theta"]),
+                "v": rec["v"],
+                "w": rec["w"],
+                "cmd": rec["cmd"],
+            }
+        )
+    return sorted(out, key=lambda r: r["t"])
 
 
 # --------------------------------------------------------------------------- stretches
@@ -413,9 +493,13 @@ def config_with(overrides: dict[str, dict[str, Any]]) -> dict[str, Any]:
     return cfg
 
 
-def run_stretch_metrics(tour: Any, seconds: float, overrides: dict[str, dict[str, Any]]) -> dict:
+def run_stretch_metrics(
+    tour: Any, seconds: float, overrides: dict[str, dict[str, Any]], diagnose: bool = False
+) -> dict:
     """:func:`tour_metrics` of one stretch under a configuration, plus the distance the chair
-    travelled (m), the guide-alone and chair tour times (s) for pooling."""
+    travelled (m), the guide-alone and chair tour times (s) for pooling, the process CPU time
+    of the stretch (s) and, with ``diagnose``, :func:`loss_diagnosis` under ``diagnosis``."""
+    c0 = _time.process_time()
     cfg = config_with(overrides)
     st = record_stretch(tour, seconds, cfg["tracking"]["method"], config=cfg)
     m = tour_metrics(st)
@@ -425,7 +509,10 @@ def run_stretch_metrics(tour: Any, seconds: float, overrides: dict[str, dict[str
         tour_time_s=total,
         guide_alone_s=alone,
         wall_s=st.wall_time,
+        cpu_s=_time.process_time() - c0,
     )
+    if diagnose:
+        m["diagnosis"] = loss_diagnosis(st)
     return m
 
 
@@ -482,6 +569,31 @@ def tour_set_benchmark(quick: bool = False) -> dict[str, float]:
     return out
 
 
+def _parse_sets(items: list[str]) -> dict[str, dict[str, Any]]:
+    """``SECTION.KEY=VALUE`` strings (VALUE in TOML syntax) as section overrides."""
+    import tomllib
+
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        section, dot, name = key.strip().rpartition(".")
+        if not sep or not dot:
+            raise ValueError(f"--set {item!r}: expected SECTION.KEY=VALUE")
+        try:
+            parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            parsed = value.strip()
+        out.setdefault(section, {})[name] = parsed
+    return out
+
+
+def _merge(a: dict[str, dict[str, Any]], b: dict[str, dict[str, Any]]) -> dict:
+    out = {k: dict(v) for k, v in a.items()}
+    for k, v in b.items():
+        out.setdefault(k, {}).update(v)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m tourguide.plugins.tracking.simbench``: play stretches of the tour set for
     some configurations, one JSON line per (config, stretch) appended to ``--out`` (partial
@@ -496,7 +608,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--seconds", type=float, default=None, help="override every stretch's length")
     ap.add_argument("--out", default="tracking_tours.jsonl")
+    ap.add_argument(
+        "--diagnose", action="store_true", help="print why each loss / safety stop happened"
+    )
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="extra override on every configuration (TOML value), e.g. following.max_rot_vel=2.0",
+    )
     args = ap.parse_args(argv)
+    extra = _parse_sets(args.set)
     stretches = tour_set(args.quick, args.seeds)
     if args.only:
         stretches = [s for s in stretches if s[0] in set(args.only)]
@@ -504,8 +627,8 @@ def main(argv: list[str] | None = None) -> int:
     for cname in args.configs:
         for name, tour, seconds in stretches:
             secs = args.seconds if args.seconds is not None else seconds
-            m = run_stretch_metrics(tour, secs, CONFIGS[cname])
-            m.update(config=cname, stretch=name, seconds=secs)
+            m = run_stretch_metrics(tour, secs, _merge(CONFIGS[cname], extra), args.diagnose)
+            m.update(config=cname, stretch=name, seconds=secs, overrides=args.set)
             pooled[cname].append(m)
             with open(args.out, "a") as f:
                 f.write(json.dumps(m) + "\n")
@@ -525,6 +648,8 @@ def main(argv: list[str] | None = None) -> int:
                 ),
                 flush=True,
             )
+            for row in m.get("diagnosis", []):
+                print("   ", json.dumps(row), flush=True)
     for cname, runs in pooled.items():
         print(cname, json.dumps(pool(runs)))
     return 0

@@ -134,6 +134,12 @@ class TrackingParams:
     lock_from_observation: bool = True
     lock_recent_s: float = 0.0
     removal_radius: float = 0.5
+    static_evidence: bool = False
+    static_cell: float = 0.1
+    static_tau_s: float = 10.0
+    static_min_s: float = 1.5
+    static_track_s: float = 3.0
+    static_range: float = 4.0
     cv_accel_sigma: float = 2.0
     cv_position_sigma: float = 0.02
     cv_max_speed: float = 2.5
@@ -368,6 +374,91 @@ def line_of_sight(
     return False if covered else None
 
 
+class StaticEvidence:
+    """How long each 0.1 m cell of the floor has been seen occupied, recently: a small
+    evidence grid in the **odometry frame** (the chair's dead-reckoned frame; its drift over
+    the decay time is a few cm), so the tracker knows static structure without the SLAM map.
+
+    Every frame each cell hit by a return (within ``radius`` m of the chair) gains the
+    frame's duration ``dt`` (s); evidence decays with time constant ``tau_s``, so a cell that
+    has been occupied in every frame for T s holds about T s (for T << tau). Furniture legs,
+    wall fragments at grazing angles and door frames build evidence while the chair sees
+    them; a walking person's feet stay in a cell for a fraction of a second. The grid is
+    ``size`` × ``size`` cells, re-centred on the chair (by whole cells, contents shifted)
+    when it comes within a quarter of the grid of an edge; cells shifted out are forgotten.
+    """
+
+    def __init__(
+        self, cell: float = 0.1, tau_s: float = 10.0, size: int = 256, radius: float = 4.0
+    ) -> None:
+        if cell <= 0 or tau_s <= 0 or size < 16:
+            raise ValueError("StaticEvidence: cell, tau_s must be positive and size >= 16")
+        self.cell, self.tau, self.size, self.radius = cell, tau_s, int(size), radius
+        self.ev = np.zeros((self.size, self.size), np.float32)  # evidence (s) at ``tl``
+        self.tl = np.zeros((self.size, self.size), np.float32)  # last update time (s)
+        self.origin: np.ndarray | None = None  # odometry-frame position of cell (0, 0)
+        self.t0 = 0.0  # times are stored relative to this (float32 precision)
+
+    def _recentre(self, centre: np.ndarray) -> None:
+        half = self.size * self.cell / 2
+        if self.origin is None:
+            self.origin = np.floor((centre - half) / self.cell) * self.cell
+            return
+        rel = (centre - self.origin) / self.cell
+        q = self.size / 4
+        if (rel < q).any() or (rel > self.size - q).any():
+            new = np.floor((centre - half) / self.cell) * self.cell
+            shift = np.round((new - self.origin) / self.cell).astype(int)
+            ev, tl = np.zeros_like(self.ev), np.zeros_like(self.tl)
+            n = self.size
+            sx, sy = int(shift[0]), int(shift[1])
+            if abs(sx) < n and abs(sy) < n:
+                src = (slice(max(sx, 0), n + min(sx, 0)), slice(max(sy, 0), n + min(sy, 0)))
+                dst = (slice(max(-sx, 0), n + min(-sx, 0)), slice(max(-sy, 0), n + min(-sy, 0)))
+                ev[dst], tl[dst] = self.ev[src], self.tl[src]
+            self.ev, self.tl, self.origin = ev, tl, new
+
+    def _cells(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        assert self.origin is not None
+        ij = np.floor((pts - self.origin) / self.cell).astype(np.int64)
+        ok = ((ij >= 0) & (ij < self.size)).all(axis=1)
+        return ij, ok
+
+    def add(self, pts_odo: np.ndarray, chair_odo: np.ndarray, time: float, dt: float) -> None:
+        """Add one frame's returns (N×2, odometry frame) seen from ``chair_odo`` (2,)."""
+        self._recentre(np.asarray(chair_odo, float))
+        if len(pts_odo) == 0 or dt <= 0:
+            return
+        near = np.hypot(*(pts_odo - chair_odo).T) <= self.radius
+        ij, ok = self._cells(pts_odo[near])
+        ij = ij[ok]
+        if len(ij) == 0:
+            return
+        flat = np.unique(ij[:, 0] * self.size + ij[:, 1])
+        ev, tl = self.ev.reshape(-1), self.tl.reshape(-1)
+        t = np.float32(time - self.t0)
+        ev[flat] = ev[flat] * np.exp((tl[flat] - t) / self.tau) + np.float32(dt)
+        tl[flat] = t
+
+    def evidence(self, pts_odo: np.ndarray, time: float, reach: int = 0) -> np.ndarray:
+        """Decayed evidence (s) at the points (N×2, odometry frame): the largest over the
+        (2·reach + 1)² cells around each point's cell; 0 outside the grid."""
+        out = np.zeros(len(pts_odo))
+        if self.origin is None or len(pts_odo) == 0:
+            return out
+        ij, _ = self._cells(np.asarray(pts_odo, float))
+        t = time - self.t0
+        for di in range(-reach, reach + 1):
+            for dj in range(-reach, reach + 1):
+                i, j = ij[:, 0] + di, ij[:, 1] + dj
+                ok = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
+                if not ok.any():
+                    continue
+                e = self.ev[i[ok], j[ok]] * np.exp((self.tl[i[ok], j[ok]] - t) / self.tau)
+                out[ok] = np.maximum(out[ok], e)
+        return out
+
+
 class PeopleTracker:
     """Multi-person particle-filter tracker (no pluggy; the plug-in wraps it).
 
@@ -395,6 +486,11 @@ class PeopleTracker:
         self.odo = Pose2D()
         self.guide_hist: list[tuple[float, float, float]] = []
         self.guide_occluded = False
+        self.static = (
+            StaticEvidence(params.static_cell, params.static_tau_s, radius=params.static_range)
+            if params.static_evidence
+            else None
+        )
 
     # ----------------------------------------------------------------- helpers
     def means(self) -> np.ndarray:
@@ -517,19 +613,31 @@ class PeopleTracker:
         st = delta.inverse_transform_points(self.prev_structure)
         return bool(np.hypot(*(st - z).T).min() > self.p.init_structure_radius)
 
+    def _on_static(self, legs: np.ndarray, time: float, reach: int = 0) -> np.ndarray:
+        """Mask of robot-frame points that lie on static evidence (cells occupied for at
+        least ``static_min_s`` recently, within ``reach`` cells); all False when the
+        evidence grid is off."""
+        if self.static is None or len(legs) == 0:
+            return np.zeros(len(legs), bool)
+        ev = self.static.evidence(self.odo.transform_points(legs), time, reach)
+        return ev >= self.p.static_min_s
+
     def _measurements(self, legs: np.ndarray) -> np.ndarray:
         if self.p.method == "cv":
             return legs  # legs are fused per track in _associate_cv
         return merge_legs(legs, self.p.merge_distance)
 
     def _associate_cv(
-        self, means: np.ndarray, legs: np.ndarray
+        self, means: np.ndarray, legs: np.ndarray, static: np.ndarray | None = None
     ) -> tuple[dict[int, np.ndarray], np.ndarray]:
         """Hungarian association of leg observations to tracks; the second leg of a person
         (an unused observation within cv_pair_distance of the first and within the gate)
         joins the measurement. Returns {track index: measurement} and the unused mask."""
         p = self.p
         d = _pairwise(means, legs)
+        if static is not None and static.any() and len(self.tracks):
+            others = np.array([t.id != self.guide_id for t in self.tracks])
+            d[np.ix_(others, static)] = np.inf
         gates = self._gates(self.prev_time if self.prev_time is not None else 0.0)
         pairs = _hungarian_pairs(d, gates)
         used = np.zeros(len(legs), bool)
@@ -575,11 +683,18 @@ class PeopleTracker:
 
         means = self.means()
         if p.method == "cv":
-            meas, unused = self._associate_cv(means, obs.legs)
-            candidates = obs.legs[unused]
+            static_legs = self._on_static(obs.legs, time)
+            meas, unused = self._associate_cv(means, obs.legs, static_legs)
+            candidates = obs.legs[unused & ~self._on_static(obs.legs, time, reach=1)]
         else:
             zs = self._measurements(obs.legs)
             dmat = _pairwise(means, zs)
+            static_z = self._on_static(zs, time)
+            if static_z.any() and len(self.tracks):
+                # static evidence: a leg-sized return on a cell that has been occupied for
+                # static_min_s feeds no filter but the guide's (furniture, wall fragments)
+                others = np.array([t.id != self.guide_id for t in self.tracks])
+                dmat[np.ix_(others, static_z)] = np.inf
             gates = self._gates(time)
             gi = self._guide_index() if p.guide_occlusion else None
             if gi is not None and gates[gi] > p.association_gate and len(zs):
@@ -592,7 +707,7 @@ class PeopleTracker:
             unused = np.ones(len(zs), bool)
             for _, c in pairs:
                 unused[c] = False
-            candidates = zs[unused]
+            candidates = zs[unused & ~self._on_static(zs, time, reach=1)]
 
         # weight and resample only the filters with an observation
         if meas:
@@ -639,6 +754,16 @@ class PeopleTracker:
             unseen = time - t.last_seen
             dist = float(np.hypot(*m))
             is_guide = t.id == self.guide_id
+            if (
+                self.static is not None
+                and not is_guide
+                and time - max(t.last_moved, t.created) >= p.static_track_s
+                and self._on_static(m[None, :], time)[0]
+            ):
+                # a track that has not moved for static_track_s and sits on static
+                # evidence is furniture, not a person: end it quietly
+                keep[i] = False
+                continue
             limit = p.guide_max_range if is_guide else p.track_radius
             timeout = p.guide_lost_timeout_s if is_guide else p.lost_timeout_s
             lost = unseen > timeout
@@ -679,6 +804,11 @@ class PeopleTracker:
         # initiation (§5.1.3) on observations no filter took
         if have_scan and len(candidates):
             self._initiate(candidates, delta, time)
+
+        if self.static is not None and have_scan:
+            # after this frame's checks, so a new arrival is never its own static evidence
+            chair = np.array([self.odo.x, self.odo.y])
+            self.static.add(self.odo.transform_points(obs.points), chair, time, dt)
 
         # compare like with like next frame: merged observations (thesis) or raw legs (cv)
         self.prev_legs = obs.legs if p.method == "cv" else zs
