@@ -158,6 +158,7 @@ def _hybrid_astar(
     turn_cost,
     weight,
     max_exp,
+    escape,
 ):  # pragma: no cover - compiled
     nk, h, w = free.shape
     dth = 2.0 * math.pi / nk
@@ -208,9 +209,14 @@ def _hybrid_astar(
             nr = int(math.floor((ny - oy) / res))
             if nr < 0 or nr >= h or nc < 0 or nc >= w:
                 continue
-            if not free[nkk, nr, nc] or not np.isfinite(cost[nr, nc]):
+            if not np.isfinite(cost[nr, nc]):
                 continue
-            if m == 0:
+            # a chair that already touches the margin (wedged at a door) may leave its
+            # start spot: states within ``escape`` m of the start skip the rectangle check
+            exempt = math.hypot(nx - sx, ny - sy) <= escape
+            if not exempt and not free[nkk, nr, nc]:
+                continue
+            if m == 0 and not exempt:
                 # the midpoint of the step too (steps may be longer than a cell)
                 mc = int(math.floor((x + 0.5 * step * cosk[k] - ox) / res))
                 mr = int(math.floor((y + 0.5 * step * sink[k] - oy) / res))
@@ -240,11 +246,14 @@ def plan_footprint(
     start: tuple[float, float, float],
     goal: tuple[float, float],
     goal_tol: float = 0.2,
+    escape: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Hybrid A* from ``start`` (x, y, θ; map frame) to within ``goal_tol`` (m) of ``goal``.
     ``heur_dist`` is the 2-D cost-to-goal field (``CostToGoal.dist``, cost × cells). Returns
     (points K×2, headings K) — start first — or None when no footprint-feasible path is
-    found within ``max_expansions``."""
+    found within ``max_expansions``. ``escape`` (m): states this close to the start skip the
+    rectangle check (the start itself touches the margin: a chair wedged at a door frame
+    would otherwise have no successor at all); the axle clearance still holds."""
     cm = of.costmap
     p = of.p
     g = cm.grid
@@ -272,6 +281,7 @@ def plan_footprint(
         p.turn_cost,
         p.weight,
         p.max_expansions,
+        float(escape),
     )
     if i < 0:
         return None

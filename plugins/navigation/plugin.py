@@ -44,7 +44,13 @@ from ...robot.semantic_map import Region, SemanticMap
 from .. import hookimpl
 from ..following import Follower, FollowingParams
 from ..tracking.tracker import scan_points
-from .controller import DriveParams, _moved, drive_toward, footprint_clearance
+from .controller import (
+    DriveParams,
+    _moved,
+    drive_toward,
+    footprint_clearance,
+    rotation_clear,
+)
 from .costmap import CostMap, CostMapParams
 from .footprint import FootprintParams, OrientedFootprint, plan_footprint, shortcut_footprint
 from .mcl import MCLParams, MonteCarloLocalizer
@@ -75,6 +81,9 @@ class NavigationParams:
     stuck_timeout_s: float = 20.0
     max_replans: int = 12
     footprint_planning: bool = True
+    escape_m: float = 0.35
+    map_guard_m: float = 0.03
+    start_person_replan: bool = True
     vertex_stop_deg: float = 30.0
     vertex_reach_m: float = 0.3
     people_slow_m: float = 3.0
@@ -165,6 +174,7 @@ class NavigationPlugin:
         self._elevator_for: str | None = None
         self._static_ok: bool | None = None
         self._next_retry = time
+        self._start_replanned = False
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
@@ -343,9 +353,14 @@ class NavigationPlugin:
         path = None
         found = None
         if cur.oriented is not None and self.goal is not None:
-            found = plan_footprint(
-                cur.oriented, self.field.dist, (pose.x, pose.y, pose.theta), self.goal
-            )
+            start = (pose.x, pose.y, pose.theta)
+            found = plan_footprint(cur.oriented, self.field.dist, start, self.goal)
+            if found is None and not cur.oriented.fits(np.array([start[:2]]), pose.theta)[0]:
+                # the rectangle already touches the margin here (brushed a door frame): let
+                # the search leave the start spot instead of giving up on the footprint
+                found = plan_footprint(
+                    cur.oriented, self.field.dist, start, self.goal, escape=self.params.escape_m
+                )
             if found is not None:
                 path = shortcut_footprint(cur.oriented, found[0], clearance, pose.theta)
             else:
@@ -507,7 +522,7 @@ class NavigationPlugin:
         if self._give_way is not None:
             out = self._giving_way(points, t)
             if out is not None:
-                return ControlOutput(out, tuple(events))
+                return ControlOutput(self._map_guard(cur, pose, out), tuple(events))
         slow_for = min(dist_goal, self._to_vertex + 0.3)
         res = drive_toward(self.follower, self.params.drive, points, target, tracking, slow_for)
         res = self._slow_near_people(res, tracking)
@@ -518,6 +533,24 @@ class NavigationPlugin:
             "I stopped: something is too close to me",
             events,
         )
+        if res.status == "person" and self._at_start() and not self._start_replanned:
+            # someone stands in front of the chair before it has moved: plan around them at
+            # once (not after person_wait_s) and turn toward the new way if it leads aside
+            self._start_replanned = True
+            self._mark_people(cur, pose, tracking, t)
+            if self._replan(pose, t):
+                target_map, remaining = self._lookahead(pose)
+                target = pose.inverse_transform_points(target_map[None])[0]
+                res = drive_toward(
+                    self.follower, self.params.drive, points, target, tracking, slow_for
+                )
+                res = self._slow_near_people(res, tracking)
+                if res.status == "person":
+                    res = self._turn_aside(points, target, res)
+            else:
+                self.path = None
+                self._next_retry = t + self.params.obstacle_check_s
+                return self._blocked(t, name, events)
         if res.status == "person":
             self._pause_since = self._pause_since if self._pause_since is not None else t
             self._person_since = self._person_since if self._person_since is not None else t
@@ -548,9 +581,108 @@ class NavigationPlugin:
                 # no way now (people or new obstacles marked): wait like any blocked way
                 self._next_retry = t + self.params.obstacle_check_s
                 return self._blocked(t, name, events)
-        if not res.command.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
+        cmd = self._map_guard(cur, pose, res.command)
+        if not cmd.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
-        return ControlOutput(res.command, tuple(events))
+        return ControlOutput(cmd, tuple(events))
+
+    def _at_start(self) -> bool:
+        """The chair has not moved yet in this request."""
+        return bool(self.runs) and self.runs[-1]["first_motion"] is None
+
+    def _turn_aside(self, points: np.ndarray, target: np.ndarray, res):
+        """A person is in the way of the chosen heading at the start of a request: turn in
+        place toward the lookahead point ``target`` (robot frame) when it lies more than 15°
+        aside and the rotated footprint stays clear; else keep waiting (``res``)."""
+        bearing = math.atan2(float(target[1]), float(target[0]))
+        if abs(bearing) < math.radians(15.0) or not rotation_clear(self.follower, points, bearing):
+            return res
+        w = math.copysign(min(0.5, self.params.drive.max_rot_vel), bearing)
+        return type(res)(VelocityCommand(0.0, w, "turn toward the way round"), "turn", bearing)
+
+    # -------------------------------------------------------------- map guard
+    def _outline(self) -> np.ndarray:
+        """Points every 5 cm along the footprint rectangle's outline (robot frame, m)."""
+        cached = getattr(self, "_outline_pts", None)
+        if cached is not None and cached[0] is self.footprint:
+            return cached[1]
+        c = self.footprint.corners()
+        pts = []
+        for a, b in zip(c, np.roll(c, -1, axis=0), strict=True):
+            n = max(2, int(math.ceil(float(np.hypot(*(b - a))) / 0.05)))
+            pts.append(a + np.linspace(0.0, 1.0, n, endpoint=False)[:, None] * (b - a))
+        out = np.vstack(pts)
+        self._outline_pts = (self.footprint, out)
+        return out
+
+    def map_clearance(self, cur: _Floor, poses: list[Pose2D]) -> np.ndarray:
+        """Smallest distance (m) from the footprint outline at each map-frame pose to a
+        non-free cell of the saved map: the fine distance field (cell centre to cell centre)
+        read bilinearly, less one cell (half a cell on each side); 0 off the map."""
+        cm = cur.costmap
+        g = cm.grid
+        res = g.resolution
+        outline = self._outline()
+        field = cm.clearance_fine
+        h, w = field.shape
+        out = np.zeros(len(poses))
+        for i, p in enumerate(poses):
+            # continuous cell coordinates of the outline points (0 = first cell's centre)
+            local = g.origin.inverse_transform_points(p.transform_points(outline))
+            u = local[:, 0] / res - 0.5
+            v = local[:, 1] / res - 0.5
+            c0 = np.floor(u).astype(np.int64)
+            r0 = np.floor(v).astype(np.int64)
+            if c0.min() < 0 or r0.min() < 0 or c0.max() >= w - 1 or r0.max() >= h - 1:
+                continue
+            fu, fv = u - c0, v - r0
+            val = (
+                field[r0, c0] * (1 - fu) * (1 - fv)
+                + field[r0, c0 + 1] * fu * (1 - fv)
+                + field[r0 + 1, c0] * (1 - fu) * fv
+                + field[r0 + 1, c0 + 1] * fu * fv
+            )
+            out[i] = max(0.0, float(val.min()) - res)
+        return out
+
+    def _map_guard(self, cur: _Floor, pose: Pose2D, cmd: VelocityCommand) -> VelocityCommand:
+        """Check a command against the saved map at the localized pose: the lidars do not
+        see a door frame beside the chair's axle, so the reactive checks alone let a chair
+        that cut into a door grind along the jamb. A command whose footprint would come
+        within ``map_guard_m`` of a mapped obstacle in the next 0.5 s, closer than it is now,
+        is replaced by the first of slower / turn only / straight / back off that does not
+        bring it closer (below ``map_guard_m`` a move must increase the clearance); none →
+        stop. The check reads the static map only (people and new obstacles are the lidar
+        checks' business)."""
+        thr = self.params.map_guard_m
+        if cmd.is_stop or thr <= 0.0:
+            return cmd
+        c0 = float(self.map_clearance(cur, [pose])[0])
+
+        def worst(v: float, w: float) -> float:
+            poses = []
+            for dt in (0.15, 0.3, 0.5):
+                th = w * dt
+                if abs(w) < 1e-9:
+                    dx, dy = v * dt, 0.0
+                else:
+                    dx, dy = v / w * math.sin(th), v / w * (1.0 - math.cos(th))
+                poses.append(pose.compose(Pose2D(dx, dy, th)))
+            return float(self.map_clearance(cur, poses).min())
+
+        def ok(v: float, w: float) -> bool:
+            c1 = worst(v, w)
+            return c1 >= thr or c1 > c0 + 0.003
+
+        if ok(cmd.v, cmd.w):
+            return cmd
+        turn = cmd.w if abs(cmd.w) > 1e-3 else 0.3
+        options = [(0.5 * cmd.v, cmd.w), (0.0, turn), (cmd.v, 0.0), (0.0, -turn)]
+        options += [(-0.1, 0.0), (-0.1, turn), (-0.1, -turn)]
+        for v, w in options:
+            if (v != 0.0 or w != 0.0) and ok(v, w):
+                return VelocityCommand(v, w, cmd.reason + " (map guard)")
+        return VelocityCommand.stop("map guard: a mapped obstacle is too close")
 
     def _giving_way(self, points: np.ndarray, t: float) -> VelocityCommand | None:
         """Someone has stood in the chair's way for ``give_way_s`` (in the runs: a walker
