@@ -123,6 +123,7 @@ class GuideSettings:
     ack_timeout: float = 10.0
     listen: bool = True
     reply_delay: float = 0.8
+    turn_gap: float = 0.3
     pause_per_min: float = 0.0
     turn_back_per_min: float = 0.0
     walk_past_per_min: float = 0.0
@@ -323,11 +324,22 @@ class Guide(Agent):
     _rng: np.random.Generator | None = None
     _approach_since: float | None = None
     _approach_replan_at: float = 0.0
+    chair_speaking_until: float = 0.0
 
     # ------------------------------------------------------------------ speech
+    def chair_said(self, text: str, start: float, end: float) -> None:
+        """The chair speaks ``text`` from ``start`` to ``end`` (s; from GuidePlugin): the
+        guide hears it once it has been said, and takes its turn only after ``end``."""
+        self.chair_speaking_until = max(self.chair_speaking_until, float(end))
+        self.hear(text, float(end))
+
     def say(self, text: str, t: float, kind: str = "line") -> None:
-        """Start saying ``text`` at ``t``: queued for SimGuideSource; busy until it ends."""
+        """Say ``text`` at ``t``, or, while the chair is still talking, ``turn_gap`` s after
+        it stops (people take turns; the half-duplex chair would not hear the line):
+        queued for SimGuideSource; the guide is busy until the line ends."""
         heard = self.errors.apply(text, self._rng) if self._rng is not None else text
+        if t < self.chair_speaking_until:
+            t = self.chair_speaking_until + self.settings.turn_gap
         line = SpokenLine(text, heard, t, t + speech_duration(text), self.x, self.y, kind)
         self.said.append(line)
         self.outbox.append(line)
@@ -404,10 +416,11 @@ class Guide(Agent):
     def step(self, t: float, dt: float, ctx: SimContext) -> None:
         if self._rng is None:
             self._rng = ctx.rng
-        # answers first: a person replies to a question even while walking
+        # answers first: a person replies to a question even while walking, once the chair
+        # has finished talking (a notice right after the question delays the answer)
         if self._replies and t >= self._busy_until:
             qt, q = self._replies[0]
-            if t >= qt + self.settings.reply_delay:
+            if t >= max(qt, self.chair_speaking_until) + self.settings.reply_delay:
                 self._replies.pop(0)
                 self.say(self._answer(q, ctx), t, kind="answer")
         if t < self._busy_until:
@@ -652,4 +665,4 @@ class GuidePlugin:
     @hookimpl
     def tourguide_robot_said(self, text: str, time: float, end_time: float) -> None:
         # a person answers once the chair has finished speaking (it does not listen before)
-        self.guide.hear(text, end_time)
+        self.guide.chair_said(text, time, end_time)

@@ -121,3 +121,45 @@ def test_recognition_errors_follow_their_rates():
     assert 0.03 < deleted / len(words) < 0.07
     assert 0.07 < out.count("banana") / len(words) < 0.13
     assert RecognitionErrors().apply("follow me", rng) == "follow me"
+
+
+def test_guide_answers_after_the_chair_has_finished_talking(two_rooms):
+    """A notice right after the question: the answer waits for the notice's end (it used to
+    come 0.8 s after the question, during the notice, and the half-duplex chair lost it)."""
+    stops = [TourStop((6.0, 5.0), "", [Line("we are now in the kitchen")], pause=30.0)]
+    body, guide = make(two_rooms, stops, start_in_front=False)
+    guide.settings.listen = True
+    plugin = GuidePlugin(guide)
+    for _ in range(40 * 2):
+        body.read()
+    plugin.tourguide_robot_said("I see you.", body.time, body.time + 0.8)
+    for _ in range(40 * 8):
+        body.read()
+        body.pose = Pose2D(guide.x - 2.0, guide.y, 0.0)
+    assert guide._arrived and guide.activity == "dwelling"
+    t0 = body.time
+    plugin.tourguide_robot_said("Did you say we are in the kitchen?", t0, t0 + 2.0)
+    plugin.tourguide_robot_said("Okay, I will remember the kitchen.", t0 + 2.0, t0 + 5.0)
+    for _ in range(40 * 8):
+        body.read()
+    (answer,) = [s for s in guide.said if s.kind == "answer"]
+    assert answer.intended == "yes"
+    assert answer.start >= t0 + 5.0 + guide.settings.reply_delay - 1e-6
+    assert answer.start < t0 + 5.0 + guide.settings.reply_delay + 0.1  # and not much later
+
+
+def test_guide_does_not_start_a_line_while_the_chair_talks(two_rooms):
+    stops = [TourStop((6.0, 5.0), "", [Line("we are now in the kitchen")], pause=0.5)]
+    body, guide = make(two_rooms, stops, start_in_front=False)
+    guide.settings.listen = True
+    plugin = GuidePlugin(guide)
+    for _ in range(40 * 2):
+        body.read()
+    # the chair acknowledges and goes on talking: "follow me" waits for it to finish
+    t0 = body.time
+    plugin.tourguide_robot_said("I see you.", t0, t0 + 0.8)
+    plugin.tourguide_robot_said("Please say follow me when you are ready.", t0 + 0.8, t0 + 4.0)
+    for _ in range(40 * 6):
+        body.read()
+    follow = [s for s in guide.said if s.kind == "follow"]
+    assert follow and follow[0].start >= t0 + 4.0 + guide.settings.turn_gap - 1e-6
