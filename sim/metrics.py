@@ -39,8 +39,13 @@ def tour_metrics(run) -> dict[str, float]:
                 out["guide_gap_mean_m"] = float(np.mean(gap[leading]))
                 out["guide_gap_max_m"] = float(np.max(gap[leading]))
     if run.estimated and gt:
-        est = np.array([(e[1], e[2]) for e in run.estimated])
-        true = np.array([(r["x"], r["y"]) for r in gt])
-        n = min(len(est), len(true))
-        out["estimate_final_error_m"] = float(np.hypot(*(est[n - 1] - true[n - 1])))
+        # the estimate lives in its own frame (SLAM's map = odometry frame, origin at the
+        # chair's start pose): compare in the world frame, at the same time stamp
+        est = run.estimated_world()
+        true = {round(float(r["t"]), 3): (r["x"], r["y"]) for r in gt}
+        for row in est[::-1]:
+            ref = true.get(round(float(row[0]), 3))
+            if ref is not None:
+                out["estimate_final_error_m"] = float(np.hypot(row[1] - ref[0], row[2] - ref[1]))
+                break
     return out

@@ -59,7 +59,7 @@ def render_run(run, path: str | Path) -> Path:
         if len(true) > 1:
             draw.line(_to_px(world, true), fill=(0, 170, 0), width=3)
     if len(run.estimated) > 1:
-        est = np.array([(e[1], e[2]) for e in run.estimated[::5]])
+        est = run.estimated_world()[::5, 1:3]
         draw.line(_to_px(world, est), fill=(230, 0, 0), width=2)
     for line in run.guide.said:
         ((u, v),) = _to_px(world, np.array([[line.x, line.y]]))

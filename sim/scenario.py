@@ -52,8 +52,11 @@ class TourRun:
     ``session`` (None for ``controller="oracle"``), ``body`` (``body.groundtruth`` is the
     per-step ground truth, ``body.collisions`` the bumps), ``guide`` (``guide.said`` the
     lines with intended and recognized words), ``estimated`` (t, x, y, theta: SLAM's pose
-    when SLAM answers, else odometry from the start pose), ``wall_time`` and ``sim_time``
-    (s), ``completed`` (the guide finished the tour) and ``metrics``.
+    when SLAM answers, else wheel odometry, in the *estimate's own frame*: SLAM's map frame,
+    which is the odometry frame, whose origin is the chair's start pose),
+    ``start_pose`` (the chair's true start pose in the world, so world = start_pose ∘
+    estimate; ``estimated_world()`` applies it), ``wall_time`` and ``sim_time`` (s),
+    ``completed`` (the guide finished the tour) and ``metrics``.
     """
 
     tour: TourScript
@@ -68,6 +71,21 @@ class TourRun:
     completed: bool = False
     metrics: dict[str, float] = field(default_factory=dict)
     out_dir: Path | None = None
+    start_pose: Pose2D = field(default_factory=Pose2D)
+
+    def estimated_world(self) -> np.ndarray:
+        """The estimated trajectory in the world frame: rows (t, x, y, theta), N×4 (s, m,
+        rad), ``start_pose`` composed with each estimate (SLAM's map frame and the odometry
+        frame both start at the chair's start pose)."""
+        if not self.estimated:
+            return np.zeros((0, 4))
+        e = np.asarray(self.estimated, dtype=float)
+        s = self.start_pose
+        c, si = math.cos(s.theta), math.sin(s.theta)
+        x = s.x + c * e[:, 1] - si * e[:, 2]
+        y = s.y + si * e[:, 1] + c * e[:, 2]
+        th = np.angle(np.exp(1j * (e[:, 3] + s.theta)))
+        return np.column_stack([e[:, 0], x, y, th])
 
     @property
     def world(self):
@@ -399,6 +417,7 @@ def run_tour(
     else:
         raise ValueError(f"controller must be 'session' or 'oracle', got {controller!r}")
     start = body.pose
+    run.start_pose = start
     wall0 = time.perf_counter()
     last_progress = -1.0
     following = False
@@ -408,10 +427,10 @@ def run_tour(
                 break
             slam = session.last_slam
             if slam is not None and getattr(slam, "pose", None) is not None:
-                p = slam.pose
+                p = slam.pose  # map frame (= odometry frame: origin at the start pose)
                 run.estimate_source = "slam"
             else:
-                p = start.compose(body.odom_pose)
+                p = body.odom_pose
         else:
             body.read()
             if guide.phase in ("lead", "finish", "done") and not following:
@@ -424,7 +443,7 @@ def run_tour(
                 else VelocityCommand.stop()
             )
             body.send(cmd)
-            p = start.compose(body.odom_pose)
+            p = body.odom_pose
             if realtime:
                 delay = wall0 + body.time - time.perf_counter()
                 if delay > 0:
@@ -502,8 +521,8 @@ def write_run(run: TourRun, out_dir: str | Path) -> Path:
                 + "\n"
             )
     with open(out / "estimated.csv", "w", encoding="utf-8") as fh:
-        fh.write(f"# source: {run.estimate_source}\nt,x,y,theta\n")
-        for row in run.estimated:
-            fh.write(",".join(str(v) for v in row) + "\n")
+        fh.write(f"# source: {run.estimate_source} (world frame)\nt,x,y,theta\n")
+        for t, x, y, th in run.estimated_world():
+            fh.write(f"{t:.4f},{x:.4f},{y:.4f},{th:.5f}\n")
     render_run(run, out / "trajectory.png")
     return out
