@@ -323,3 +323,42 @@ def test_wedged_chair_backs_out_when_the_rear_is_clear():
     # off (the thesis): a plain stop
     plain = step(Follower(FollowingParams(goal="guide"), fp), guide_at(3.0, -40), wedge)
     assert plain.command.is_stop
+
+
+def test_swept_check_samples_a_slow_creep_with_a_fast_turn():
+    # a post 10 cm ahead of the front-right corner: turning left swings that corner into it
+    f = Follower(FollowingParams(), Footprint())
+    post = np.array([[0.90, -0.30], [0.90, -0.25], [0.90, -0.20]])
+    turn_free = f.swept_clearance(post, 0.0, 1.0, 1.0)  # rad of pure turn
+    assert 0.1 < turn_free < 0.2
+    # creeping at v while turning at 1 rad/s: 5 cm of travel is a full turn; the corner
+    # sweeps through the post on the way (a check sampling every 5 cm of travel saw the start
+    # pose again and let the chair wedge its corner into a wall at RV_max 2.0)
+    v = 0.05 / (2 * math.pi)
+    assert f.swept_clearance(post, v, 1.0, 0.05) == pytest.approx(turn_free * v, abs=1e-3)
+    frame = SensorFrame(0.0, Odometry(0.0, Pose2D(), v, 1.0), ())
+    out = f._safe(frame, post, v, 1.0, "follow", [])
+    assert out.command.is_stop  # cannot stop a 1 rad/s turn within 0.15 rad
+
+
+def test_collision_stop_notice_is_debounced():
+    f = Follower(FollowingParams(stop_notice_s=0.5, stop_rearm_s=3.0), Footprint())
+    said = []
+
+    def run(k0, k1, held):
+        for k in range(k0, k1):
+            f._stop_notice(held(k), k * 0.025, said)
+
+    run(0, 36, lambda k: k < 16)  # held 0.4 s, then free 0.5 s: short holds are silent
+    assert said == []
+    run(36, 60, lambda k: True)  # held from 0.9 s: said once, 0.5 s into the hold
+    assert len(said) == 1 and said[0].kind == EventKind.COLLISION_STOP
+    assert said[0].time == pytest.approx(1.4, abs=0.03)
+    run(60, 200, lambda k: k >= 140)  # free 2 s, held 3.5 s: not again (re-arm needs 3 s)
+    assert len(said) == 1
+    run(200, 520, lambda k: k >= 340)  # free 3.5 s, held again: said again
+    assert len(said) == 2
+    contact = Follower(FollowingParams(stop_notice_s=0.5, stop_rearm_s=3.0), Footprint())
+    now = []
+    contact._stop_notice(True, 0.0, now, now=True)  # a contact is said at once
+    assert len(now) == 1

@@ -12,6 +12,7 @@ from tourguide.config import default_config
 from tourguide.plugins.manager import make_plugin_manager
 from tourguide.plugins.tracking.tracker import (
     PeopleTracker,
+    StaticEvidence,
     TrackingParams,
     _systematic_resample,
     extract_legs,
@@ -459,3 +460,56 @@ def test_lock_prefers_a_person_who_just_walked_up_over_a_static_estimate():
     assert closest is not None and abs(closest.x - 1.4) < 0.25  # person A (on one leg)
     recent = run(TrackingParams(lock_recent_s=2.0))
     assert recent is not None and abs(recent.x - 2.2) < 0.25  # person B
+
+
+# --------------------------------------------------------------------------- static evidence
+
+
+def test_static_evidence_builds_decays_and_survives_recentring():
+    ev = StaticEvidence(cell=0.1, tau_s=10.0, size=64, radius=4.0)
+    post = np.array([[1.05, 0.55]])
+    for k in range(80):  # 2 s of a post seen at 40 Hz from a still chair
+        ev.add(post, np.zeros(2), k * 0.025, 0.025)
+    e = ev.evidence(post, 2.0)[0]
+    assert 1.7 < e <= 2.0  # ~2 s of being occupied, a little decayed
+    assert ev.evidence(post + [0.2, 0.0], 2.0)[0] == 0.0  # two cells away: nothing
+    assert ev.evidence(post + [0.1, 0.0], 2.0, reach=1)[0] == pytest.approx(e)
+    assert ev.evidence(post, 12.0)[0] == pytest.approx(e * math.exp(-1.0), rel=1e-3)
+    # the chair drives 3 m away (beyond a quarter of the 6.4 m grid): the grid re-centres
+    # and the post's evidence stays at the same odometry-frame place
+    ev.add(np.zeros((0, 2)), np.array([3.0, 0.0]), 2.0, 0.025)
+    assert ev.evidence(post, 2.0)[0] == pytest.approx(e)
+
+
+def _table_and_walker(static: bool) -> tuple[int, float]:
+    """A table's four legs (returns jittering 3 cm, as at grazing angles and with a moving
+    chair) in front of a still chair for 8 s; from t = 5 s someone walks past. Returns the
+    number of frames after t = 5.5 s with a track on a table leg, and the distance (m) of
+    the closest track to the walker at the end."""
+    tracker = PeopleTracker(TrackingParams(static_evidence=static), np.random.default_rng(0))
+    jit = np.random.default_rng(3)
+    legs = [(1.5, -1.0), (1.5, -1.6), (2.3, -1.0), (2.3, -1.6)]
+    on_table = 0
+    res = None
+    for k in range(320):
+        t = k * 0.025
+        circles = [(x + jit.normal(0, 0.03), y + jit.normal(0, 0.03), 0.03) for x, y in legs]
+        if t >= 5.0:
+            circles += person(0.9, 1.5 - 0.8 * (t - 5.0), phase=2 * math.pi * 1.8 * t)
+        res = tracker.update(t, Pose2D(), (cast(circles, time=t),))
+        if t > 5.5 and any(
+            min(math.hypot(p.x - x, p.y - y) for x, y in legs) < 0.3 for p in res.people
+        ):
+            on_table += 1
+    assert res is not None
+    walker = np.array([0.9, 1.5 - 0.8 * 2.975])
+    near = min((math.hypot(p.x - walker[0], p.y - walker[1]) for p in res.people), default=9.0)
+    return on_table, near
+
+
+def test_static_evidence_rejects_furniture_legs_but_tracks_a_walker():
+    thesis_on_table, thesis_walker = _table_and_walker(False)
+    on_table, walker = _table_and_walker(True)
+    assert thesis_on_table > 50  # the thesis checks let jittering table legs become people
+    assert on_table == 0
+    assert walker < 0.25 and thesis_walker < 0.25
