@@ -18,9 +18,11 @@ prints them.
 from __future__ import annotations
 
 import copy
+import json
 import math
 import sys
 import time as _time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -31,7 +33,15 @@ from ...robot.semantic_map import Region, SemanticMap
 from .costmap import CostMap
 from .planner import cost_to_goal, extract_path, path_length, shortcut
 
-__all__ = ["truth_semantic_map", "NavRun", "run_requests", "world_benchmark", "nav_bench"]
+__all__ = [
+    "truth_semantic_map",
+    "NavRun",
+    "run_requests",
+    "request_labels",
+    "tour_bundle",
+    "world_benchmark",
+    "nav_bench",
+]
 
 
 def truth_semantic_map(world) -> SemanticMap:
@@ -61,9 +71,21 @@ def truth_semantic_map(world) -> SemanticMap:
 
 
 class NavRun:
-    """A navigation-mode Session on a SimBody in ``world`` with ``pedestrians`` walkers."""
+    """A navigation-mode Session on a SimBody in ``world`` with ``pedestrians`` walkers.
 
-    def __init__(self, world, seed: int, pedestrians: int = 4, config: dict | None = None):
+    ``maps`` (a loaded bundle, floors) replaces the true-map bundle; ``anchor`` is the pose
+    of the bundle's map frame in the world (a tour's SLAM frame is anchored at the tour's
+    start pose: world = anchor ∘ map). Identity for the true-map bundle."""
+
+    def __init__(
+        self,
+        world,
+        seed: int,
+        pedestrians: int = 4,
+        config: dict | None = None,
+        maps: list[SemanticMap] | None = None,
+        anchor: Pose2D | None = None,
+    ):
         from ...dialog.session import Session
         from ...sim.body import SimBody
         from ...sim.people import Gait, Walker
@@ -100,14 +122,24 @@ class NavRun:
         self.body = SimBody.from_world(
             world, cfg, np.random.default_rng(seed + 1000), agents=agents
         )
-        self.smap = truth_semantic_map(world)
+        self.anchor = anchor if anchor is not None else Pose2D(0.0, 0.0, 0.0)
+        self.maps = list(maps) if maps else [truth_semantic_map(world)]
+        self.smap = self.maps[0]
         self.session = Session(cfg, self.body)
-        self.session.dialog.semantic_maps = [self.smap]
+        self.session.dialog.semantic_maps = self.maps
         self.nav = self.session.pm.get_plugin("tourguide.navigation")
-        self.nav.set_maps([self.smap])
-        self.nav.set_initial_pose(world.start, floor="1")
+        self.nav.set_maps(self.maps)
+        self.nav.set_initial_pose(self.to_map(world.start), floor=self.smap.floor)
         self.loc_err2: list[float] = []
         self.costmap = CostMap(world.grid, self.body.footprint)
+
+    def to_map(self, world_pose: Pose2D) -> Pose2D:
+        """A world-frame pose in the bundle's map frame."""
+        return self.anchor.inverse().compose(world_pose)
+
+    def to_world(self, map_pose: Pose2D) -> Pose2D:
+        """A bundle map-frame pose in the world frame."""
+        return self.anchor.compose(map_pose)
 
     def step(self) -> tuple[int, int]:
         """One session step; returns (new collisions while the chair moved, new contacts
@@ -168,6 +200,7 @@ class NavRun:
             if s.dialog.control_state == "navigate":
                 est = self.nav.pose()
                 if est is not None:
+                    est = self.to_world(est)
                     tp = self.body.pose
                     self.loc_err2.append((est.x - tp.x) ** 2 + (est.y - tp.y) ** 2)
             kinds = [e.kind.value for e in s.events[n_events:]]
@@ -185,10 +218,15 @@ class NavRun:
             mh, sh = self.step()
             moving_hits += mh
             standing_hits += sh
+        # scored in the world: inside the world's room of that name, within 1 m of the goal
+        # point the chair drove to (the bundle's goal carried into the world frame)
         region = self.smap.find(label)[0]
-        goal = self.nav.goal or region.goal
+        gm = self.nav.goal or region.goal or region.centroid
+        gw = self.to_world(Pose2D(float(gm[0]), float(gm[1]), 0.0))
+        goal = (gw.x, gw.y)
         tp = self.body.pose
-        inside = self.smap.region_at(tp.x, tp.y) is region
+        room = self.world.room_at(tp.x, tp.y)
+        inside = room is not None and room.name.lower() == label.lower()
         near = math.hypot(tp.x - goal[0], tp.y - goal[1]) <= 1.0
         run = self.nav.runs[-1] if self.nav.runs else {}
         fm = run.get("first_motion")
@@ -198,6 +236,8 @@ class NavRun:
             "label": label,
             "result": result,
             "success": result == "arrived" and inside and near,
+            "inside": inside,
+            "goal_error": math.hypot(tp.x - goal[0], tp.y - goal[1]),
             "collisions": moving_hits,
             "bumped_standing": standing_hits,
             "footprint_path": bool(getattr(self.nav, "footprint_path", False)),
@@ -210,27 +250,97 @@ class NavRun:
         }
 
 
-def run_requests(world, n: int, seed: int, pedestrians: int = 4, log=None) -> tuple[list, NavRun]:
-    """``n`` seeded random requests (destination ≠ the current room) in ``world``."""
-    nr = NavRun(world, seed, pedestrians)
+def request_labels(world, maps: list[SemanticMap]) -> tuple[list[str], list[str]]:
+    """The labels of the bundle's first floor that name a room of ``world`` (the requests
+    are drawn from these; scoring needs the world's room) and those that do not."""
+    rooms = {r.name.lower() for r in world.rooms.values()}
+    names = sorted({r.label for r in maps[0].regions if r.label})
+    return [n for n in names if n.lower() in rooms], [n for n in names if n.lower() not in rooms]
+
+
+def run_requests(
+    world,
+    n: int,
+    seed: int,
+    pedestrians: int = 4,
+    log=None,
+    maps: list[SemanticMap] | None = None,
+    anchor: Pose2D | None = None,
+) -> tuple[list, NavRun]:
+    """``n`` seeded random requests (destination ≠ the current room) in ``world``, on the
+    true-map bundle or on ``maps`` (with their ``anchor``, see NavRun)."""
+    nr = NavRun(world, seed, pedestrians, maps=maps, anchor=anchor)
     rng = np.random.default_rng(seed + 7)
-    names = sorted(r.label for r in nr.smap.regions if r.label)
+    names, skipped = request_labels(world, nr.maps)
+    if not names:
+        raise ValueError("the bundle has no region labelled with a room name of the world")
+    if skipped and log is not None:
+        log(f"{world.name}: bundle labels that name no world room (not requested): {skipped}")
     out = []
     for i in range(n):
-        here = nr.smap.region_at(nr.body.pose.x, nr.body.pose.y)
-        choices = [x for x in names if here is None or x != here.label]
+        tp = nr.body.pose
+        here = world.room_at(tp.x, tp.y)
+        choices = [x for x in names if here is None or x.lower() != here.name.lower()]
         label = str(choices[int(rng.integers(len(choices)))])
         r = nr.request(label)
         out.append(r)
         if log is not None:
             log(
                 f"{world.name} #{i}: {label:20s} {r['result']:8s} ok={r['success']} "
+                f"in={r['inside']} gerr={r['goal_error']:.2f} "
                 f"driven={r['driven']:.1f} short={r['shortest']:.1f} fm={r['first_motion']:.2f} "
                 f"coll={r['collisions']}/{r['bumped_standing']} replans={r['replans']} "
                 f"fp={r['footprint_path']} sim={r['sim_time']:.0f}s wall={r['wall_time']:.1f}s "
                 f"loc_rmse_so_far={math.sqrt(np.mean(nr.loc_err2)) if nr.loc_err2 else math.nan:.3f}"
             )
     return out, nr
+
+
+def tour_bundle(path: str | Path) -> tuple[list[SemanticMap], Pose2D, str | None]:
+    """A tour's map bundle, its anchor and its world: ``path`` is the bundle folder (holding
+    ``bundle.json``) or the run folder holding it as ``map/``. The anchor (the world pose of
+    the SLAM frame's origin) is the tour's start pose read from the run folder's
+    ``groundtruth.jsonl`` (first step: true pose ∘ odometry⁻¹); the world is its header's.
+    Raises ValueError naming the file when something is missing."""
+    from ...robot.semantic_map import BundleFormatError, load_bundle
+
+    p = Path(path)
+    bundle = p / "map" if (p / "map" / "bundle.json").exists() else p
+    try:
+        maps = load_bundle(bundle)
+    except BundleFormatError as exc:
+        raise ValueError(f"map bundle: {exc}") from exc
+    if not maps:
+        raise ValueError(f"{bundle}/bundle.json: no floors")
+    gt = next(
+        (
+            d / "groundtruth.jsonl"
+            for d in (bundle, bundle.parent)
+            if (d / "groundtruth.jsonl").exists()
+        ),
+        None,
+    )
+    if gt is None:
+        raise ValueError(
+            f"{bundle}: no groundtruth.jsonl beside the bundle (or in its parent): the tour's "
+            "start pose anchors the SLAM map in the world; give --anchor X,Y,THETA"
+        )
+    world_name = None
+    with open(gt, encoding="utf-8") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            rec = json.loads(line)
+            if rec.get("type") == "header":
+                world_name = rec.get("world")
+            elif rec.get("type") == "step":
+                try:
+                    true = Pose2D(float(rec["x"]), float(rec["y"]), float(rec["theta"]))
+                    odom = Pose2D(*(float(v) for v in rec["odom"]))
+                except (KeyError, TypeError, ValueError) as exc:
+                    raise ValueError(
+                        f"{gt}:{lineno}: step record without x, y, theta, odom"
+                    ) from exc
+                return maps, true.compose(odom.inverse()), world_name
+    raise ValueError(f"{gt}: no step record")
 
 
 def kidnap_recovery(world, seed: int = 3, log=None) -> float:
@@ -302,11 +412,19 @@ def stop_to_rest(world, max_vel: float | None = None, seed: int = 5) -> float:
     return math.inf
 
 
-def world_benchmark(name: str, n: int, seed: int = 1, log=None) -> dict[str, float]:
+def world_benchmark(
+    name: str,
+    n: int,
+    seed: int = 1,
+    log=None,
+    maps: list[SemanticMap] | None = None,
+    anchor: Pose2D | None = None,
+) -> dict[str, float]:
+    """The per-world figures over ``n`` requests (true-map bundle unless ``maps``)."""
     from ...sim.world import builtin_world_path, load_world
 
-    world = load_world(builtin_world_path(name))
-    res, nr = run_requests(world, n, seed, log=log)
+    world = load_world(builtin_world_path(name) if "/" not in name else name)
+    res, nr = run_requests(world, n, seed, log=log, maps=maps, anchor=anchor)
     ok = [r["success"] for r in res]
     ratios = [r["driven"] / r["shortest"] for r in res if r["success"] and r["shortest"] > 1.0]
     fms = [r["first_motion"] for r in res if np.isfinite(r["first_motion"])]
@@ -319,6 +437,7 @@ def world_benchmark(name: str, n: int, seed: int = 1, log=None) -> dict[str, flo
         "nav_first_motion_s": float(np.median(fms)) if fms else math.nan,
         "nav_first_motion_max_s": float(np.max(fms)) if fms else math.nan,
         "nav_loc_rmse_m": float(math.sqrt(np.mean(nr.loc_err2))) if nr.loc_err2 else math.nan,
+        "nav_goal_error_median_m": float(np.median([r["goal_error"] for r in res])),
         "nav_requests": float(len(res)),
     }
 
@@ -341,26 +460,65 @@ def nav_bench(quick: bool = False, log=None) -> dict[str, float]:
     return out
 
 
-if __name__ == "__main__":  # pragma: no cover - manual runs
-    # python -m tourguide.plugins.navigation.bench [--quick] [--world NAME [N]]
-    quick = "--quick" in sys.argv
-    if "--world" in sys.argv:
-        k = sys.argv.index("--world")
-        name = sys.argv[k + 1]
-        n = int(sys.argv[k + 2]) if len(sys.argv) > k + 2 else (10 if quick else 50)
-        res = world_benchmark(name, n, log=lambda m: print(m, flush=True))
-    elif "--extras" in sys.argv:
+def _pose_arg(text: str) -> Pose2D:
+    vals = [float(v) for v in text.split(",")]
+    if len(vals) != 3:
+        raise SystemExit(f"--anchor: expected X,Y,THETA, got {text!r}")
+    return Pose2D(*vals)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tourguide.plugins.navigation.bench [--quick] [--world NAME [N]]
+    [--bundle DIR [--anchor X,Y,TH]] [--extras] [--seed S]``."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m tourguide.plugins.navigation.bench")
+    ap.add_argument("--quick", action="store_true", help="10 requests per world, not 50")
+    ap.add_argument("--world", nargs="+", metavar=("NAME", "N"), help="one world [N requests]")
+    ap.add_argument("--bundle", metavar="DIR", help="a tour's bundle (or its run folder)")
+    ap.add_argument("--anchor", metavar="X,Y,TH", help="the bundle map frame's world pose")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--extras", action="store_true", help="kidnapping and stop only")
+    args = ap.parse_args(argv)
+    say = lambda m: print(m, flush=True)  # noqa: E731
+    maps = anchor = None
+    name = args.world[0] if args.world else None
+    if args.bundle:
+        try:
+            if args.anchor:
+                from ...robot.semantic_map import load_bundle
+
+                maps, anchor = load_bundle(args.bundle), _pose_arg(args.anchor)
+            else:
+                maps, anchor, bundle_world = tour_bundle(args.bundle)
+                name = name or bundle_world
+        except (ValueError, OSError) as exc:
+            print(f"bench: error: {exc}", file=sys.stderr)
+            return 2
+        if name is None:
+            print("bench: error: --bundle needs --world NAME (no run header)", file=sys.stderr)
+            return 2
+        say(f"bundle {args.bundle}: world {name}, anchor {anchor}")
+    if name is not None:
+        n = int(args.world[1]) if args.world and len(args.world) > 1 else (10 if args.quick else 50)
+        res = world_benchmark(name, n, seed=args.seed, log=say, maps=maps, anchor=anchor)
+    elif args.extras:
         from ...sim.world import builtin_world_path, load_world
 
         w = load_world(builtin_world_path("care_home"))
         res = {
-            "nav_kidnap_recovery_s": kidnap_recovery(w, log=lambda m: print(m, flush=True)),
+            "nav_kidnap_recovery_s": kidnap_recovery(w, log=say),
             "nav_stop_to_rest_s": stop_to_rest(w),
             "nav_stop_to_rest_people_s": stop_to_rest(
                 w, max_vel=float(default_config()["navigation"].get("people_max_vel", 0.35))
             ),
         }
     else:
-        res = nav_bench(quick, log=lambda m: print(m, flush=True))
+        res = nav_bench(args.quick, log=say)
     for k, v in res.items():
         print(f"{k:40s} {v:.3f}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover - manual runs
+    sys.exit(main())

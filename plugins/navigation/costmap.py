@@ -123,6 +123,20 @@ class CostMap:
             self._dyn_cells[old] = -np.inf
             self._dyn_dirty = True
 
+    def clear_dynamic_near(self, xy: tuple[float, float], radius: float) -> int:
+        """Forget dynamic obstacles whose cell centre lies within ``radius`` (m) of the
+        map-frame point ``xy``; returns how many cells were cleared."""
+        dyn = np.argwhere(self._dyn_cells > -np.inf)
+        if len(dyn) == 0 or radius <= 0:
+            return 0
+        pts = self.cell_to_world(dyn)
+        near = np.hypot(pts[:, 0] - xy[0], pts[:, 1] - xy[1]) <= radius
+        if near.any():
+            rc = dyn[near]
+            self._dyn_cells[rc[:, 0], rc[:, 1]] = -np.inf
+            self._dyn_dirty = True
+        return int(near.sum())
+
     def clear_dynamic(self) -> None:
         self._dyn_cells[:] = -np.inf
         self._dyn_dirty = True

@@ -84,6 +84,7 @@ class NavigationParams:
     escape_m: float = 0.35
     map_guard_m: float = 0.03
     start_person_replan: bool = True
+    near_clear_m: float = 1.0
     vertex_stop_deg: float = 30.0
     vertex_reach_m: float = 0.3
     people_slow_m: float = 3.0
@@ -290,6 +291,10 @@ class NavigationPlugin:
                 floor.mcl.init_global()
         pose = floor.mcl.estimate()
         if not floor.mcl.uncertain:
+            # marks right around the chair (someone who stood beside it) would wall it in
+            # and hold the start; what is that close is the lidar checks' business
+            if floor.costmap.clear_dynamic_near((pose.x, pose.y), self.params.near_clear_m):
+                self.field = cost_to_goal(floor.costmap, self.goal)
             try:
                 self._plan_from(pose)
             except PlanError as exc:
@@ -485,6 +490,7 @@ class NavigationPlugin:
             # while waiting, keep the dynamic layer current: obstacles that went away (a
             # walker who stood on the goal) must expire, or the way stays blocked for good
             self._update_obstacles(cur, pose, points, tracking, t)
+            cur.costmap.clear_dynamic_near((pose.x, pose.y), self.params.near_clear_m)
             if not self._replan(pose, t):
                 self._next_retry = t + self.params.obstacle_check_s
                 return self._blocked(t, name, events)

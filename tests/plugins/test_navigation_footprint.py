@@ -164,8 +164,8 @@ def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in():
     nav.set_maps([smap])
     nav.set_initial_pose(Pose2D(3.0, 4.0, 0.0), "1")
     cm = nav.current.costmap
-    ang = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    ring = np.column_stack([3.0 + 0.6 * np.cos(ang), 4.0 + 0.6 * np.sin(ang)])
+    ang = np.linspace(0, 2 * np.pi, 36, endpoint=False)
+    ring = np.column_stack([3.0 + 1.5 * np.cos(ang), 4.0 + 1.5 * np.sin(ang)])
     cm.add_obstacles(ring, 0.0)  # people all around the chair, seen at t = 0
     # right away: no way now, but the static map has one -> wait (True), no path yet
     assert nav.tourguide_navigation_start(rooms[1], smap, 1.0) is True
@@ -174,3 +174,31 @@ def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in():
     # a later request: the marks are stale and expire at the start
     assert nav.tourguide_navigation_start(rooms[1], smap, 60.0) is True
     assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
+
+
+def test_marks_right_beside_the_chair_do_not_hold_its_start():
+    """A walker who stood beside the parked chair (marked, not tracked) walled it in at the
+    next request: first motion came only when the marks expired (6 s). Marks within
+    near_clear_m of the chair are forgotten when a request starts; farther ones stay."""
+    grid = door_grid()
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    labels[:, : int(6.0 / RES)] = 1
+    labels[:, int(6.0 / RES) :] = 2
+    rooms = [
+        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
+        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
+    ]
+    smap = SemanticMap(grid, labels, rooms, "1")
+    nav = make_plugin(default_config())
+    nav.set_maps([smap])
+    nav.set_initial_pose(Pose2D(3.0, 4.0, 0.0), "1")
+    cm = nav.current.costmap
+    ang = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    ring = np.column_stack([3.0 + 0.6 * np.cos(ang), 4.0 + 0.6 * np.sin(ang)])
+    cm.add_obstacles(ring, 0.5)
+    cm.add_obstacles(np.array([[8.0, 2.0]]), 0.5)  # far away: kept
+    assert nav.tourguide_navigation_start(rooms[1], smap, 1.0) is True
+    assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
+    rc = cm.world_to_cell(np.array([[8.0, 2.0], [3.6, 4.0]]))
+    assert cm._dyn_cells[rc[0, 0], rc[0, 1]] == 0.5
+    assert cm._dyn_cells[rc[1, 0], rc[1, 1]] == -np.inf
