@@ -412,6 +412,90 @@ def stop_to_rest(world, max_vel: float | None = None, seed: int = 5) -> float:
     return math.inf
 
 
+def oracle_tour_bundle(
+    tour: str,
+    out_dir: str | Path,
+    seed: int | None = None,
+    max_time: float | None = None,
+    log=None,
+) -> Path:
+    """Play the built-in ``tour`` (name or YAML) with the simulator's ground-truth follower
+    (``OracleFollower``) driving the chair while the whole program (tracking, SLAM, the
+    dialog with the guide's speech, segmentation at the tour's end) runs on the frames, so
+    the map bundle is the one a tour produces without depending on the following stage.
+    Writes ``out_dir/map`` (the bundle) and ``out_dir/groundtruth.jsonl`` (header + the
+    first step: the tour's start pose, which anchors the SLAM frame). Returns ``out_dir``;
+    ValueError when the tour ended without a bundle."""
+    from ...dialog.session import Session
+    from ...robot.clock import VirtualClock
+    from ...robot.messages import VelocityCommand
+    from ...sim.body import SimBody
+    from ...sim.guide import GuidePlugin, SimGuideSource
+    from ...sim.scenario import OracleFollower, build_sim
+    from ...sim.tour import load_tour
+
+    t = load_tour(tour)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = default_config()
+    seed = t.seed if seed is None else int(seed)
+    cfg["dialog"]["bundle_dir"] = str(out / "map")
+    cfg["loop"]["seed"] = seed
+    body, guide = build_sim(t, cfg, np.random.default_rng(seed))
+    st = body.settings
+    oracle = OracleFollower(max_v=st.max_v, max_w=st.max_w, acc_v=st.max_acc_v, acc_w=st.max_acc_w)
+    following = [False]
+
+    def oracle_send(cmd: VelocityCommand) -> None:  # the program's command is not used
+        if guide.phase in ("lead", "finish", "done"):
+            following[0] = True
+        own = (
+            oracle.command(
+                body.pose, guide, body.bumped, body.world, body.agents[1:], (body.v, body.w)
+            )
+            if following[0]
+            else VelocityCommand.stop("oracle waits")
+        )
+        SimBody.send(body, own)
+
+    body.send = oracle_send  # type: ignore[method-assign]
+    session = Session(
+        cfg,
+        body,
+        source=SimGuideSource(guide),
+        clock=VirtualClock(),
+        rng=np.random.default_rng(seed + 1),
+        extra_plugins=[("sim.guide", GuidePlugin(guide))],
+    )
+    limit = t.max_time if max_time is None else float(max_time)
+    wall0 = _time.perf_counter()
+    next_log = 0.0
+    while session.step():
+        done = guide.done_since()
+        if done is not None and body.time >= done + 10.0:
+            break
+        if body.time >= limit:
+            break
+        if log is not None and body.time >= next_log:
+            next_log += 60.0
+            log(f"tour {t.name}: t={body.time:.0f} s, wall {_time.perf_counter() - wall0:.0f} s")
+    session.close()
+    first = body.groundtruth[0]
+    with open(out / "groundtruth.jsonl", "w", encoding="utf-8") as fh:
+        fh.write(
+            json.dumps({"type": "header", "world": t.world.name, "tour": t.name, "seed": seed})
+        )
+        fh.write("\n" + json.dumps({"type": "step", **first}) + "\n")
+    if log is not None:
+        log(
+            f"tour {t.name}: {body.time:.0f} s simulated, {_time.perf_counter() - wall0:.0f} s wall, "
+            f"finished={guide.done_since() is not None}, collisions={len(body.collisions)}"
+        )
+    if not (out / "map" / "bundle.json").exists():
+        raise ValueError(f"{out}/map: the tour wrote no map bundle (finished: {done is not None})")
+    return out
+
+
 def world_benchmark(
     name: str,
     n: int,
@@ -479,8 +563,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--anchor", metavar="X,Y,TH", help="the bundle map frame's world pose")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--extras", action="store_true", help="kidnapping and stop only")
+    ap.add_argument(
+        "--make-tour-bundle",
+        nargs=2,
+        metavar=("TOUR", "OUT"),
+        help="play a built-in tour with the oracle driving and the program mapping; write OUT",
+    )
     args = ap.parse_args(argv)
     say = lambda m: print(m, flush=True)  # noqa: E731
+    if args.make_tour_bundle:
+        try:
+            out = oracle_tour_bundle(*args.make_tour_bundle, log=say)
+        except ValueError as exc:
+            print(f"bench: error: {exc}", file=sys.stderr)
+            return 2
+        say(f"bundle: {out / 'map'}")
+        return 0
     maps = anchor = None
     name = args.world[0] if args.world else None
     if args.bundle:

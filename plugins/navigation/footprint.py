@@ -213,7 +213,7 @@ def _hybrid_astar(
                 continue
             # a chair that already touches the margin (wedged at a door) may leave its
             # start spot: states within ``escape`` m of the start skip the rectangle check
-            exempt = math.hypot(nx - sx, ny - sy) <= escape
+            exempt = escape > 0.0 and math.hypot(nx - sx, ny - sy) <= escape
             if not exempt and not free[nkk, nr, nc]:
                 continue
             if m == 0 and not exempt:

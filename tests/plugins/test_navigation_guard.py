@@ -1,0 +1,130 @@
+"""The map guard (commands checked against the saved map at the localized pose), the
+footprint search leaving a start spot that touches the margin, and the benchmark's tour
+bundle anchoring.
+
+Constructed grid: a 12 × 8 m box split by a wall with a 1.2 m door (x = 6, y 5.6–6.8).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from tourguide.config import default_config
+from tourguide.plugins.navigation.bench import tour_bundle
+from tourguide.plugins.navigation.costmap import CostMap
+from tourguide.plugins.navigation.footprint import (
+    FootprintParams,
+    OrientedFootprint,
+    plan_footprint,
+)
+from tourguide.plugins.navigation.planner import cost_to_goal
+from tourguide.plugins.navigation.plugin import make_plugin
+from tourguide.robot.body import Footprint
+from tourguide.robot.mapio import OccupancyGrid
+from tourguide.robot.messages import Pose2D, VelocityCommand
+from tourguide.robot.semantic_map import Region, SemanticMap, save_bundle
+
+RES = 0.05
+
+
+def door_grid() -> OccupancyGrid:
+    data = np.zeros((int(8.0 / RES), int(12.0 / RES)))
+    data[:4, :] = data[-4:, :] = 1.0
+    data[:, :4] = data[:, -4:] = 1.0
+    mid = int(6.0 / RES)
+    data[:, mid - 2 : mid + 2] = 1.0  # the wall: x 5.9 - 6.1
+    data[int(5.6 / RES) : int(6.8 / RES), mid - 2 : mid + 2] = 0.0
+    return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
+
+
+def door_map() -> SemanticMap:
+    grid = door_grid()
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    labels[:, : int(6.0 / RES)] = 1
+    labels[:, int(6.0 / RES) :] = 2
+    rooms = [
+        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
+        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
+    ]
+    return SemanticMap(grid, labels, rooms, "1")
+
+
+def test_map_clearance_measures_the_rectangle_to_the_wall():
+    nav = make_plugin(default_config())
+    nav.set_maps([door_map()])
+    cur = nav.current
+    # facing the wall, the front edge (0.8 m ahead of the axle) 0.3 m from its face at 5.9
+    c = nav.map_clearance(cur, [Pose2D(4.8, 4.0, 0.0), Pose2D(4.8, 4.0, math.pi / 2)])
+    assert c[0] == pytest.approx(0.3, abs=0.03)
+    assert c[1] == pytest.approx(5.9 - 4.8 - 0.35, abs=0.03)  # side to the wall
+
+
+def test_map_guard_refuses_a_command_into_a_wall_the_lidars_would_miss():
+    nav = make_plugin(default_config())
+    nav.set_maps([door_map()])
+    cur = nav.current
+    thr = nav.params.map_guard_m
+    near = Pose2D(5.05, 4.0, 0.0)  # front edge 5 cm from the wall
+    ahead = nav._map_guard(cur, near, VelocityCommand(0.5, 0.0, "navigate"))
+    assert ahead.v <= 0.0 and "guard" in ahead.reason
+    # whatever it does instead does not bring the rectangle closer than the threshold
+    c0 = nav.map_clearance(cur, [near])[0]
+    th = ahead.w * 0.5
+    moved = near.compose(Pose2D(ahead.v * 0.5, 0.0, th))
+    assert nav.map_clearance(cur, [moved])[0] >= min(thr, c0)
+    # a command that keeps well away from walls passes unchanged
+    free = Pose2D(3.0, 4.0, 0.0)
+    cmd = VelocityCommand(0.5, 0.1, "navigate")
+    assert nav._map_guard(cur, free, cmd) is cmd
+    # and with the guard off the command into the wall is not touched
+    cfg = default_config()
+    cfg["navigation"]["map_guard_m"] = 0.0
+    off = make_plugin(cfg)
+    off.set_maps([door_map()])
+    into = VelocityCommand(0.5, 0.0, "navigate")
+    assert off._map_guard(off.current, near, into) is into
+
+
+def test_footprint_search_leaves_a_start_that_touches_the_margin():
+    """A chair that brushed the wall (its front in the margin) had no footprint successor
+    at all: the search gave up and the axle-only path cut the next door."""
+    grid = door_grid()
+    cm = CostMap(grid, Footprint())
+    of = OrientedFootprint(cm, Footprint(), FootprintParams())
+    start, goal = (5.25, 4.0, 0.0), (9.0, 4.0)  # the front 0.15 m into the wall
+    assert cm.traversable_at(start[:2])
+    assert not of.fits(np.array([start[:2]]), start[2])[0]
+    field = cost_to_goal(cm, goal)
+    assert plan_footprint(of, field.dist, start, goal) is None
+    found = plan_footprint(of, field.dist, start, goal, escape=0.35)
+    assert found is not None
+    pts, ths = found
+    far = np.hypot(pts[:, 0] - start[0], pts[:, 1] - start[1]) > 0.45
+    assert far.any() and np.allclose(pts[-1], goal)
+    # beyond the escape radius every state fits
+    for p, th in zip(pts[far][:-1], ths[far][:-1], strict=True):
+        assert of.fits(p[None], float(th))[0]
+
+
+def test_tour_bundle_is_anchored_at_the_tours_start_pose(tmp_path):
+    smap = door_map()
+    save_bundle([smap], tmp_path / "map")
+    start = Pose2D(4.0, 12.5, 0.5)
+    odom = Pose2D(0.05, 0.0, 0.01)  # the first record is one step after the start
+    true = start.compose(odom)
+    with open(tmp_path / "groundtruth.jsonl", "w", encoding="utf-8") as fh:
+        fh.write(json.dumps({"type": "header", "world": "care_home"}) + "\n")
+        rec = {"type": "step", "t": 0.025, "x": true.x, "y": true.y, "theta": true.theta}
+        rec["odom"] = [odom.x, odom.y, odom.theta]
+        fh.write(json.dumps(rec) + "\n")
+    for where in (tmp_path, tmp_path / "map"):
+        maps, anchor, world = tour_bundle(where)
+        assert world == "care_home" and len(maps) == 1 and maps[0].floor == "1"
+        assert (anchor.x, anchor.y, anchor.theta) == pytest.approx((4.0, 12.5, 0.5), abs=1e-9)
+    (tmp_path / "groundtruth.jsonl").unlink()
+    with pytest.raises(ValueError, match="--anchor"):
+        tour_bundle(tmp_path)
