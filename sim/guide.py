@@ -79,6 +79,11 @@ def _matches(text: str, lines: tuple[str, ...]) -> bool:
 APPROACH_REPLAN_S = 5.0
 #: ... and announces from where it stands after this long without getting there (s).
 APPROACH_GIVE_UP_S = 20.0
+#: A walking guide who has not got 0.7 m further in this long (s) with the chair within
+#: 3 m is blocked by the chair (it stands in the door the guide must go back through) ...
+BLOCKED_S = 6.0
+#: ... and steps aside, away from the chair, waiting this long (s) there for it to come in.
+MAKE_WAY_WAIT_S = 3.0
 
 
 def speech_duration(text: str) -> float:
@@ -325,6 +330,10 @@ class Guide(Agent):
     _approach_since: float | None = None
     _approach_replan_at: float = 0.0
     chair_speaking_until: float = 0.0
+    make_way_count: int = 0
+    _stuck_ref: tuple[float, float, float] | None = None
+    _last_walk_t: float = -1.0
+    _making_way: bool = False
 
     # ------------------------------------------------------------------ speech
     def chair_said(self, text: str, start: float, end: float) -> None:
@@ -552,7 +561,20 @@ class Guide(Agent):
             if self._walk_path(self._detour[0], dt, ctx, s.speed):
                 self._detour.pop(0)
                 self._path = None
+                if self._making_way and not self._detour:
+                    self._making_way = False
+                    self._pause_until = t + MAKE_WAY_WAIT_S
+                    self._face(ctx.chair.x, ctx.chair.y)
             return
+        if self._blocked_by_chair(t, dt, ctx):
+            spot = self._make_way_spot(ctx)
+            self._stuck_ref = None
+            if spot is not None:
+                self.make_way_count += 1
+                self._detour = [spot]
+                self._making_way = True
+                self._path = None
+                return
         if not self._entered and stop.room:
             here = ctx.world.room_at(self.x, self.y)
             if here is not None and here.name == stop.room:
@@ -569,6 +591,42 @@ class Guide(Agent):
                 self._face(ctx.chair.x, ctx.chair.y)
             else:
                 self.activity = "waiting"
+
+    def _blocked_by_chair(self, t: float, dt: float, ctx: SimContext) -> bool:
+        """Whether the walking guide has been stuck (not 0.7 m further in ``BLOCKED_S`` s of
+        walking) with the chair within 3 m: it stands where the guide's way goes."""
+        if self._stuck_ref is None or t - self._last_walk_t > 2.5 * dt:
+            self._stuck_ref = (self.x, self.y, t)  # walking (again) from here
+        self._last_walk_t = t
+        rx, ry, rt = self._stuck_ref
+        if math.hypot(self.x - rx, self.y - ry) > 0.7:
+            self._stuck_ref = (self.x, self.y, t)
+            return False
+        return t - rt > BLOCKED_S and self.chair_distance(ctx) < 3.0
+
+    def _make_way_spot(self, ctx: SimContext) -> tuple[float, float] | None:
+        """Where a guide blocked by the chair steps to: 2-3.5 m away in a straight, clear
+        line, farther from the chair than now (so the chair comes on, out of the way),
+        with room to stand (0.5 m from walls); the farthest such spot from the chair."""
+        ang = np.linspace(0.0, 2 * math.pi, 32, endpoint=False)
+        best, best_d = None, -1.0
+        d0 = self.chair_distance(ctx)
+        for r in (2.0, 2.75, 3.5):
+            cand = np.column_stack([self.x + r * np.cos(ang), self.y + r * np.sin(ang)])
+            ok = ctx.world.clearance(cand) >= 0.5
+            for (cx, cy), good in zip(cand, ok, strict=True):
+                if not good:
+                    continue
+                d = math.hypot(cx - ctx.chair.x, cy - ctx.chair.y)
+                if d < d0 + 0.8 or d <= best_d:
+                    continue
+                line = np.linspace((self.x, self.y), (cx, cy), 12)[1:]
+                if (ctx.world.clearance(line) < self.body_radius).any():
+                    continue
+                if any(ctx.chair_gap(px, py)[0] < self.body_radius for px, py in line):
+                    continue
+                best, best_d = (float(cx), float(cy)), d
+        return best
 
     def _phase_finish(self, t: float, dt: float, ctx: SimContext) -> None:
         self.activity = "finishing"

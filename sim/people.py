@@ -186,8 +186,12 @@ class Agent:
             k = desired_speed / sp
             wx, wy, sp = wx * k, wy * k, desired_speed
         nx, ny = px + wx * dt, py + wy * dt
-        if ctx.world.clearance_at(nx, ny) < self.body_radius * 0.8:
+        wall = self.body_radius * 0.8
+        if ctx.world.clearance_at(nx, ny) < wall:
             nx, ny = px + tox * plain * dt, py + toy * plain * dt  # plain path step
+            c_new = ctx.world.clearance_at(nx, ny)
+            if c_new < wall and c_new < ctx.world.clearance_at(px, py):
+                nx, ny = px, py  # never a step into a wall (the target lies beyond one)
             sp = math.hypot(nx - px, ny - py) / dt
         if avoid:
             nx, ny = self._keep_off_chair(px, py, nx, ny, ctx)
@@ -242,9 +246,16 @@ class Agent:
             return tx, ty
         g2 = grow + 0.08  # corners a little outside the grown box, so the next leg is clear
         best, best_cost = (tx, ty), math.inf
-        for cx_, cy_ in ((f + g2, h + g2), (f + g2, -h - g2), (b - g2, h + g2), (b - g2, -h - g2)):
-            wx, wy = c.x + ct * cx_ - st * cy_, c.y + st * cx_ + ct * cy_
-            if ctx.world.clearance_at(wx, wy) < self.body_radius * 0.8:
+        corners = ((f + g2, h + g2), (f + g2, -h - g2), (b - g2, h + g2), (b - g2, -h - g2))
+        world_corners = [(c.x + ct * u - st * v, c.y + st * u + ct * v) for u, v in corners]
+        # a corner is only a way round if the straight walk to it clears the walls
+        frac = np.linspace(0.0, 1.0, 7)[1:]
+        seg = np.array(
+            [(px + k * (wx - px), py + k * (wy - py)) for wx, wy in world_corners for k in frac]
+        )
+        walkable = (ctx.world.clearance(seg) >= self.body_radius * 0.8).reshape(4, -1).all(axis=1)
+        for (cx_, cy_), (wx, wy), ok in zip(corners, world_corners, walkable, strict=True):
+            if not ok:
                 continue
             if math.hypot(wx - px, wy - py) < 0.15:
                 continue  # standing at this corner already: on to the next one

@@ -329,14 +329,53 @@ def _pedestrians(tour: TourScript, rng: np.random.Generator) -> list[Agent]:
     return agents
 
 
+def _later_start(tour: TourScript, from_stop: int) -> tuple[Pose2D, Pose2D]:
+    """The chair's and the guide's start poses for a tour begun at stop ``from_stop``: the
+    chair at the stop before it (the nearest spot with room to turn), facing the way to
+    the stop; the guide ``front_distance`` + 0.3 m in front of it (or the nearest clear
+    spot), facing the chair."""
+    world = tour.world
+    prev = tour.stops[from_stop - 1].point
+    cx, cy = world.nearest_clear(prev, 0.95)
+    nxt = tour.stops[from_stop].point
+    try:
+        path = world.plan((cx, cy), nxt, 0.45)
+        ahead = path[1] if len(path) > 1 else path[0]
+    except ValueError:
+        ahead = nxt
+    chair = Pose2D(cx, cy, math.atan2(ahead[1] - cy, ahead[0] - cx))
+    front = chair.compose(Pose2D(tour.guide.front_distance + 0.3, 0.0, 0.0))
+    if world.clearance(np.array([[front.x, front.y]]))[0] < 0.4:
+        gx, gy = world.nearest_clear((front.x, front.y), 0.4)
+        front = Pose2D(gx, gy, 0.0)
+    guide = Pose2D(front.x, front.y, math.atan2(chair.y - front.y, chair.x - front.x))
+    return chair, guide
+
+
 def build_sim(
-    tour: TourScript, config: dict[str, Any] | None, rng: np.random.Generator
+    tour: TourScript,
+    config: dict[str, Any] | None,
+    rng: np.random.Generator,
+    from_stop: int = 0,
 ) -> tuple[SimBody, Guide]:
-    """The chair and every agent of ``tour`` (the guide first), drawing from ``rng``."""
+    """The chair and every agent of ``tour`` (the guide first), drawing from ``rng``.
+
+    ``from_stop`` > 0 begins the tour at that stop (0-based index into the route): the
+    chair starts at the stop before it and the guide in front of it, and the route's
+    earlier stops are dropped (to reproduce what happens late in a long tour quickly)."""
     start = tour.robot_start or tour.world.start
     gs = tour.guide_start or start.compose(Pose2D(3.0, 1.0, math.pi))
     if not tour.guide.start_in_front and tour.guide_start is None:
         gs = start.compose(Pose2D(tour.guide.front_distance + 0.3, 0.0, math.pi))
+    stops = tour.stops
+    if from_stop:
+        if not 0 < from_stop < len(tour.stops):
+            raise ValueError(
+                f"tour {tour.name!r}: from_stop must be in 1..{len(tour.stops) - 1}, "
+                f"got {from_stop}"
+            )
+        start, gs = _later_start(tour, from_stop)
+        stops = tour.stops[from_stop:]
     answers = [TruthfulAnswers()]
     if tour.wrong_answer_rate > 0:
         answers = [NoisyAnswers(TruthfulAnswers(), tour.wrong_answer_rate, rng)]
@@ -344,7 +383,7 @@ def build_sim(
     guide = make_guide(
         "guide",
         gs,
-        copy.deepcopy(tour.stops),
+        copy.deepcopy(stops),
         copy.deepcopy(tour.guide),
         rng,
         answers=answers,
@@ -372,12 +411,14 @@ def run_tour(
     controller: str = "session",
     max_time: float | None = None,
     settle_time: float = 10.0,
+    from_stop: int = 0,
 ) -> TourRun:
     """Play ``tour`` (a TourScript, a YAML path or a built-in name) and return the TourRun.
 
     ``seed`` overrides the tour's; ``controller`` "session" (the whole program) or "oracle"
     (the simulator alone); ``out_dir`` writes the run folder at the end; ``max_time`` (s)
-    overrides the tour's limit; the run ends ``settle_time`` s after the guide's last line.
+    overrides the tour's limit; the run ends ``settle_time`` s after the guide's last line;
+    ``from_stop`` begins the tour at that stop of the route (see ``build_sim``).
     """
     from ..config import default_config
 
@@ -386,7 +427,7 @@ def run_tour(
     config = copy.deepcopy(config) if config is not None else default_config()
     seed = tour.seed if seed is None else int(seed)
     rng = np.random.default_rng(seed)
-    body, guide = build_sim(tour, config, rng)
+    body, guide = build_sim(tour, config, rng, from_stop=from_stop)
     limit = tour.max_time if max_time is None else float(max_time)
     session = None
     run = TourRun(tour, body, guide, None, seed)

@@ -23,6 +23,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--realtime", action="store_true", help="pace the loop to wall time")
     run.add_argument("--max-time", type=float, help="stop after this much simulated time (s)")
     run.add_argument(
+        "--from-stop",
+        type=int,
+        default=0,
+        metavar="N",
+        help="begin at stop N of the route (0-based; the chair at stop N-1, the guide in front)",
+    )
+    run.add_argument(
         "--oracle",
         action="store_true",
         help="simulator alone: a ground-truth follower instead of the dialog and stages",
@@ -58,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
     if args.tour and not Path(args.tour).exists():
         raise UserError(f"{args.tour}: no such tour file")
     tour = load_tour(source)
+    if args.from_stop and not 0 < args.from_stop < len(tour.stops):
+        raise UserError(f"--from-stop must be in 1..{len(tour.stops) - 1} for {source}")
     result = run_tour(
         tour,
         args.config,
@@ -67,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         out_dir=args.out,
         controller="oracle" if args.oracle else "session",
         max_time=args.max_time,
+        from_stop=args.from_stop,
     )
     print(json.dumps(result.metrics, indent=2, sort_keys=True))
     print(f"run folder: {args.out}")

@@ -163,3 +163,26 @@ def test_guide_does_not_start_a_line_while_the_chair_talks(two_rooms):
         body.read()
     follow = [s for s in guide.said if s.kind == "follow"]
     assert follow and follow[0].start >= t0 + 4.0 + guide.settings.turn_gap - 1e-6
+
+
+def test_guide_blocked_by_the_chair_in_a_door_steps_aside(two_rooms):
+    """The chair stands in the door the guide must go back through (the care-home tour's
+    chapel): the guide does not shuffle against it for ever but steps away from it, to a
+    clear spot, and waits there for the chair to come in."""
+    from tourguide.sim.guide import BLOCKED_S
+
+    stops = [TourStop((5.0, 5.0), "", [Line("we are now in the kitchen")])]
+    rng = np.random.default_rng(1)
+    s = GuideSettings(listen=False, start_in_front=False)
+    guide = make_guide("guide", Pose2D(12.3, 5.0, math.pi), stops, s, rng)
+    chair = Pose2D(10.0, 4.75, math.pi / 2)  # across the 1.4 m door: 0.15 m each side
+    body = SimBody(two_rooms, rng, SimSettings(), agents=[guide], pose=chair)
+    d0 = math.hypot(guide.x - chair.x, guide.y - chair.y)
+    far = []
+    for _ in range(int(40 * (BLOCKED_S + 8))):
+        body.read()
+        far.append(math.hypot(guide.x - chair.x, guide.y - chair.y))
+    assert guide.make_way_count >= 1
+    assert max(far) > d0 + 0.7  # it stepped away from the chair
+    assert guide.x > 10.6  # still on the lounge side: it never walked through the chair
+    assert not body.people_contacts and not body.collisions
