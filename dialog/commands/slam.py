@@ -81,6 +81,7 @@ def run_log(
     first = last = None
     events = []
     t0 = time.perf_counter()
+    c0 = time.process_time()
     try:
         while (frame := body.read()) is not None:
             clock.sleep_until(frame.time)
@@ -101,6 +102,7 @@ def run_log(
         elif plugin is not None and hasattr(plugin, "finish"):
             plugin.finish()  # the same final optimization, without writing files
         processing = time.perf_counter() - t0
+        processing_cpu = time.process_time() - c0
         total = time.perf_counter() - t0
     finally:
         body.close()
@@ -110,6 +112,7 @@ def run_log(
         "frames": body.frames_read,
         "log_duration_s": (last - first) if first is not None else 0.0,
         "processing_s": processing,
+        "processing_cpu_s": processing_cpu,
         "total_s": total,
         "issues": issues,
         "events": [f"{e.time:.3f} {e.kind}: {e.message}" for e in events],
@@ -120,6 +123,7 @@ def run_log(
         traj = plugin.final_trajectory()
         st = plugin.stats
         nt = np.array(st.node_times) if st.node_times else np.zeros(1)
+        nc = np.array(st.node_cpu_times) if st.node_cpu_times else np.zeros(1)
         summary.update(
             nodes=st.nodes,
             loop_closures=st.loop_closures,
@@ -127,6 +131,9 @@ def run_log(
             match_failures=st.match_failures,
             node_update_median_ms=float(np.median(nt) * 1e3),
             node_update_p99_ms=float(np.percentile(nt, 99) * 1e3),
+            node_update_cpu_median_ms=float(np.median(nc) * 1e3),
+            node_update_cpu_p99_ms=float(np.percentile(nc, 99) * 1e3),
+            final=dict(st.final),
             frame_median_ms=float(np.median(st.frame_times) * 1e3) if st.frame_times else 0.0,
             trajectory=traj,
         )
@@ -134,6 +141,7 @@ def run_log(
             write_tum(Path(out_dir) / "trajectory.tum", traj)
     dur = summary["log_duration_s"]
     summary["speed_ratio"] = dur / processing if processing > 0 else float("inf")
+    summary["speed_ratio_cpu"] = dur / processing_cpu if processing_cpu > 0 else float("inf")
     return summary
 
 
@@ -160,13 +168,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: ... {len(s['issues']) - 20} more issues", file=sys.stderr)
     print(
         f"{s['frames']} scans, {s['log_duration_s']:.1f} s of log in {s['processing_s']:.1f} s "
-        f"({s['speed_ratio']:.1f}x real time)"
+        f"wall ({s['speed_ratio']:.1f}x real time), {s['processing_cpu_s']:.1f} s CPU "
+        f"({s['speed_ratio_cpu']:.1f}x)"
     )
     if "nodes" in s:
         print(
             f"{s['nodes']} nodes, {s['loop_closures']} loop closures "
-            f"({s['loop_attempts']} attempts); node update median "
-            f"{s['node_update_median_ms']:.1f} ms, p99 {s['node_update_p99_ms']:.1f} ms"
+            f"({s['loop_attempts']} attempts); node update median / p99: CPU "
+            f"{s['node_update_cpu_median_ms']:.1f} / {s['node_update_cpu_p99_ms']:.1f} ms, wall "
+            f"{s['node_update_median_ms']:.1f} / {s['node_update_p99_ms']:.1f} ms"
         )
     for e in s["events"][:20]:
         print(f"event: {e}")

@@ -3,7 +3,8 @@
 - :func:`relations_benchmark` (STANDALONE): runs SLAM through the log body on the public logs
   of Kümmerle et al. 2009 in ``../shared/data/slam`` and scores the trajectory against the
   relations files (mean translational error m, rotational error deg), with the speed (log
-  duration / processing time) and the per-frame and per-node update times (median, p99, ms).
+  duration / processing time, wall and process CPU) and the per-frame and per-node update
+  times (median, p99, ms; nodes also in CPU time).
   ``quick`` runs only the MIT CSAIL log.
 - :func:`tour_slam_metrics` (TOUR_METRICS): on a finished simulated tour, the absolute
   trajectory error (RMSE after rigid alignment) of SLAM's poses and, beside it, of the raw
@@ -58,8 +59,11 @@ def relations_benchmark(quick: bool = False) -> dict[str, float]:
         out[f"slam_{name}_rot_mean_deg"] = score["rot_mean_deg"]
         out[f"slam_{name}_relations"] = score["matched"]
         out[f"slam_{name}_speed_x"] = s["speed_ratio"]
+        out[f"slam_{name}_speed_cpu_x"] = s["speed_ratio_cpu"]
         out[f"slam_{name}_node_ms_median"] = s["node_update_median_ms"]
         out[f"slam_{name}_node_ms_p99"] = s["node_update_p99_ms"]
+        out[f"slam_{name}_node_cpu_ms_median"] = s["node_update_cpu_median_ms"]
+        out[f"slam_{name}_node_cpu_ms_p99"] = s["node_update_cpu_p99_ms"]
         out[f"slam_{name}_loop_closures"] = float(s["loop_closures"])
         ft = np.array(s["plugin"].stats.frame_times) * 1e3
         out[f"slam_{name}_frame_ms_median"] = float(np.median(ft))
@@ -112,6 +116,10 @@ def tour_slam_metrics(run) -> dict[str, float]:
         out["slam_frame_ms_p99"] = float(np.percentile(ft, 99))
         out["slam_node_ms_median"] = float(np.median(nt))
         out["slam_node_ms_p99"] = float(np.percentile(nt, 99))
+        if stats.node_cpu_times:
+            nc = np.array(stats.node_cpu_times) * 1e3
+            out["slam_node_cpu_ms_median"] = float(np.median(nc))
+            out["slam_node_cpu_ms_p99"] = float(np.percentile(nc, 99))
         out["slam_loop_closures"] = float(stats.loop_closures)
     grid = pm.hook.tourguide_slam_grid(floor=None)
     if grid is None:

@@ -76,6 +76,8 @@ class SlamConfig:
     track_scans: bool = True
     track_interval_s: float = 0.1
     track_voxel_m: float = 0.1
+    track_turn_factor: float = 1.5
+    track_max_rad: float = 0.35
     local_map_nodes: int = 12
     match_window_m: float = 0.3
     match_window_rad: float = 0.15
@@ -103,6 +105,11 @@ class SlamConfig:
     final_unconfirmed: bool = True
     final_robust_k: float = 3.0
     final_chi2: float = 400.0
+    final_loop_search: bool = False
+    final_loop_radius_m: float = 1.5
+    final_loop_window_m: float = 0.5
+    final_loop_window_rad: float = 0.15
+    final_loop_visits: int = 3
     grid_resolution_m: float = 0.05
     max_speed_m_s: float = 3.0
     max_turn_rad_s: float = 4.0
@@ -170,6 +177,7 @@ class SlamStats:
     loop_pending: int = 0
     match_failures: int = 0
     jumps: int = 0
+    track_searches: int = 0
     node_times: list[float] = field(default_factory=list)
     node_cpu_times: list[float] = field(default_factory=list)
     frame_times: list[float] = field(default_factory=list)
@@ -246,6 +254,7 @@ class SlamPlugin:
         self._events: list[Event] = []
         self._beam_cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._since_track = math.inf  # s since the last tracking ICP
+        self._track_turn = 0.0  # rad of odometry turn since the last tracking ICP
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
@@ -405,6 +414,7 @@ class SlamPlugin:
                 self._since_node = (d + trans, ang + abs(delta.theta))
             if not jump:
                 self._since_track += max(dt, 0.0)
+                self._track_turn += abs(delta.theta)
             if (
                 self.cfg.track_scans
                 and not jump
@@ -460,10 +470,29 @@ class SlamPlugin:
         sub = voxel_filter(points, self.cfg.track_voxel_m) if len(points) else points
         if len(sub) < 20:
             return
-        guess = self.current_pose()
-        m = icp(self._local, sub, guess, max_distance=0.25, iterations=8)
-        if m.ok and m.inlier_fraction >= self.cfg.match_min_inliers:
-            moved = guess.between(m.pose)
+        c = self.cfg
+        turn, self._track_turn = self._track_turn, 0.0
+        guess = start = self.current_pose()
+        window = min(c.track_turn_factor * turn, c.track_max_rad)
+        if window >= 0.03:
+            # turning fast: the odometry's heading can be off by a sizeable fraction of the
+            # turn since the last scan (MIT CSAIL's odometry leads its scans by ~0.2-0.4 s,
+            # 20 deg at 90 deg/s), beyond the ICP's reach: search the heading first
+            start, score, _ = correlative_search(
+                self._local,
+                voxel_filter(sub, 0.2),
+                guess,
+                0.1,
+                window,
+                angular_step=0.01,
+                coarse=2,
+                keep=4,
+                rivals=False,
+            )
+            self.stats.track_searches += 1
+        m = icp(self._local, sub, start, max_distance=0.25, iterations=8)
+        if m.ok and m.inlier_fraction >= c.match_min_inliers:
+            moved = start.between(m.pose)
             if math.hypot(moved.x, moved.y) < 0.3 and abs(moved.theta) < 0.2:
                 self._rel = self._est[self._anchor].between(m.pose)
 
@@ -608,33 +637,73 @@ class SlamPlugin:
         return self._est[nid]
 
     def _try_closure(self, node: Node, cand: int, radius: float) -> bool:
+        """Verify an online candidate (window ±``radius`` m, ±``loop_window_rad``) and hand
+        an accepted closure to :meth:`add_loop_closure`."""
+        found = self._verify_closure(
+            node.id, cand, radius, self.cfg.loop_window_rad, self._est_cached, "online"
+        )
+        if found is None:
+            return False
+        rel, cov, record = found
+        added = self.add_loop_closure(cand, node.id, rel, cov)
+        record["accepted"] = added
+        return added
+
+    def _submap(self, cand: int, node_id: int, pose_of) -> Reference | None:
+        """The points of the trajectory nodes within ``loop_submap_nodes`` ids of ``cand`` (and
+        at least ``loop_min_nodes_apart`` from ``node_id``), on ``cand``'s floor, in
+        ``cand``'s frame."""
         c = self.cfg
-        cand_pose = self._est_cached(cand)
-        lo, hi = cand - c.loop_submap_nodes, cand + c.loop_submap_nodes
+        cand_pose = pose_of(cand)
+        floor = self.nodes[cand].floor
         pts = []
-        for n in self.nodes:
-            if (
-                n.mark_of is None
-                and lo <= n.id <= hi
-                and n.floor == node.floor
-                and n.id <= node.id - c.loop_min_nodes_apart
-            ):
-                pts.append(cand_pose.between(self._est_cached(n.id)).transform_points(n.points))
-        ref = Reference(voxel_filter(np.vstack(pts), c.voxel_m), resolution=0.05, sigma=0.1)
+        for k in range(max(cand - c.loop_submap_nodes, 0), cand + c.loop_submap_nodes + 1):
+            if k >= len(self.nodes) or abs(k - node_id) < c.loop_min_nodes_apart:
+                continue
+            n = self.nodes[k]
+            if n.mark_of is None and n.floor == floor and len(n.points):
+                pts.append(cand_pose.between(pose_of(n.id)).transform_points(n.points))
+        if not pts:
+            return None
+        return Reference(voxel_filter(np.vstack(pts), c.voxel_m), resolution=0.05, sigma=0.1)
+
+    def _verify_closure(
+        self,
+        node_id: int,
+        cand: int,
+        radius: float,
+        window_rad: float,
+        pose_of,
+        phase: str,
+        ref: Reference | None = None,
+    ) -> tuple[Pose2D, np.ndarray, dict] | None:
+        """Match node ``node_id``'s scan (plus the two trajectory nodes before it) against the
+        submap around ``cand``: a correlative search over ±``radius`` m / ±``window_rad`` rad
+        around the relative pose ``pose_of`` (node id -> map pose) gives, then ICP. Accepted
+        (score, ambiguity, inliers, residual, ICP shift all within the ``loop_*`` limits):
+        (pose of the node in ``cand``'s frame, covariance, the log record); else None. Every
+        attempt is logged in ``stats.loop_log``."""
+        c = self.cfg
+        node = self.nodes[node_id]
+        ref = self._submap(cand, node_id, pose_of) if ref is None else ref
+        if ref is None or len(ref) < 20:
+            return None
         # the query: this node's scan plus the two before it, in this node's frame
-        here = self._est[node.id]
+        here = pose_of(node_id)
         q = [node.points]
-        for n in self.nodes[-4:-1]:
-            if n.mark_of is None and n.segment == node.segment and n.id != node.id:
-                q.append(here.between(self._est_cached(n.id)).transform_points(n.points))
+        for k in range(max(node_id - 3, 0), node_id):
+            n = self.nodes[k]
+            if n.mark_of is None and n.segment == node.segment:
+                q.append(here.between(pose_of(k)).transform_points(n.points))
         query = voxel_filter(np.vstack(q), 0.05)
         coarse_q = voxel_filter(query, 0.15)
-        guess = cand_pose.between(here)
+        guess = pose_of(cand).between(here)
         pose, score, amb = correlative_search(
-            ref, coarse_q, guess, radius, c.loop_window_rad, angular_step=0.015, coarse=8, keep=12
+            ref, coarse_q, guess, radius, window_rad, angular_step=0.015, coarse=8, keep=12
         )
         record = {
-            "node": node.id,
+            "phase": phase,
+            "node": node_id,
             "candidate": cand,
             "radius": radius,
             "score": score,
@@ -643,18 +712,16 @@ class SlamPlugin:
         }
         self.stats.loop_log.append(record)
         if score < c.loop_min_score or amb > c.loop_max_ambiguity:
-            return False
+            return None
         m = icp(ref, query, pose, max_distance=0.3)
         record.update(inliers=m.inlier_fraction, rmse=m.rmse, shift=pose.distance_to(m.pose))
         if not m.ok or m.inlier_fraction < c.loop_min_inliers or m.rmse > c.loop_max_rmse_m:
-            return False
+            return None
         if pose.distance_to(m.pose) > 0.3:
-            return False
+            return None
         record["correction_m"] = guess.distance_to(m.pose)
         cov = m.covariance + np.diag([0.03**2, 0.03**2, 0.01**2])
-        added = self.add_loop_closure(cand, node.id, m.pose, cov)
-        record["accepted"] = added
-        return added
+        return m.pose, cov, record
 
     def add_loop_closure(self, a: int, b: int, rel: Pose2D, cov: np.ndarray) -> bool:
         """Add a verified closure: node ``b`` at ``rel`` in node ``a``'s frame (3×3 ``cov``).
@@ -921,12 +988,141 @@ class SlamPlugin:
         self.stats.final = out
         return out
 
+    def final_loop_search(self) -> int:
+        """Look for the closures the online search missed, on the converged graph.
+
+        For every trajectory node, the older nodes of its floor (at least
+        ``loop_min_nodes_apart`` ids back) within ``final_loop_radius_m`` are grouped into
+        visits (runs of ids no more than ``loop_submap_nodes`` apart); the nearest node of each
+        of the ``final_loop_visits`` nearest visits not yet linked to this node by a closure is
+        verified like an online candidate, but in a small window (±``final_loop_window_m``,
+        ±``final_loop_window_rad``) since the estimate has converged. Accepted closures are
+        added to the factor list (for the next batch solve, which may still drop them as
+        outliers); returns how many."""
+        c = self.cfg
+        values = self.isam.calculateEstimate()
+        cache: dict[int, Pose2D] = {}
+
+        def pose_of(nid: int) -> Pose2D:
+            if nid not in cache:
+                cache[nid] = _from(values.atPose2(X(nid)))
+            return cache[nid]
+
+        traj = [n for n in self.nodes if n.mark_of is None and len(n.points)]
+        if len(traj) <= c.loop_min_nodes_apart:
+            return 0
+        ids = np.array([n.id for n in traj])
+        xy = np.array([pose_of(int(i)).as_tuple()[:2] for i in ids])
+        floors = np.array([n.floor for n in traj])
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(xy)
+        linked: set[tuple[int, int]] = set()
+        for f in self._factors:
+            if f.kind == "loop":
+                linked.add((max(f.a, f.b), min(f.a, f.b)))
+
+        def has_link(i: int, j: int) -> bool:
+            w = c.loop_submap_nodes
+            return any((i, k) in linked for k in range(j - w, j + w + 1))
+
+        submaps: dict[int, Reference | None] = {}
+        added = 0
+        for pos, node in enumerate(traj):
+            near = tree.query_ball_point(xy[pos], c.final_loop_radius_m)
+            near = [
+                k
+                for k in near
+                if ids[k] <= node.id - c.loop_min_nodes_apart and floors[k] == node.floor
+            ]
+            if not near:
+                continue
+            near.sort(key=lambda k: ids[k])
+            visits: list[list[int]] = [[near[0]]]
+            for k in near[1:]:
+                if ids[k] - ids[visits[-1][-1]] > c.loop_submap_nodes:
+                    visits.append([k])
+                else:
+                    visits[-1].append(k)
+            here = xy[pos]
+            best = [min(v, key=lambda k: float(np.hypot(*(xy[k] - here)))) for v in visits]
+            best.sort(key=lambda k: float(np.hypot(*(xy[k] - here))))
+            for k in best[: c.final_loop_visits]:
+                cand = int(ids[k])
+                if has_link(node.id, cand):
+                    continue
+                if cand not in submaps:
+                    if len(submaps) > 64:
+                        submaps.clear()
+                    submaps[cand] = self._submap(cand, node.id, pose_of)
+                found = self._verify_closure(
+                    node.id,
+                    cand,
+                    c.final_loop_window_m,
+                    c.final_loop_window_rad,
+                    pose_of,
+                    "final",
+                    ref=submaps[cand],
+                )
+                if found is None:
+                    continue
+                rel, cov, record = found
+                record["accepted"] = True
+                self._factors.append(_Factor("loop", cand, node.id, rel, np.array(cov)))
+                linked.add((node.id, cand))
+                added += 1
+        self.stats.final["final_closures"] = float(added)
+        return added
+
+    def mount_calibration(self) -> tuple[float, float, int]:
+        """Hand-eye estimate of where the odometry's centre of rotation lies in the frame the
+        poses are estimated in (the robot frame the scans were placed in with their declared
+        mounts): (dx, dy) in m and the number of node pairs used.
+
+        For consecutive nodes joined by both an odometry factor O and a scan-match factor L,
+        a sensor frame offset m from the odometry frame satisfies L = M⁻¹ O M, i.e.
+        (R_O − I) m = t_L − t_O; m is the iteratively reweighted (L1-like) least-squares
+        solution over all pairs (turns make it observable). The estimated frame sits at
+        −m in the odometry's frame: (0, 0) means the declared mount agrees with the
+        odometry; a diagnostic, reported in ``stats.final`` (``mount_dx_m``, ``mount_dy_m``).
+        """
+        match = {(f.a, f.b): f.rel for f in self._factors if f.kind == "match"}
+        rows, rhs = [], []
+        for f in self._factors:
+            if f.kind != "odom" or (f.a, f.b) not in match:
+                continue
+            lm, om = match[(f.a, f.b)], f.rel
+            c, s = math.cos(om.theta), math.sin(om.theta)
+            rows += [[c - 1.0, -s], [s, c - 1.0]]
+            rhs += [lm.x - om.x, lm.y - om.y]
+        if len(rows) < 20:
+            return 0.0, 0.0, len(rows) // 2
+        a, b = np.array(rows), np.array(rhs)
+        m = np.linalg.lstsq(a, b, rcond=None)[0]
+        for _ in range(10):
+            w = 1.0 / np.maximum(np.abs(b - a @ m), 0.02)
+            m = np.linalg.lstsq(a * w[:, None], b * w, rcond=None)[0]
+        return float(m[0]), float(m[1]), len(rows) // 2
+
     def finish(self) -> None:
-        """The end-of-tour optimization: the batch solve (``final_batch``), then a few more
-        ISAM2 iterations. Idempotent enough to call twice (the second batch starts from the
-        first's answer)."""
+        """The end-of-tour optimization: the batch solve (``final_batch``), the search for
+        missed closures on the converged graph and a second batch solve with them
+        (``final_loop_search``), then a few more ISAM2 iterations. Idempotent enough to call
+        twice (the second batch starts from the first's answer)."""
         if self.cfg.final_batch and self.nodes:
             self.batch_optimize()
+            if self.cfg.final_loop_search:
+                found = self.final_loop_search()
+                if found:
+                    first = dict(self.stats.final)
+                    self.batch_optimize()
+                    self.stats.final.update(
+                        final_closures=float(found),
+                        first_closures_used=first.get("closures_used", 0.0),
+                        first_closures_dropped=first.get("closures_dropped", 0.0),
+                    )
+        dx, dy, pairs = self.mount_calibration()
+        self.stats.final.update(mount_dx_m=dx, mount_dy_m=dy, mount_pairs=float(pairs))
         self.optimize()
 
     def optimize(self, iterations: int = 3) -> None:

@@ -204,12 +204,14 @@ def correlative_search(
     angular_step: float = 0.01,
     coarse: int = 4,
     keep: int = 6,
+    rivals: bool = True,
 ) -> tuple[Pose2D, float, float]:
     """Best pose of ``scan`` in ``ref`` within ±``linear_window`` (m) and ±``angular_window``
     (rad) of ``guess``: (pose, score, ambiguity).
 
     ``ambiguity`` is the best score of a pose at least 0.5 m or 0.1 rad from the best one
-    divided by the best score (near 1: a corridor or repeated structure; 0: unique).
+    divided by the best score (near 1: a corridor or repeated structure; 0: unique); with
+    ``rivals`` off it is not computed (returned as 0).
     """
     table, origin = ref.field()
     res = ref.resolution
@@ -255,6 +257,8 @@ def correlative_search(
             best = cand
     score, a, dy, dx = best
     pose = Pose2D(guess.x + dx * res, guess.y + dy * res, float(thetas[a]))
+    if not rivals:
+        return pose, score, 0.0
     # ambiguity: the best fine score of poses far (> 0.5 m or > 0.1 rad) from the winner
     na, ny, nx = coarse_scores.shape
     aa, yy, xx = np.unravel_index(order, coarse_scores.shape)
