@@ -3,7 +3,8 @@
 ``--map DIR`` is the bundle (``bundle.json`` + floors); ``--body sim`` drives the simulated
 chair in ``--world`` (built-in name or world.yaml: the world the bundle was built from), ``--body
 text`` a chair that does not move (dialog only). The chair's starting pose (``--start x,y,theta``,
-default the world's start) seeds Monte Carlo localization. ``--mic`` picks the utterance
+default the world's start) seeds Monte Carlo localization. A tour's bundle is in the tour's
+SLAM frame: ``--anchor X,Y,THETA`` (or ``auto``: from the run folder) places it in the world. ``--mic`` picks the utterance
 source (``text``: typed lines, ``script:FILE``, ``mic``, ``wav:FILE``). ``--max-time`` bounds
 the run (s of loop time). A missing or inconsistent bundle is an error naming the file.
 """
@@ -28,6 +29,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--body", choices=["sim", "text"], default="sim", help="the chair")
     parser.add_argument("--world", default="care_home", help="sim body: world name or file")
     parser.add_argument("--start", metavar="X,Y,THETA", help="starting pose (map frame)")
+    parser.add_argument(
+        "--anchor",
+        metavar="X,Y,THETA",
+        help="sim body: the world pose of the bundle's map frame (a tour's SLAM map: the "
+        "tour's start pose; 'auto' reads it from the run folder's groundtruth.jsonl)",
+    )
     parser.add_argument("--mic", default="text", help="utterance source (text, script:FILE, mic)")
     parser.add_argument("--max-time", type=float, default=600.0, help="loop seconds to run")
     parser.add_argument("--transcript", metavar="FILE", help="write the transcript here")
@@ -69,14 +76,26 @@ def run(args: argparse.Namespace) -> int:
             body = SimBody.from_world(args.world, config, np.random.default_rng(seed + 1))
         except (WorldFormatError, OSError) as exc:
             raise UserError(f"--world: {exc}") from exc
-        if body.world.grid.shape != maps[0].grid.shape:
+        anchor = None
+        if args.anchor == "auto":
+            from ...plugins.navigation.bench import tour_bundle
+
+            try:
+                anchor = tour_bundle(args.map)[1]
+            except ValueError as exc:
+                raise UserError(str(exc)) from exc
+        elif args.anchor:
+            anchor = _pose(args.anchor)
+        if anchor is None and body.world.grid.shape != maps[0].grid.shape:
             raise UserError(
                 f"{args.map}: the bundle's map is {maps[0].grid.shape[::-1]} cells (w×h) but "
-                f"world {body.world.name!r} is {body.world.grid.shape[::-1]}: wrong --world?"
+                f"world {body.world.name!r} is {body.world.grid.shape[::-1]}: wrong --world? "
+                "(a tour's bundle needs --anchor)"
             )
+        anchor = anchor or Pose2D()
         if start is not None:
-            body.pose = start
-        start = body.pose
+            body.pose = anchor.compose(start)
+        start = anchor.inverse().compose(body.pose)
     else:
         body = TextBody(pose=start or Pose2D())
     try:
