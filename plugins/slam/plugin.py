@@ -1074,36 +1074,6 @@ class SlamPlugin:
         self.stats.final["final_closures"] = float(added)
         return added
 
-    def mount_calibration(self) -> tuple[float, float, int]:
-        """Hand-eye estimate of where the odometry's centre of rotation lies in the frame the
-        poses are estimated in (the robot frame the scans were placed in with their declared
-        mounts): (dx, dy) in m and the number of node pairs used.
-
-        For consecutive nodes joined by both an odometry factor O and a scan-match factor L,
-        a sensor frame offset m from the odometry frame satisfies L = M⁻¹ O M, i.e.
-        (R_O − I) m = t_L − t_O; m is the iteratively reweighted (L1-like) least-squares
-        solution over all pairs (turns make it observable). The estimated frame sits at
-        −m in the odometry's frame: (0, 0) means the declared mount agrees with the
-        odometry; a diagnostic, reported in ``stats.final`` (``mount_dx_m``, ``mount_dy_m``).
-        """
-        match = {(f.a, f.b): f.rel for f in self._factors if f.kind == "match"}
-        rows, rhs = [], []
-        for f in self._factors:
-            if f.kind != "odom" or (f.a, f.b) not in match:
-                continue
-            lm, om = match[(f.a, f.b)], f.rel
-            c, s = math.cos(om.theta), math.sin(om.theta)
-            rows += [[c - 1.0, -s], [s, c - 1.0]]
-            rhs += [lm.x - om.x, lm.y - om.y]
-        if len(rows) < 20:
-            return 0.0, 0.0, len(rows) // 2
-        a, b = np.array(rows), np.array(rhs)
-        m = np.linalg.lstsq(a, b, rcond=None)[0]
-        for _ in range(10):
-            w = 1.0 / np.maximum(np.abs(b - a @ m), 0.02)
-            m = np.linalg.lstsq(a * w[:, None], b * w, rcond=None)[0]
-        return float(m[0]), float(m[1]), len(rows) // 2
-
     def finish(self) -> None:
         """The end-of-tour optimization: the batch solve (``final_batch``), the search for
         missed closures on the converged graph and a second batch solve with them
@@ -1121,8 +1091,6 @@ class SlamPlugin:
                         first_closures_used=first.get("closures_used", 0.0),
                         first_closures_dropped=first.get("closures_dropped", 0.0),
                     )
-        dx, dy, pairs = self.mount_calibration()
-        self.stats.final.update(mount_dx_m=dx, mount_dy_m=dy, mount_pairs=float(pairs))
         self.optimize()
 
     def optimize(self, iterations: int = 3) -> None:

@@ -19,6 +19,7 @@ from tourguide.robot.messages import (
     Pose2D,
     SensorFrame,
     TrackingResult,
+    wrap_angle,
 )
 
 # --------------------------------------------------------------------------- a synthetic world
@@ -259,26 +260,25 @@ def test_non_finite_ranges_are_dropped():
 def test_one_false_loop_closure_does_not_break_the_map(loop_run):
     truth, frames, _slam, _states = loop_run
     cov = np.diag([0.03**2, 0.03**2, 0.01**2])
-
-    def run_with(false_rel: Pose2D, kernel: str) -> tuple[float, bool]:
-        slam, _ = run_slam(frames[:600], {"robust_kernel": kernel})
-        a, b = 3, slam.nodes[-1].id
-        true_rel = slam.estimate(a).between(slam.estimate(b))
-        added = slam.add_loop_closure(a, b, true_rel.compose(false_rel), cov)
-        slam.optimize(5)
-        return _ate(slam, truth[:600]), added
-
+    slam, _ = run_slam(frames[:450], {"robust_kernel": "huber"})
+    a, b = 3, slam.nodes[-1].id
+    true_rel = slam.estimate(a).between(slam.estimate(b))
     # a lone closure 3 m / 0.5 rad away from the estimate waits for confirmation: map intact
-    ate, added = run_with(Pose2D(0.5, 3.0, 0.5), "huber")
+    added = slam.add_loop_closure(a, b, true_rel.compose(Pose2D(0.5, 3.0, 0.5)), cov)
+    slam.optimize(5)
+    ate = _ate(slam, truth[:450])
     assert not added and ate < 0.1, ate
-    # a false closure small enough (0.3 m) to be added at once bends the map only locally
-    robust, added = run_with(Pose2D(0.2, 0.2, 0.05), "huber")
+    # then a false closure small enough (0.3 m) to be added at once (the held one cannot
+    # confirm it: their corrections differ by metres) bends the map only locally
+    added = slam.add_loop_closure(a, b, true_rel.compose(Pose2D(0.2, 0.2, 0.05)), cov)
+    slam.optimize(5)
+    robust = _ate(slam, truth[:450])
     assert added and robust < 0.2, robust
 
 
 def test_final_batch_drops_a_lone_false_closure(loop_run):
     truth, frames, _slam, _states = loop_run
-    slam, _ = run_slam(frames[:600])
+    slam, _ = run_slam(frames[:450])
     a, b = 3, slam.nodes[-1].id
     true_rel = slam.estimate(a).between(slam.estimate(b))
     cov = np.diag([0.03**2, 0.03**2, 0.01**2])
@@ -289,14 +289,18 @@ def test_final_batch_drops_a_lone_false_closure(loop_run):
     slam.finish()
     assert slam.stats.final["closures_dropped"] >= 1
     assert slam.stats.final["closures_used"] >= good - 1
-    assert _ate(slam, truth[:600]) < 0.1
+    assert _ate(slam, truth[:450]) < 0.1
 
 
-def test_final_batch_keeps_a_true_large_closure(loop_run):
-    """A drifted loop whose single closure arrives after the online hold expired: the batch
-    solve takes it (it agrees with everything else) and removes the drift."""
+def test_final_batch_keeps_a_true_large_closure_and_the_search_finds_more(loop_run):
+    """A drifted loop without online closures (no candidate radius) whose single closure
+    arrives after the online hold expired: the batch solve takes it (it agrees with
+    everything else) and removes most of the drift; then the final search on the converged
+    graph finds the other overlaps of the loop's two passes."""
     truth, frames, _slam, _states = loop_run
-    slam, _ = run_slam(frames[:700], {"loop_min_nodes_apart": 10_000})  # no online closures
+    cfg = {"loop_radius_m": 0.0, "loop_sigma_scale": 0.0, "final_loop_search": True}
+    slam, _ = run_slam(frames[:700], cfg)
+    assert slam.stats.loop_attempts == 0
     before = _ate(slam, truth[:700])
     a, b = 1, slam.nodes[-1].id
     # the true relative pose of the two nodes' frames (node poses are chair poses)
@@ -304,10 +308,18 @@ def test_final_batch_keeps_a_true_large_closure(loop_run):
     tb = truth[int(round(slam.nodes[b].time / 0.1))]
     cov = np.diag([0.03**2, 0.03**2, 0.01**2])
     slam.add_loop_closure(a, b, ta.between(tb), cov)
-    slam.finish()
-    after = _ate(slam, truth[:700])
+    slam.batch_optimize()
     assert slam.stats.final["closures_used"] == 1
-    assert after < 0.6 * before, (before, after)
+    batch = _ate(slam, truth[:700])
+    assert batch < 0.6 * before, (before, batch)
+    found = slam.final_loop_search()
+    assert found >= 3
+    accepted = [r for r in slam.stats.loop_log if r["phase"] == "final" and r["accepted"]]
+    assert len(accepted) == found
+    assert all(abs(r["node"] - r["candidate"]) >= 20 for r in accepted)
+    slam.batch_optimize()
+    assert slam.stats.final["closures_used"] >= found
+    assert _ate(slam, truth[:700]) < min(batch, 0.1), (batch, _ate(slam, truth[:700]))
 
 
 def test_per_frame_path_is_odometry_between_nodes(loop_run):
@@ -343,6 +355,46 @@ def test_final_trajectory_joins_up_at_nodes(loop_run):
     steps = [a.between(b) for (_t, a), (_u, b) in zip(traj[:-1], traj[1:], strict=True)]
     assert max(math.hypot(s.x, s.y) for s in steps) < 0.16
     assert max(abs(s.theta) for s in steps) < 0.13
+
+
+def _leading_odometry_frames(start: int = 150, n: int = 230):
+    """The loop's poses ``start`` to ``n`` (5 m before the first corner and past it), turning 0.3 rad per 0.1 s frame in place, with odometry
+    one frame ahead of the scans (MIT CSAIL's odometry leads its scans by about that)."""
+    full = _path()
+    truth, turning = [full[0]], 0
+    for a, b in zip(full[:-1], full[1:], strict=True):
+        if b.x == a.x and b.y == a.y:
+            turning += 1
+            if turning % 3:
+                continue  # every third in-place step: 0.3 rad per frame
+        truth.append(b)
+    truth = truth[start:n]
+    rng = np.random.default_rng(3)
+    frames = []
+    for i, pose in enumerate(truth):
+        t = 0.1 * i
+        ranges = raycast(pose, rng)
+        scan = LaserScan(t, ranges, -FOV / 2, FOV / (BEAMS - 1), 0.05, 20.0, Pose2D(), "front")
+        lead = truth[min(i + 1, len(truth) - 1)]
+        frames.append(SensorFrame(t, Odometry(t, lead), (scan,)))
+    return truth, frames
+
+
+def test_heading_search_follows_scans_when_odometry_leads_them():
+    truth, frames = _leading_odometry_frames()
+
+    def heading_errors(cfg):
+        slam, states = run_slam(frames, cfg)
+        return slam, [
+            abs(wrap_angle(s.pose.theta - p.theta)) for s, p in zip(states, truth, strict=True)
+        ]
+
+    slam, err = heading_errors({})
+    assert slam.stats.track_searches >= 3  # one per fast-turn frame
+    assert max(err) < 0.04, max(err)
+    # without the search the ICP alone cannot pull a 0.3 rad error back
+    _slam, err_icp = heading_errors({"track_turn_factor": 0.0})
+    assert max(err_icp) > 0.15, max(err_icp)
 
 
 def test_bad_config_is_rejected():
