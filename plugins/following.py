@@ -118,6 +118,8 @@ class FollowingParams:
     escape_distance: float = 0.3
     stop_notice_s: float = 0.0
     stop_rearm_s: float = 0.0
+    prefer_open: bool = False
+    side_gap_floor: float = 0.0
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -486,6 +488,13 @@ class Follower:
         dcf_avg = moving_average(dcf, k, circular=False)
         avg = np.where(away, -np.inf, avg)
         best = int(np.argmax(avg))
+        if p.prefer_open and dcf[best] < 0.95 * min(p.lookahead, d):
+            # the moving average can peak between two openings, on a bucket whose own ray
+            # is blocked (a door seen at an angle: the chair drove at the jamb and stuck);
+            # take the best average among the buckets whose own ray is open, if any
+            open_ = np.isfinite(avg) & (dcf >= 0.95 * min(p.lookahead, d))
+            if open_.any():
+                best = int(np.argmax(np.where(open_, avg, -np.inf)))
         no_path = not np.isfinite(avg[best]) or dcf_avg[best] <= 0.05
         self._raise(EventKind.NO_PATH, no_path, t, "I cannot find a way to follow you", events)
         if no_path:
@@ -506,7 +515,9 @@ class Follower:
         aim = target if p.goal == "trail" else bearing
         r_ad = max(0.0, 1.0 - abs(aim) / math.radians(p.bias_deg))
         r_do = min(float(dcf_avg[best]) / p.lookahead, 1.0)
-        r_so = min(self.side_gap(points) / p.side_gap_ref, 1.0)
+        # (side_gap_floor: a jamb at the chair's edge just ahead no longer zeroes the speed;
+        # the swept footprint check decides whether the chair fits)
+        r_so = min(max(self.side_gap(points) / p.side_gap_ref, p.side_gap_floor), 1.0)
         r_gap = min(max((d - standoff) / p.standoff_ramp, 0.0), 1.0)
         if p.speed_match:
             # keep pace: the guide's speed away from the chair plus a proportional term
@@ -628,6 +639,8 @@ class FollowingPlugin:
         self.follower = Follower(self.params)
         #: (frame time s, wall ms, command reason) of every call, for the benchmarks
         self.log: list[tuple[float, float, str]] = []
+        #: the thread's CPU ms of every call (same order as ``log``)
+        self.cpu_ms: list[float] = []
 
     @hookimpl
     def tourguide_session_start(self, config, clock, rng, body) -> None:
@@ -635,14 +648,16 @@ class FollowingPlugin:
         footprint = getattr(body, "footprint", None) if body is not None else None
         self.follower = Follower(self.params, footprint)
         self.log = []
+        self.cpu_ms = []
 
     @hookimpl
     def tourguide_following_command(
         self, frame: SensorFrame, tracking: TrackingResult
     ) -> ControlOutput:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         out = self.follower.command(frame, tracking)
         self.log.append((frame.time, (time.perf_counter() - t0) * 1e3, out.command.reason))
+        self.cpu_ms.append((time.thread_time() - c0) * 1e3)
         return out
 
 

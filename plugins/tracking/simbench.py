@@ -220,6 +220,12 @@ def tour_metrics(run) -> dict[str, float]:
         if per_scan:
             out["scan_ms_p50"] = float(np.median(per_scan))
             out["scan_ms_p99"] = float(np.percentile(per_scan, 99))
+        if len(fp.cpu_ms) == len(fp.log) and per_scan:
+            track_cpu = dict(zip(tp.log.times, tp.log.cpu_ms, strict=True))
+            pairs = zip(fp.log, fp.cpu_ms, strict=True)
+            cpu = [track_cpu.get(t, 0.0) + c for (t, _ms, _w), c in pairs]
+            out["scan_cpu_ms_p50"] = float(np.median(cpu))
+            out["scan_cpu_ms_p99"] = float(np.percentile(cpu, 99))
     out.update(clear_mot_on_groundtruth(run))
     return out
 
@@ -274,13 +280,33 @@ def loss_diagnosis(run) -> list[dict[str, Any]]:
                 if pos is None or "guide" not in r2:
                     continue
                 ch = Pose2D(r2["x"], r2["y"], r2["theta"])
-                gl2 = ch.inverse_transform_points(
-                    np.array([[r2["guide"]["x"], r2["guide"]["y"]]])
-                )[0]
+                gxy = np.array([[r2["guide"]["x"], r2["guide"]["y"]]])
+                gl2 = ch.inverse_transform_points(gxy)[0]
                 if math.hypot(pos[0] - gl2[0], pos[1] - gl2[1]) < 0.5:
                     last_good = round(e.time - tt, 2)
                     break
             row["last_good_s"] = last_good
+            # the 3 s before the loss every 0.25 s: (t, true guide x, y, estimate x, y, in sight)
+            trace = []
+            for tt in times[max(0, k - 120) : k + 1 : 10]:
+                r2 = by_t[tt]
+                if "guide" not in r2:
+                    continue
+                ch = Pose2D(r2["x"], r2["y"], r2["theta"])
+                gxy = np.array([[r2["guide"]["x"], r2["guide"]["y"]]])
+                gl2 = ch.inverse_transform_points(gxy)[0]
+                pos = est.get(tt)
+                trace.append(
+                    [
+                        tt,
+                        round(float(gl2[0]), 2),
+                        round(float(gl2[1]), 2),
+                        None if pos is None else round(pos[0], 2),
+                        None if pos is None else round(pos[1], 2),
+                        _visible(run.world, ch, mounts, gxy[0]),
+                    ]
+                )
+            row["trace"] = trace
             if g is not None and row["estimate"][0] is not None:
                 row["estimate_error"] = round(
                     math.hypot(row["estimate"][0] - gl[0], row["estimate"][1] - gl[1]), 2
@@ -382,7 +408,8 @@ def replay_timing(stretch: Stretch, repeats: int = 5) -> dict[str, float]:
     """Replay the recorded frames through a fresh tracker and follower (same parameters,
     same guide lock times, the follower called on the frames where the session followed),
     timing tracking + following per frame; medians over ``repeats`` of the per-run p50 and
-    p99 (ms)."""
+    p99 (ms), wall clock (``scan_ms_*``) and the thread's CPU time (``scan_cpu_ms_*``: what
+    the stage itself costs, whatever else the machine's cores are doing)."""
     if not stretch.frames:
         raise ValueError("record_stretch(..., record_frames=True) keeps no frames otherwise")
     session = stretch.session
@@ -390,15 +417,16 @@ def replay_timing(stretch: Stretch, repeats: int = 5) -> dict[str, float]:
     fp = session.pm.get_plugin("tourguide.following")
     locks = [t for t, ok in tp.log.locks if ok]
     follow_t = {t for t, _ms, _why in fp.log}
-    p50, p99 = [], []
+    p50, p99, c50, c99 = [], [], [], []
     for rep in range(repeats):
         tracker = PeopleTracker(tp.params, np.random.default_rng(rep))
         follower = Follower(fp.params, stretch.body.footprint)
         pending = list(locks)
-        ms = []
+        ms, cpu = [], []
         for frame in stretch.frames:
             odo = frame.odometry
             t0 = _time.perf_counter()
+            c0 = _time.thread_time()
             res = tracker.update(frame.time, odo.pose if odo else None, tuple(frame.scans))
             if pending and frame.time >= pending[0]:
                 pending.pop(0)
@@ -406,12 +434,17 @@ def replay_timing(stretch: Stretch, repeats: int = 5) -> dict[str, float]:
             if frame.time in follow_t:
                 follower.command(frame, res)
                 ms.append((_time.perf_counter() - t0) * 1e3)
+                cpu.append((_time.thread_time() - c0) * 1e3)
         if ms:
             p50.append(float(np.median(ms)))
             p99.append(float(np.percentile(ms, 99)))
+            c50.append(float(np.median(cpu)))
+            c99.append(float(np.percentile(cpu, 99)))
     return {
         "scan_ms_p50": statistics.median(p50),
         "scan_ms_p99": statistics.median(p99),
+        "scan_cpu_ms_p50": statistics.median(c50),
+        "scan_cpu_ms_p99": statistics.median(c99),
         "replay_frames": float(len(stretch.frames)),
     }
 
@@ -426,8 +459,8 @@ def replay_benchmark(quick: bool = False) -> dict[str, float]:
         cfg = config_with(CONFIGS[cname])
         st = record_stretch("care_home", 30.0 if quick else 60.0, config=cfg, record_frames=True)
         r = replay_timing(st, 3 if quick else 5)
-        out[f"replay_scan_ms_p50_{cname}"] = r["scan_ms_p50"]
-        out[f"replay_scan_ms_p99_{cname}"] = r["scan_ms_p99"]
+        for k in ("scan_ms_p50", "scan_ms_p99", "scan_cpu_ms_p50", "scan_cpu_ms_p99"):
+            out[f"replay_{k}_{cname}"] = r[k]
     return out
 
 
@@ -444,6 +477,7 @@ BASELINE: dict[str, dict[str, Any]] = {
         "guide_gate_growth": 0.0,
         "guide_max_gate": 1.2,
         "lock_recent_s": 0.0,
+        "static_evidence": False,
     },
     "following": {
         "speed_match": False,
@@ -453,6 +487,10 @@ BASELINE: dict[str, dict[str, Any]] = {
         "bias_deg": 100.0,
         "max_rot_vel": 1.2,
         "escape_speed": 0.0,
+        "prefer_open": False,
+        "side_gap_floor": 0.0,
+        "stop_notice_s": 0.0,
+        "stop_rearm_s": 0.0,
     },
 }
 #: configurations compared by :func:`tour_set_benchmark` (overrides over defaults.toml)
@@ -548,6 +586,8 @@ def pool(runs: list[dict[str, float]]) -> dict[str, float]:
         "follow_distance_mean_m": med("follow_distance_mean_m"),
         "scan_ms_p50": med("scan_ms_p50"),
         "scan_ms_p99": med("scan_ms_p99"),
+        "scan_cpu_ms_p50": med("scan_cpu_ms_p50"),
+        "scan_cpu_ms_p99": med("scan_cpu_ms_p99"),
         "mota": sum(r.get("mota", 0.0) * w for r, w in zip(runs, objs, strict=True)) / wsum,
         "motp_m": sum(r.get("motp_m", 0.0) * w for r, w in zip(runs, objs, strict=True)) / wsum,
         "mota_guide": med("mota_guide"),

@@ -969,18 +969,26 @@ class PeopleTracker:
 class TrackingLog:
     """What the plug-in reports, kept for the benchmarks (one row per frame):
     ``times`` (s), ``people`` ((id, x, y) tuples, robot frame, m), ``guide`` (the guide's id
-    or None), ``ms`` (wall ms of the update), ``locks`` ((time, success) per lock request),
+    or None), ``ms`` (wall ms of the update), ``cpu_ms`` (the thread's CPU ms), ``locks`` ((time, success) per lock request),
     ``frames`` (the SensorFrames when recording is on)."""
 
     times: list[float] = field(default_factory=list)
     people: list[tuple[tuple[int, float, float], ...]] = field(default_factory=list)
     guide: list[int | None] = field(default_factory=list)
     ms: list[float] = field(default_factory=list)
+    cpu_ms: list[float] = field(default_factory=list)
     locks: list[tuple[float, bool]] = field(default_factory=list)
     frames: list[SensorFrame] = field(default_factory=list)
 
-    def add(self, result: TrackingResult, ms: float, frame: SensorFrame | None = None) -> None:
+    def add(
+        self,
+        result: TrackingResult,
+        ms: float,
+        frame: SensorFrame | None = None,
+        cpu_ms: float = 0.0,
+    ) -> None:
         self.times.append(result.time)
+        self.cpu_ms.append(cpu_ms)
         self.people.append(tuple((p.id, p.x, p.y) for p in result.people))
         self.guide.append(result.guide.id if result.guide is not None else None)
         self.ms.append(ms)
@@ -1011,10 +1019,11 @@ class TrackingPlugin:
     def tourguide_tracking_update(self, frame: SensorFrame) -> TrackingResult:
         odom: Odometry | None = frame.odometry
         pose = odom.pose if odom is not None else None
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         result = self.tracker.update(frame.time, pose, tuple(frame.scans))
         self.last_ms = (time.perf_counter() - t0) * 1e3
-        self.log.add(result, self.last_ms, frame if self.record_frames else None)
+        cpu = (time.thread_time() - c0) * 1e3
+        self.log.add(result, self.last_ms, frame if self.record_frames else None, cpu)
         return result
 
     @hookimpl

@@ -362,3 +362,20 @@ def test_collision_stop_notice_is_debounced():
     now = []
     contact._stop_notice(True, 0.0, now, now=True)  # a contact is said at once
     assert len(now) == 1
+
+
+def test_prefer_open_takes_an_open_ray_when_the_average_peaks_on_a_jamb():
+    # a door seen at an angle (procedural tour 2): wall ends ahead-left and behind-right, the
+    # opening toward the guide only ~3 buckets wide; the ±5-bucket average peaks at 0°,
+    # whose own ray hits the left wall 0.9 m ahead (the chair drove at it and stuck)
+    pts = np.concatenate([wall((1.25, 0.3), (1.75, 0.95)), wall((0.35, -1.1), (0.9, -0.6))])
+    guide = PersonEstimate(2, 0.0, 4.14, -0.81, is_guide=True)
+    plain = Follower(FollowingParams(goal="guide"), Footprint())
+    step(plain, guide, pts)
+    assert abs(plain.last_debug["heading"]) < math.radians(3)  # between the openings
+    f = Follower(FollowingParams(goal="guide", prefer_open=True, side_gap_floor=0.2), Footprint())
+    out = step(f, guide, pts)
+    h = f.last_debug["heading"]
+    assert math.radians(-14) < h < math.radians(-5)  # through the opening
+    assert f.swept_clearance(pts, 0.5, 0.0, 1.0) < 1.0  # straight ahead is blocked ...
+    assert out.command.v > 0.05  # ... but the chair drives through the opening
