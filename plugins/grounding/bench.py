@@ -230,7 +230,14 @@ class TourResult:
 
 
 def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -> TourResult:
-    """Drive ``plan``; see the module docstring."""
+    """Drive ``plan`` and score it; see the module docstring."""
+    grounding, questions, fig_of, _log = drive_tour(plan, config, seed, wrong_rate)
+    return _score(plan, grounding, questions, fig_of)
+
+
+def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0):
+    """Drive ``plan``: (grounding plug-in, question plug-in, description id -> figure, log of
+    (time, question, answer) per question asked)."""
     from ..questions.plugin import QuestionsPlugin
 
     world = plan.world
@@ -248,6 +255,7 @@ def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -
         said_at.setdefault(int(begins[s.stop] + s.fraction * (end - begins[s.stop])), []).append(s)
     tagged_done: set[str] = set()
     fig_of: dict[int, str] = {}
+    log: list = []
     t = 0.0
     for k in range(len(path)):
         xy = path[k]
@@ -289,8 +297,9 @@ def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -
                     world, q.figure, q.relation, q.landmark, pose, answer_rng, wrong_rate
                 )
                 questions.answer(q, ans, t)
+                log.append((t, q, ans))
                 t += 4.0  # the chair waits for the answer (stay-in-place)
-    return _score(plan, grounding, questions, fig_of)
+    return grounding, questions, fig_of, log
 
 
 def _truth_rooms(world, graph, regions) -> list[str]:
@@ -437,3 +446,53 @@ def scene_bench(quick: bool = False) -> dict[str, float]:
             pred = np.array(["corridor", "room", "open"])[np.argmax(clf.predict_proba(prof[m]), 1)]
             out[f"scene_recall_{t}"] = float(np.mean(pred == t))
     return out
+
+
+def fit_relations(seeds=range(300, 306), params=None) -> dict[str, float]:
+    """Re-fit the relation models' thresholds on labelled examples from *training* floors
+    (procedural seeds 300+, disjoint from the benchmark's 100-129): chair poses every 2 m
+    along each tour's path, every room centroid as a figure, labelled by the simulated
+    guide's judgement (``truth_relation``). Fits ``down_min`` ("down the hallway", with the
+    hallway's true axis) and ``near_distance`` (near); the soft edge widths stay as designed
+    (region centroids are means of the chair's nodes, not the rooms' centroids, so a crisp
+    fit to true centroids would be over-confident). Returns the fitted values and the
+    number of examples; the defaults in ``[grounding]`` were set from this
+    (docs/grounding.md gives the command)."""
+    from .relations import Axis, RelationParams, fit_params
+
+    base = params or RelationParams()
+    down: list = []
+    near: list = []
+    for seed in seeds:
+        plan = procedural_tour(seed)
+        world = plan.world
+        path, _ = _path(world, world.start, plan.stops)
+        hall = [r for r in world.rooms.values() if r.type == "corridor"][0]
+        axis = Axis.from_points(np.asarray(hall.polygon, dtype=float))
+        rooms = [r for r in world.rooms.values() if r.type != "corridor"]
+        for k in range(0, len(path) - 1, 8):
+            nxt = path[k + 1]
+            chair = Pose2D(path[k][0], path[k][1], math.atan2(*(nxt - path[k])[::-1]))
+            in_hall = _chair_in_hall(world, path[k])
+            for r in rooms:
+                c = np.array(r.centroid)
+                if in_hall:
+                    ok = truth_relation(world, r.name, "down", "hallway", chair)
+                    down.append((c, chair, axis, ok))
+                near.append((c, chair, None, truth_relation(world, r.name, "near", "robot", chair)))
+
+    def fit(rows, relation, key):
+        figs = np.array([r[0] for r in rows])
+        refs = [r[1] for r in rows]
+        truth = np.array([r[3] for r in rows])
+        axes = [r[2] for r in rows]
+        got = fit_params(relation, figs, refs, truth, base, key=key,
+                         grid=np.arange(2.0, 9.01, 0.25), axes=axes, viewers=refs)  # fmt: skip
+        return float(getattr(got, key))
+
+    return {
+        "down_min": fit(down, "down", "down_min"),
+        "near_distance": fit(near, "near", "near_distance"),
+        "examples_down": float(len(down)),
+        "examples_near": float(len(near)),
+    }

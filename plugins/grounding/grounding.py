@@ -39,6 +39,7 @@ __all__ = [
     "ground",
     "ground_evidence",
     "mapped_probability",
+    "joint_exclusion",
     "entropy",
 ]
 
@@ -320,6 +321,68 @@ def mapped_probability(
     u = float(unmapped_evidence) * float(answer_factor) ** int(n_answers)
     total = float(evidence) + u
     return float(evidence) / total if total > 0 else 0.0
+
+
+def joint_exclusion(
+    liks: list[np.ndarray], figures: list[str], exclusion: float, max_states: int = 200_000
+) -> list[np.ndarray]:
+    """Marginals of the joint grounding of several descriptions under "one region holds one
+    named place".
+
+    ``liks``: per description the unnormalized likelihood over the K regions (Eq. 2 ×
+    compatibility × answers); ``figures``: their figure labels. The joint is
+    p(γ_1..γ_n) ∝ Π_d lik_d(γ_d) · Π_{d<e, F_d ≠ F_e} (1 − ``exclusion`` · [γ_d = γ_e]):
+    two *different* places in one region are unlikely (not impossible: a region may hold two
+    rooms the segmentation merged); descriptions of the same figure are not coupled. Exact by
+    enumeration while K^n ≤ ``max_states``, else mean field (20 sweeps). Returns normalized
+    marginals (a zero likelihood stays a zero vector).
+
+    Unlike one pass of the per-description factor (1 − exclusion · p_other), this settles
+    assignments: three descriptions that each favour the same room, with one of them sure of
+    it (an answered question), push the other two to their next-best rooms."""
+    n = len(liks)
+    if n == 0:
+        return []
+    k = len(liks[0])
+    norm = [np.asarray(v, dtype=float) / max(float(np.sum(v)), 1e-300) for v in liks]
+    couple = [(d, e) for d in range(n) for e in range(d + 1, n) if figures[d] != figures[e]]
+    if not couple or exclusion <= 0 or k == 0:
+        return norm
+    live = [d for d in range(n) if float(np.sum(liks[d])) > 0]
+    if len(live) < 2:
+        return norm
+    if float(k) ** len(live) <= max_states:
+        # the joint over the live descriptions as an n-dimensional array
+        joint = np.ones((k,) * len(live))
+        for axis, d in enumerate(live):
+            shape = [1] * len(live)
+            shape[axis] = k
+            joint = joint * norm[d].reshape(shape)
+        eye = np.eye(k)
+        for a, b in ((live.index(d), live.index(e)) for d, e in couple if d in live and e in live):
+            shape = [1] * len(live)
+            shape[a], shape[b] = k, k
+            joint = joint * (1.0 - exclusion * eye).reshape(shape)
+        total = float(joint.sum())
+        out = list(norm)
+        if total <= 0:
+            return out
+        for axis, d in enumerate(live):
+            other = tuple(i for i in range(len(live)) if i != axis)
+            out[d] = joint.sum(axis=other) / total
+        return out
+    q = list(norm)
+    log_ex = np.log(max(1.0 - exclusion, 1e-12))
+    for _ in range(20):
+        for d in live:
+            logf = np.log(np.maximum(norm[d], 1e-300))
+            for a, b in couple:
+                if d in (a, b):
+                    e = b if d == a else a
+                    logf = logf + q[e] * log_ex  # E_q[log factor]
+            f = np.exp(logf - logf.max()) * (norm[d] > 0)
+            q[d] = f / f.sum()
+    return q
 
 
 def entropy(p: np.ndarray) -> float:

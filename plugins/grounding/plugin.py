@@ -30,6 +30,7 @@ from .grounding import (
     RegionSet,
     entropy,
     ground_evidence,
+    joint_exclusion,
     mapped_probability,
     relation_to_landmark,
 )
@@ -176,7 +177,9 @@ class GroundingPlugin:
         door = self._door_at is not None and (
             math.hypot(pose.x - self._door_at[0], pose.y - self._door_at[1]) >= DOOR_CLEAR
         )
-        node = graph.maybe_add_node(time, pose, profile, door=door)
+        node = graph.maybe_add_node(
+            time, pose, profile, door=door, door_xy=self._door_at if door else None
+        )
         if node is not None:
             self.min_width = math.inf
             if door:
@@ -253,15 +256,31 @@ class GroundingPlugin:
                     regions.described[k][d.sdc.figure] = regions.described[k].get(
                         d.sdc.figure, 0.0
                     ) + float(m)
-        first = dict(out)
         evidence: dict[int, float] = {}
+        liks: dict[int, np.ndarray] = {}
         for d in self.descriptions.values():
-            others = [
-                q
-                for e in self.descriptions.values()
-                if e.sdc.figure != d.sdc.figure and (q := first.get(e.id)) is not None
-            ]
-            out[d.id] = self._ground(regions, d, others, evidence)
+            lik = self._evidence_of(regions, d)
+            if lik is not None:
+                liks[d.id] = lik
+                evidence[d.id] = float(lik.sum())
+        # one region holds one named place: the joint over the descriptions (exact)
+        ids = list(liks)
+        marg = joint_exclusion(
+            [liks[i] for i in ids],
+            [self.descriptions[i].sdc.figure for i in ids],
+            self.exclusion,
+        )
+        out = {d.id: None for d in self.descriptions.values()}
+        for i, m in zip(ids, marg, strict=True):
+            out[i] = m
+        # the final semantic layer (region_labels) from the joint marginals
+        regions.described = [dict() for _ in range(len(regions))]
+        for d in self.descriptions.values():
+            dist = out[d.id]
+            if dist is not None:
+                for k, m in enumerate(dist):
+                    lab = d.sdc.figure
+                    regions.described[k][lab] = regions.described[k].get(lab, 0.0) + float(m)
         self._cache[id(p)] = (p, key, regions, out)
         self._evidence[id(p)] = evidence
         if len(self._cache) > 4 * len(graph.particles):
@@ -284,13 +303,13 @@ class GroundingPlugin:
             out.append((a, self.answer_model.likelihood(a.answer, r)))
         return out
 
-    def _ground(
-        self,
-        regions: RegionSet,
-        d: Description,
-        others: list[np.ndarray] | None = None,
-        evidence: dict[int, float] | None = None,
-    ) -> np.ndarray | None:
+    def _ground(self, regions: RegionSet, d: Description) -> np.ndarray | None:
+        """The description's normalized grounding on its own (no exclusion); None: pending."""
+        lik = self._evidence_of(regions, d)
+        return None if lik is None else lik / float(lik.sum())
+
+    def _evidence_of(self, regions: RegionSet, d: Description) -> np.ndarray | None:
+        """Eq. 2 × compatibility × answers (unnormalized); None while pending or all zero."""
         s = d.sdc
         lik = ground_evidence(
             regions,
@@ -301,14 +320,10 @@ class GroundingPlugin:
             self.relation_params,
             self.answer_likelihoods(regions, d.answers),
             self.label_prior,
-            others,
-            self.exclusion,
         )
         if lik is None or float(lik.sum()) <= 1e-12:
             return None
-        if evidence is not None:
-            evidence[d.id] = float(lik.sum())
-        return lik / float(lik.sum())
+        return lik
 
     def mapped(self, p: Particle, description_id: int) -> float:
         """p(the description's figure is one of particle ``p``'s regions) against the

@@ -231,24 +231,45 @@ def fit_params(
     refs: list[Pose2D],
     truth: np.ndarray,
     params: RelationParams | None = None,
+    *,
+    key: str | None = None,
+    grid: np.ndarray | None = None,
+    axes: list[Axis | None] | None = None,
+    viewers: list[Pose2D] | None = None,
 ) -> RelationParams:
-    """Fit ``distance_width`` (distance relations) or ``sector_width`` (direction relations)
-    by maximum likelihood on labelled examples: ``figures`` N×2, one ``refs`` frame each and
-    ``truth`` (N booleans: does the relation hold, as a person judged it). Grid search."""
+    """Fit one parameter of a relation model by maximum likelihood on labelled examples
+    (grid search): ``figures`` N×2, one ``refs`` frame each and ``truth`` (N booleans: does
+    the relation hold, as a person judged it); ``axes`` / ``viewers`` per example for "down"
+    and "across" (``relation_likelihood``).
+
+    ``key`` (default: ``sector_width`` for direction relations, ``distance_width`` for
+    distance ones) names the ``RelationParams`` field; ``grid`` its candidate values (default:
+    a geometric grid of 25 values over the field's plausible range)."""
     base = params or RelationParams()
     truth = np.asarray(truth, dtype=bool)
-    key = (
-        "sector_width"
-        if relation in ("front", "behind", "left", "right", "past")
-        else "distance_width"
-    )
+    if key is None:
+        key = (
+            "sector_width"
+            if relation in ("front", "behind", "left", "right", "past")
+            else "distance_width"
+        )
+    if key not in {f.name for f in fields(RelationParams)}:
+        raise ValueError(f"fit_params: unknown parameter {key!r}")
+    if grid is None:
+        grid = np.geomspace(0.02, 1.0, 25) if key == "sector_width" else np.geomspace(0.1, 5.0, 25)
     best, best_ll = base, -np.inf
-    grid = np.geomspace(0.02, 1.0, 25) if key == "sector_width" else np.geomspace(0.1, 5.0, 25)
     for value in grid:
         cand = RelationParams(**{**base.__dict__, key: float(value)})
         pr = np.concatenate(
             [
-                relation_likelihood(relation, figures[i : i + 1], refs[i], cand)
+                relation_likelihood(
+                    relation,
+                    figures[i : i + 1],
+                    refs[i],
+                    cand,
+                    axis=axes[i] if axes is not None else None,
+                    viewer=viewers[i] if viewers is not None else None,
+                )
                 for i in range(len(refs))
             ]
         )

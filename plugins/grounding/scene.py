@@ -95,19 +95,32 @@ def cast_profile(world, x: float, y: float, max_range: float = MAX_RANGE) -> np.
     return np.minimum(t, max_range)
 
 
-def passage_width(points: np.ndarray, slab: float = 0.3, max_width: float = 8.0) -> float:
-    """The free width (m) across the chair's direction of travel: the nearest obstacle
-    point to the left plus the nearest to the right, among ``points`` (N×2, m, in the
-    chair's frame: x forward, y left) within ``slab`` m ahead or behind the chair's axle.
-    ``max_width`` when a side has no point. In a doorway it is the door's width (1-1.6 m);
-    along a hallway the hallway's width (2.3-3.2 m); in a room several metres."""
+def passage_width(
+    points: np.ndarray, slab: float = 0.3, max_width: float = 8.0, oblique: float = 0.8
+) -> float:
+    """The free width (m) of the passage the chair is in: the narrowest chord through the
+    axle. For line directions within ``oblique`` rad (±46°) of the chair's lateral axis (13
+    directions), the nearest obstacle point on either side of the axle among ``points``
+    (N×2, m, chair frame: x forward, y left) within ``slab`` m of that line, summed; the
+    smallest sum over the directions. ``max_width`` when a side has no point.
+
+    In a doorway it is the door's width (1-1.6 m) also when the chair crosses the door at
+    an angle (a planner's path cuts the corner: 45° is common; the chord straight across the
+    travel then passes through the door gap and misses the jambs); along a hallway the
+    hallway's width (2.3-3.2 m); in a room several metres."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    band = pts[np.abs(pts[:, 0]) <= slab]
-    left = band[band[:, 1] > 0, 1]
-    right = -band[band[:, 1] < 0, 1]
-    if len(left) == 0 or len(right) == 0:
+    if len(pts) == 0:
         return float(max_width)
-    return float(min(max_width, left.min() + right.min()))
+    phi = math.pi / 2 + np.linspace(-oblique, oblique, 13)
+    u = np.stack([np.cos(phi), np.sin(phi)])  # 2×K line directions
+    nrm = np.stack([-np.sin(phi), np.cos(phi)])
+    along = pts @ u  # N×K
+    off = np.abs(pts @ nrm)
+    inband = off <= slab
+    big = 2.0 * max_width
+    pos = np.where(inband & (along > 0), along, big).min(axis=0)
+    neg = np.where(inband & (along < 0), -along, big).min(axis=0)
+    return float(min(max_width, float(np.min(pos + neg))))
 
 
 def world_passage_width(world, x: float, y: float, theta: float, radius: float = 3.0) -> float:

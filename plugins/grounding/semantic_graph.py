@@ -10,15 +10,22 @@ when a node arrives, the last ``window`` nodes of the open region are split in t
 spectral clustering (the sign of the Fiedler vector of the normalized Laplacian) of the
 co-visibility similarity
 
-    W_ij = (v_ij + 10⁻³) · exp(−d_ij / visibility_scale),  v_ij = ½ (sees(i→j) + sees(j→i)),
+    W_ij = (v_ij + 10⁻³) · (f + (1 − f) t_i·t_j) · exp(−d_ij / visibility_scale),
+    v_ij = ½ (sees(i→j) + sees(j→i)),
 
-where node i sees node j when i's profile in the bearing of j reaches j (line of sight). The
+where node i sees node j when i's profile in the bearing of j reaches j (line of sight) and
+t_i are the nodes' scene-type probabilities (f = ``type_floor``): a lobby or open area with a
+wide opening onto the hallway is seen from the hallway as well as a room from inside, and
+only its different appearance separates it. The
 part without the newest node is detached as a closed region with probability
 σ((ncut_threshold − ncut) / ncut_softness) (normalized cut of the split) when both parts have
 at least ``min_region_nodes`` nodes; the newest part stays open. Each step the open region
 is also merged into a closed region that it sees well (mean co-visibility of its nodes with
-that region's nodes within 8 m above ``merge_threshold``, again sampled): revisiting the
-hallway after a room re-joins the hallway region. Splits and merges are drawn from the
+that region's nodes within ``merge_radius`` above ``merge_threshold``, again sampled), where
+a line of sight through a recorded doorway (within ``door_radius`` of a doorway's narrowest
+point) does not count: revisiting the hallway after a room re-joins the hallway region, but
+a room entered across the hallway from another, whose doors face each other, does not join
+the room it sees through both doors. Splits and merges are drawn from the
 session's generator, so particles are different topology samples (Algorithm 1, 1a-1c).
 Region edges join regions split apart or visited one after the other.
 
@@ -83,6 +90,8 @@ class GraphParams:
     door_width: float = 2.0
     door_split: float = 0.9
     door_evidence: float = 4.0
+    type_floor: float = 0.2
+    door_radius: float = 0.8
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> GraphParams:
@@ -140,16 +149,24 @@ class SemanticGraph:
         self.nodes: list[Node] = []
         self._xy = np.zeros((0, 2))
         self._profiles = np.zeros((0, PROFILE_BINS))
+        self._types = np.zeros((0, len(TYPE_NAMES)))
         self.particles = [Particle() for _ in range(max(1, int(params.particles)))]
         for p in self.particles:
             p.weight = 1.0 / len(self.particles)
         self._last_xy: tuple[float, float] | None = None
         self._door_ids: list[int] = []
+        #: the narrowest points of the doorways passed (D×2, m, map frame)
+        self._door_xy = np.zeros((0, 2))
         self.pending_tags: list[tuple[float, str]] = []
 
     # ------------------------------------------------------------------ nodes
     def maybe_add_node(
-        self, time: float, pose: Pose2D, profile: np.ndarray, door: bool = False
+        self,
+        time: float,
+        pose: Pose2D,
+        profile: np.ndarray,
+        door: bool = False,
+        door_xy: tuple[float, float] | None = None,
     ) -> Node | None:
         """Add a node when the chair moved ``node_spacing`` m since the last one (or for the
         first pose); returns it, or None. ``door``: the chair went through a doorway since
@@ -160,21 +177,37 @@ class SemanticGraph:
                 < self.params.node_spacing
             ):
                 return None
-        return self.add_node(time, pose, profile, door)
+        return self.add_node(time, pose, profile, door, door_xy)
 
-    def add_node(self, time: float, pose: Pose2D, profile: np.ndarray, door: bool = False) -> Node:
+    def add_node(
+        self,
+        time: float,
+        pose: Pose2D,
+        profile: np.ndarray,
+        door: bool = False,
+        door_xy: tuple[float, float] | None = None,
+    ) -> Node:
         """Add a node now and update every particle (Algorithm 1, step 1).
 
         ``door``: the chair passed a doorway (a free width across its travel below
         ``door_width``, ``scene.passage_width``) since the previous node; each particle then
         closes its open region there with probability ``door_split`` and opens a new one.
+        ``door_xy``: where the doorway's narrowest point was (map frame, m); co-visibility
+        through a recorded doorway does not count for merging (``_maybe_merge``).
 
         The small eigenproblems run with one BLAS thread: with a multi-threaded BLAS on a
         busy machine a 30×30 ``eigh`` takes 20 ms instead of 0.3 ms."""
         with threadpool_limits(1, "blas"):
-            return self._add_node(time, pose, profile, door)
+            return self._add_node(time, pose, profile, door, door_xy)
 
-    def _add_node(self, time: float, pose: Pose2D, profile: np.ndarray, door: bool) -> Node:
+    def _add_node(
+        self,
+        time: float,
+        pose: Pose2D,
+        profile: np.ndarray,
+        door: bool,
+        door_xy: tuple[float, float] | None = None,
+    ) -> Node:
         prof = np.asarray(profile, dtype=float).reshape(PROFILE_BINS)
         types = np.asarray(self.classify(prof[None]), dtype=float).reshape(len(TYPE_NAMES))
         node = Node(len(self.nodes), float(time), pose, prof, types, door=bool(door))
@@ -182,8 +215,11 @@ class SemanticGraph:
         self.nodes.append(node)
         if node.door and node.id > 0:
             self._door_ids.append(node.id)
+        if node.door and door_xy is not None:
+            self._door_xy = np.vstack([self._door_xy, [float(door_xy[0]), float(door_xy[1])]])
         self._xy = np.vstack([self._xy, [pose.x, pose.y]])
         self._profiles = np.vstack([self._profiles, prof[None]])
+        self._types = np.vstack([self._types, types[None]])
         self._last_xy = (pose.x, pose.y)
         for p in self.particles:
             self._propagate(p, node.id)
@@ -231,10 +267,18 @@ class SemanticGraph:
         return 0.5 * (self._sees(a, b).astype(float) + self._sees(b, a).T.astype(float))
 
     def similarity(self, ids: np.ndarray) -> np.ndarray:
+        """W_ij of the module docstring for the nodes ``ids`` (co-visibility, distance decay
+        and the agreement of the nodes' scene types)."""
         v = self.covisibility(ids, ids)
         d = self._xy[ids][:, None, :] - self._xy[ids][None, :, :]
+        t = self._types[ids]
+        agree = self.params.type_floor + (1.0 - self.params.type_floor) * (t @ t.T)
         # a small floor keeps the graph connected, so the Fiedler vector is well defined
-        w = (v + 1e-3) * np.exp(-np.hypot(d[..., 0], d[..., 1]) / self.params.visibility_scale)
+        w = (
+            (v + 1e-3)
+            * agree
+            * np.exp(-np.hypot(d[..., 0], d[..., 1]) / self.params.visibility_scale)
+        )
         np.fill_diagonal(w, 1.0)
         return w
 
@@ -334,7 +378,11 @@ class SemanticGraph:
             near = ids[d < prm.merge_radius]
             if len(near) < prm.min_region_nodes:
                 continue
-            score = float(self.covisibility(recent, near).mean())
+            # what is seen through a doorway is another place (a room across the hallway
+            # seen through both doors), not the same region
+            score = float(
+                (self.covisibility(recent, near) * self._not_through_door(recent, near)).mean()
+            )
             if score > best_score:
                 best, best_score = rid, score
         if best is None:
@@ -353,6 +401,26 @@ class SemanticGraph:
         p.open_region = best
         p.door_from = -1
         return True
+
+    def _not_through_door(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """|a|×|b|: 0 where the segment between nodes a[i] and b[j] passes within
+        ``door_radius`` m of a recorded doorway (``_door_xy``), else 1."""
+        out = np.ones((len(a), len(b)))
+        if len(self._door_xy) == 0:
+            return out
+        pa = self._xy[a][:, None, None, :]  # A×1×1×2
+        pb = self._xy[b][None, :, None, :]  # 1×B×1×2
+        dd = self._door_xy[None, None, :, :]  # 1×1×D×2
+        seg = pb - pa
+        L2 = np.maximum((seg**2).sum(-1), 1e-9)
+        t = np.clip(((dd - pa) * seg).sum(-1) / L2, 0.0, 1.0)
+        closest = pa + t[..., None] * seg
+        dist = np.hypot(*(closest - dd).transpose(3, 0, 1, 2))
+        # a doorway at either end is where the chair stands, not one it looks through
+        inner = (t > 0.05) & (t < 0.95)
+        through = ((dist < self.params.door_radius) & inner).any(axis=-1)
+        out[through] = 0.0
+        return out
 
     def _log_likelihood(self, p: Particle) -> float:
         ll = 0.0

@@ -6,6 +6,7 @@ import math
 from collections import Counter
 
 import numpy as np
+import pytest
 
 from tourguide.config import default_config
 from tourguide.dialog.session import Session
@@ -114,3 +115,68 @@ def test_tag_events_with_a_pose_attach_to_the_nearest_node():
         )
     )
     assert g.graph.nodes[2].tags == ["hallway"]
+
+
+def _wall_with_door(door_x0: float, door_x1: float) -> np.ndarray:
+    """Points (every 5 cm) of a wall along y = 0 from x = -6 to 6 m with a gap (a door)."""
+    xs = np.arange(-6.0, 6.0, 0.05)
+    xs = xs[(xs < door_x0) | (xs > door_x1)]
+    return np.column_stack([xs, np.zeros_like(xs)])
+
+
+def test_passage_width_sees_a_door_crossed_at_an_angle_and_not_a_hallway():
+    from tourguide.plugins.grounding.scene import passage_width
+
+    wall = _wall_with_door(-0.65, 0.65)  # a 1.3 m door, the chair at its centre (0, 0)
+    for heading in (math.pi / 2, math.pi / 2 - 0.5, math.pi / 2 + 0.7):  # square, 29°, 40°
+        c, s = math.cos(heading), math.sin(heading)
+        local = wall @ np.array([[c, -s], [s, c]])  # map → chair frame (x forward)
+        assert passage_width(local) == pytest.approx(1.3, abs=0.11)
+    # the chord straight across the travel alone passes through the gap at 40°
+    c, s = math.cos(math.pi / 2 + 0.7), math.sin(math.pi / 2 + 0.7)
+    local = wall @ np.array([[c, -s], [s, c]])
+    assert passage_width(local, oblique=0.0) > 2.0
+    # along a 2.6 m hallway (walls y = ±1.3, the chair heading along x) the width is about
+    # 2.6 (the slab lets oblique chords end up to slab·tan(angle) short), never a door
+    xs = np.arange(-6.0, 6.0, 0.05)
+    hall = np.vstack([np.column_stack([xs, np.full_like(xs, 1.3)]),
+                      np.column_stack([xs, np.full_like(xs, -1.3)])])  # fmt: skip
+    assert 2.4 < passage_width(hall) <= 2.65
+
+
+@pytest.mark.parametrize("radius", [0.8, 0.0])
+def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius):
+    """Two rooms facing each other through aligned doors see each other; what is seen
+    through a doorway passed does not count for merging (door_radius), so the young region
+    of the second room does not join the first."""
+    p = FloorPlan(30.0, 20.0, name="facing")
+    p.corridor("hallway", (0, 8, 30, 11))
+    p.room("kitchen", (10, 0, 18, 8))
+    p.room("lounge", (10, 11, 18, 19))
+    p.door((14, 8), vertical=False, width=1.4)
+    p.door((14, 11), vertical=False, width=1.4)
+    world = p.to_world((1.0, 9.5, 0.0))
+    path = _drive(world, ["kitchen", "lounge", (28.0, 9.5)])
+    cfg = {"grounding": {"particles": 4, "door_radius": radius}, "loop": {"seed": 0}}
+    g = GroundingPlugin(cfg, classify=_classify)
+    from tourguide.plugins.grounding.scene import world_passage_width
+
+    for k, xy in enumerate(path):
+        d = path[min(k + 1, len(path) - 1)] - xy
+        pose = Pose2D(xy[0], xy[1], math.atan2(d[1], d[0]))
+        if world.clearance_at(pose.x, pose.y) < 1.0:
+            g.observe_width(world_passage_width(world, pose.x, pose.y, pose.theta), xy[0], xy[1])
+        g.observe_profile(k * 0.25, pose, cast_profile(world, float(xy[0]), float(xy[1])))
+    graph = g.graph
+    merged = []
+    for part in graph.particles:
+        of = {}
+        for n, node in enumerate(graph.nodes):
+            room = world.room_at(node.pose.x, node.pose.y)
+            if room is not None and room.name in ("kitchen", "lounge"):
+                of.setdefault(room.name, Counter())[part.region_of[n]] += 1
+        kitchen = of["kitchen"].most_common(1)[0][0]
+        lounge = of["lounge"].most_common(1)[0][0]
+        merged.append(kitchen == lounge)
+    # with door_radius 0 (lines of sight through doors count) the rooms merge: the rule matters
+    assert not any(merged) if radius > 0 else any(merged)
