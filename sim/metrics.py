@@ -26,6 +26,7 @@ def tour_metrics(run) -> dict[str, float]:
         "guide_waits": float(guide.wait_count),
         "guide_wait_time_s": float(guide.wait_time),
         "guide_announcements": float(guide.announce_count),
+        "guide_make_way": float(getattr(guide, "make_way_count", 0)),
         "run_realtime_factor": float(run.sim_time / run.wall_time) if run.wall_time > 0 else 0.0,
     }
     if gt:

@@ -171,19 +171,28 @@ class OracleFollower:
                 ths.append(th)
         return np.column_stack(xs), np.column_stack(ys), np.column_stack(ths)
 
-    def _safe(self, poses: tuple[np.ndarray, ...], chair: Pose2D, world, agents) -> np.ndarray:
-        """Whether each candidate's swept footprint keeps the margin (K booleans)."""
+    def _safe(
+        self,
+        poses: tuple[np.ndarray, ...],
+        chair: Pose2D,
+        world,
+        agents,
+        margin: float | None = None,
+    ) -> np.ndarray:
+        """Whether each candidate's swept footprint keeps ``margin`` (default
+        ``self.margin``, m) from walls and people (K booleans)."""
+        margin = self.margin if margin is None else margin
         x, y, th = poses
         c, s_ = np.cos(th)[..., None], np.sin(th)[..., None]
         ox, oy = self._outline[:, 0], self._outline[:, 1]
         px = x[..., None] + c * ox - s_ * oy
         py = y[..., None] + s_ * ox + c * oy
         pts = np.column_stack([px.ravel(), py.ravel()])
-        ok = (world.clearance(pts) > self.margin).reshape(px.shape).all(axis=(1, 2))
+        ok = (world.clearance(pts) > margin).reshape(px.shape).all(axis=(1, 2))
         for a in agents:
             if math.hypot(a.x - chair.x, a.y - chair.y) > 3.0:
                 continue
-            d = np.hypot(px - a.x, py - a.y) - (a.body_radius * 0.6 + self.margin)
+            d = np.hypot(px - a.x, py - a.y) - (a.body_radius * 0.6 + margin)
             ok &= (d > 0).all(axis=(1, 2))
         return ok
 
@@ -280,6 +289,10 @@ class OracleFollower:
         # where the short way round is blocked): turning the long way or backing up beats it
         idle = (np.abs(v) < 1e-9) & (np.abs(self._cand[:, 1]) < 0.15)
         cost = np.where(idle, cost + 1.0, cost)
+        if not (ok & ~idle).any():
+            # wedged (in a door at an angle): every move comes within the margin; a
+            # narrower one (still no contact) lets it turn or back out of there
+            ok = self._safe(poses, chair, world, agents, margin=0.03)
         if ok.any():
             k = int(np.argmin(np.where(ok, cost, np.inf)))
             self._last = VelocityCommand(float(v[k]), float(self._cand[k, 1]), "oracle follow")
@@ -329,14 +342,27 @@ def _pedestrians(tour: TourScript, rng: np.random.Generator) -> list[Agent]:
     return agents
 
 
-def _later_start(tour: TourScript, from_stop: int) -> tuple[Pose2D, Pose2D]:
+def _later_start(
+    tour: TourScript, from_stop: int, avoid: list[tuple[float, float]] = ()
+) -> tuple[Pose2D, Pose2D]:
     """The chair's and the guide's start poses for a tour begun at stop ``from_stop``: the
-    chair at the stop before it (the nearest spot with room to turn), facing the way to
-    the stop; the guide ``front_distance`` + 0.3 m in front of it (or the nearest clear
-    spot), facing the chair."""
+    chair at the stop before it (the nearest spot with room to turn and 2 m from every
+    point of ``avoid``, the other people's starts), facing the way to the stop; the guide
+    ``front_distance`` + 0.3 m in front of it (or the nearest clear spot), facing it."""
     world = tour.world
     prev = tour.stops[from_stop - 1].point
-    cx, cy = world.nearest_clear(prev, 0.95)
+    ok = world.distance >= 0.95
+    if len(avoid):
+        rows, cols = np.nonzero(ok)
+        xy = world.grid.cell_to_world(np.column_stack([rows, cols]))
+        near = np.zeros(len(xy), dtype=bool)
+        for ax, ay in avoid:
+            near |= np.hypot(xy[:, 0] - ax, xy[:, 1] - ay) < 2.0
+        xy = xy[~near]
+        k = int(np.argmin(np.hypot(xy[:, 0] - prev[0], xy[:, 1] - prev[1])))
+        cx, cy = float(xy[k, 0]), float(xy[k, 1])
+    else:
+        cx, cy = world.nearest_clear(prev, 0.95)
     nxt = tour.stops[from_stop].point
     try:
         path = world.plan((cx, cy), nxt, 0.45)
@@ -374,7 +400,6 @@ def build_sim(
                 f"tour {tour.name!r}: from_stop must be in 1..{len(tour.stops) - 1}, "
                 f"got {from_stop}"
             )
-        start, gs = _later_start(tour, from_stop)
         stops = tour.stops[from_stop:]
     answers = [TruthfulAnswers()]
     if tour.wrong_answer_rate > 0:
@@ -389,7 +414,11 @@ def build_sim(
         answers=answers,
         errors=RecognitionErrors(tour.substitution, tour.deletion, tuple(vocab)),
     )
-    agents: list[Agent] = [guide] + _pedestrians(tour, rng)
+    others = _pedestrians(tour, rng)  # (after the guide: the seed's draws stay in order)
+    if from_stop:
+        start, gs = _later_start(tour, from_stop, [(a.x, a.y) for a in others])
+        guide.x, guide.y, guide.heading = gs.x, gs.y, gs.theta
+    agents: list[Agent] = [guide] + others
     body = SimBody(tour.world, rng, SimSettings.from_config(config), agents=agents, pose=start)
     return body, guide
 
