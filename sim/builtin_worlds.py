@@ -118,7 +118,7 @@ def office_plan() -> FloorPlan:
     ):
         x = 10 + 4 * i
         p.room(name, (x, 14.5, x + 4, 26), type="office")
-        p.door((x + 2, 14.5), vertical=False, width=1.1)
+        p.door((x + 2, 14.5), vertical=False, width=1.3)
         p.furniture_rect((x + 0.3, 23.5, x + 3.7, 24.4))  # desk
     p.room("copy room", (26, 14.5, 32, 26))
     p.room("mail room", (32, 14.5, 36, 26))
