@@ -2,7 +2,7 @@
 
 Thesis §6.1 and seed 000 §IV.A. Per frame (the hot path) the plug-in integrates odometry and,
 when ``track_scans`` is on, refines the pose with a short point-to-line ICP against the local
-map. Every ``node_distance_m`` of travel or ``node_angle_rad`` of turn it adds a pose-graph node:
+map (after a heading search on the local map's likelihood field while turning). Every ``node_distance_m`` of travel or ``node_angle_rad`` of turn it adds a pose-graph node:
 
 1. correlative search of the node's scan in the local map (the last ``local_map_nodes`` nodes
    of this floor visit) around the predicted pose, then ICP: a scan-matching factor to the
@@ -42,6 +42,7 @@ from typing import Any
 
 import gtsam
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ...config import dataclass_from_section
 from ...robot.mapio import OccupancyGrid, save_map
@@ -1014,8 +1015,6 @@ class SlamPlugin:
         ids = np.array([n.id for n in traj])
         xy = np.array([pose_of(int(i)).as_tuple()[:2] for i in ids])
         floors = np.array([n.floor for n in traj])
-        from scipy.spatial import cKDTree
-
         tree = cKDTree(xy)
         linked: set[tuple[int, int]] = set()
         for f in self._factors:

@@ -4,14 +4,15 @@ Frames: a *scan* is an N×2 array of points (m) in the robot frame; a *reference
 points in some fixed frame (the map frame for the local map, a node's frame for a loop-closure
 submap). Matching finds the pose of the robot in the reference frame.
 
-- :class:`Reference` holds the reference points, a KD-tree (scipy ``cKDTree``) with per-point
-  normals for ICP, and a likelihood field (a lookup table exp(-d²/2σ²) of the distance d to the
-  nearest reference point on a grid; built on demand) for the correlative search.
+- :class:`Reference` holds the reference points, their normals (from a scipy ``cKDTree``'s
+  neighbours) and, built on demand, a likelihood field (a lookup table exp(-d²/2σ²) of the
+  distance d to the nearest occupied cell, splatted ring by ring up to 4σ) with, per cell,
+  the nearest occupied cell's point (the correspondence lookup of the ICP).
 - :func:`correlative_search` evaluates every pose of a window (translations on the grid, a set
   of headings) on a max-pooled coarse table, then the best coarse cells at full resolution, so
   it finds the global optimum of the window's score rather than a local one.
-- :func:`icp` refines a pose by point-to-line Gauss-Newton with a distance gate; its Hessian
-  gives the covariance of the match.
+- :func:`icp` refines a pose by point-to-line Gauss-Newton with a distance gate (at most the
+  field's 4σ reach), correspondences from the grid lookup; its Hessian gives the covariance.
 """
 
 from __future__ import annotations
@@ -290,7 +291,9 @@ def icp(
     at least 0.1 m) are dropped; residuals get Huber weights (k = 5 cm). The covariance is
     the inverse Gauss-Newton Hessian scaled by the residual variance, floored at
     ``sigma_floor`` (m, rad). The normal equations are summed column by column (no N×3
-    Jacobian), so an iteration costs the KD-tree query plus a dozen vector operations.
+    Jacobian), and the correspondences come from the reference's grid lookup
+    (:meth:`Reference.nearest`), so an iteration costs a dozen vector operations; a gate beyond
+    the lookup's reach (4σ = 0.4 m) acts as that reach.
     """
     if ref.tree is None or len(scan) < min_points or len(ref) < min_points:
         return MatchResult(guess, np.diag([1.0, 1.0, 0.25]), 0.0, 0.0, math.inf, False)
