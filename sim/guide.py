@@ -86,6 +86,22 @@ BLOCKED_S = 6.0
 MAKE_WAY_WAIT_S = 3.0
 
 
+def _front_candidates() -> np.ndarray:
+    """(distance m, bearing rad) of the spots a guide may stand at to be seen, for a
+    ``front_distance`` of 1.6 m, in order of preference (straight ahead at 1.9 m first)."""
+    rows = [
+        (d, b)
+        for d in (1.9, 1.6, 2.2, 1.2)
+        for b in (0.0, 0.25, -0.25, 0.5, -0.5, 0.75, -0.75, 1.0, -1.0)
+    ]
+    rows.sort(key=lambda r: abs(r[1]) + 0.5 * abs(r[0] - 1.9))
+    return np.array(rows)
+
+
+_FRONT_CANDIDATES = _front_candidates()
+_FRONT_SAMPLES = np.linspace(0.1, 1.0, 10)
+
+
 def speech_duration(text: str) -> float:
     """How long (s) the guide takes to say ``text``: 2.6 words/s plus 0.3 s."""
     return 0.3 + len(text.split()) / WORDS_PER_SECOND
@@ -382,9 +398,30 @@ class Guide(Agent):
 
     # ------------------------------------------------------------------ geometry
     def _front_spot(self, ctx: SimContext) -> tuple[float, float]:
-        spot = ctx.chair.transform_points(np.array([[self.settings.front_distance + 0.3, 0.0]]))[0]
-        if ctx.world.clearance(spot[None])[0] < 0.3:
-            spot = np.array(ctx.world.nearest_clear((spot[0], spot[1]), 0.3))
+        """Where the guide stands to be seen: ``front_distance`` + 0.3 m straight ahead of
+        the chair when that spot has room (0.3 m to walls) and a clear line from the front
+        lidar; else the nearest such spot 1.2-2.2 m away within ±57° of straight ahead
+        (least turned first): a real guide stands where the chair can see it and drive
+        to it, not behind the wall in front of it. Only when none is clear, the clear
+        spot nearest the straight-ahead one."""
+        d0 = self.settings.front_distance + 0.3
+        local = _FRONT_CANDIDATES * np.array([d0 / 1.9, 1.0])  # (distance, bearing) rows
+        xy = np.column_stack([local[:, 0] * np.cos(local[:, 1]), local[:, 0] * np.sin(local[:, 1])])
+        pts = ctx.chair.transform_points(xy)
+        world = ctx.world
+        room = world.clearance(pts) >= 0.3
+        if room.any():
+            lidar = ctx.chair.transform_points(np.array([[0.75, 0.0]]))[0]
+            k = _FRONT_SAMPLES[None, :, None]
+            line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
+            seen = (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
+            good = np.flatnonzero(room & seen)
+            if len(good):
+                p = pts[good[0]]  # candidates are in order of preference
+                return (float(p[0]), float(p[1]))
+        spot = pts[0]
+        if not room[0]:
+            spot = np.array(world.nearest_clear((spot[0], spot[1]), 0.3))
         return (float(spot[0]), float(spot[1]))
 
     def chair_distance(self, ctx: SimContext) -> float:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from tourguide.robot.messages import Pose2D
 from tourguide.sim.body import SimBody, SimSettings
@@ -186,3 +187,24 @@ def test_guide_blocked_by_the_chair_in_a_door_steps_aside(two_rooms):
     assert max(far) > d0 + 0.7  # it stepped away from the chair
     assert guide.x > 10.6  # still on the lounge side: it never walked through the chair
     assert not body.people_contacts and not body.collisions
+
+
+def test_guide_stands_where_the_chair_can_see_it(two_rooms):
+    """Straight ahead of the chair lies behind a wall (the office tour's restroom: the
+    guide announced from the hallway, unseen, for 15 minutes): the guide picks a spot 1.2-2.2
+    m away in sight of the front lidar instead."""
+    rng = np.random.default_rng(0)
+    guide = make_guide("g", Pose2D(3.0, 3.0, 0.0), [], GuideSettings(), rng)
+    chair = Pose2D(8.6, 6.3, 0.0)  # facing the wall x = 10 above the door (y 4.3-5.7)
+    ctx = SimContext(two_rooms, chair, 0.9, [guide], rng, (-0.3, 0.8, 0.35))
+    spot = np.array(guide._front_spot(ctx))
+    d = float(np.hypot(*(spot - [chair.x, chair.y])))
+    assert 1.2 - 1e-6 <= d <= 2.2 + 1e-6
+    assert two_rooms.clearance(spot[None])[0] >= 0.3
+    lidar = np.array([chair.x + 0.75, chair.y])
+    line = lidar + np.linspace(0, 1, 50)[:, None] * (spot - lidar)
+    assert (two_rooms.clearance(line) > 0.05).all()  # no wall between the lidar and the guide
+    # with the view clear, straight ahead it is
+    open_chair = Pose2D(3.0, 5.0, 0.0)
+    ctx = SimContext(two_rooms, open_chair, 0.9, [guide], rng, (-0.3, 0.8, 0.35))
+    assert guide._front_spot(ctx) == pytest.approx((4.9, 5.0), abs=1e-9)
