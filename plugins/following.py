@@ -120,6 +120,9 @@ class FollowingParams:
     stop_rearm_s: float = 0.0
     prefer_open: bool = False
     side_gap_floor: float = 0.0
+    turn_when_blocked: bool = False
+    memory_s: float = 0.0
+    memory_radius: float = 1.5
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -222,6 +225,9 @@ class Follower:
         self._block_since: float | None = None
         self._last_blocked = -math.inf
         self._stop_said = False
+        # obstacle memory for the safety checks: points (odometry frame) and when seen (s)
+        self._mem = np.zeros((0, 2))
+        self._mem_t = np.zeros(0)
 
     # ---------------------------------------------------------------- helpers
     @property
@@ -237,6 +243,41 @@ class Follower:
             out.append(Event(time, kind, msg))
         elif not cond:
             self._active.discard(kind)
+
+    def _with_memory(self, frame: SensorFrame, points: np.ndarray) -> np.ndarray:
+        """The safety checks' obstacles: this frame's points plus those seen within the
+        last ``memory_s`` within ``memory_radius`` of the chair (kept in the odometry frame,
+        one per 5 cm cell, brought back into the robot frame). A door jamb beside the axle
+        drops out of both lidars' views while the chair turns past it; the swept check must
+        still see it. Off (``memory_s`` = 0) or without odometry: the points unchanged."""
+        p = self.p
+        if p.memory_s <= 0 or frame.odometry is None:
+            return points
+        pose = frame.odometry.pose
+        t = frame.time
+        near = (
+            points[np.hypot(points[:, 0], points[:, 1]) <= p.memory_radius]
+            if len(points)
+            else points
+        )
+        now = pose.transform_points(near) if len(near) else np.zeros((0, 2))
+        keep = self._mem_t >= t - p.memory_s
+        mem = np.concatenate([self._mem[keep], now])
+        mt = np.concatenate([self._mem_t[keep], np.full(len(now), t)])
+        if len(mem):
+            # one point per 5 cm cell, the latest (np.unique keeps the first: newest first)
+            order = np.argsort(-mt, kind="stable")
+            mem, mt = mem[order], mt[order]
+            ij = np.floor(mem / 0.05).astype(np.int64)
+            _, first = np.unique((ij[:, 0] << 32) + (ij[:, 1] & 0xFFFFFFFF), return_index=True)
+            mem, mt = mem[first], mt[first]
+        self._mem, self._mem_t = mem, mt
+        old = mt < t
+        if not old.any():
+            return points
+        back = pose.inverse_transform_points(mem[old])
+        back = back[np.hypot(back[:, 0], back[:, 1]) <= p.memory_radius]
+        return np.concatenate([points, back]) if len(back) else points
 
     def _stop_notice(self, blocked: bool, time: float, events: list, now: bool = False) -> None:
         """COLLISION_STOP to the dialog ("stop and say so"), debounced: said when the chair
@@ -442,6 +483,7 @@ class Follower:
             points = points[np.hypot(points[:, 0], points[:, 1]) <= p.lookahead + 1.5]
 
         hit = self.footprint_hit(points)
+        safety = self._with_memory(frame, points)
         if hit:
             self._stop_notice(True, t, events, now=True)
             return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
@@ -466,13 +508,13 @@ class Follower:
                 standoff = p.standoff_narrow
 
         if d < p.personal_zone:
-            return self._safe(frame, points, 0.0, 0.0, "personal zone", events)
+            return self._safe(frame, safety, 0.0, 0.0, "personal zone", events)
         if d < follow_from:
             if abs(bearing) < math.radians(p.face_deadband_deg):
-                return self._safe(frame, points, 0.0, 0.0, "facing guide", events)
+                return self._safe(frame, safety, 0.0, 0.0, "facing guide", events)
             if self.radius_hit(points):
-                return self._safe(frame, points, 0.0, 0.0, "no room to turn", events)
-            return self._safe(frame, points, 0.0, self._rv(bearing), "rotate", events)
+                return self._safe(frame, safety, 0.0, 0.0, "no room to turn", events)
+            return self._safe(frame, safety, 0.0, self._rv(bearing), "rotate", events)
 
         goal = p.lookahead * np.array([math.cos(target), math.sin(target)])
         n = len(self.angles)
@@ -501,15 +543,15 @@ class Follower:
             odo = frame.odometry
             v_now = abs(odo.v) if odo is not None else 0.0
             near = len(points) and float(self._rect_distance(points).min()) < 2 * p.footprint_margin
-            if p.escape_speed > 0 and near and self._can_back_out(points, v_now):
+            if p.escape_speed > 0 and near and self._can_back_out(safety, v_now):
                 # nose against a wall with no way toward the guide: back out to open one
                 return ControlOutput(
                     VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events)
                 )
-            return self._safe(frame, points, 0.0, 0.0, "no path", events)
+            return self._safe(frame, safety, 0.0, 0.0, "no path", events)
         heading = float(angles[best])
         if self.person_in_path(tracking, heading):
-            return self._safe(frame, points, 0.0, 0.0, "person in path", events)
+            return self._safe(frame, safety, 0.0, 0.0, "person in path", events)
 
         rv = self._rv(heading)
         aim = target if p.goal == "trail" else bearing
@@ -538,9 +580,9 @@ class Follower:
         }
         if abs(heading) > math.radians(p.turn_in_place_deg):
             if not self.radius_hit(points):
-                return self._safe(frame, points, 0.0, rv, "turn in place", events)
-            return self._safe(frame, points, tv, rv, "follow (no room to turn)", events)
-        return self._safe(frame, points, tv, rv, "follow", events)
+                return self._safe(frame, safety, 0.0, rv, "turn in place", events)
+            return self._safe(frame, safety, tv, rv, "follow (no room to turn)", events)
+        return self._safe(frame, safety, tv, rv, "follow", events)
 
     def _safe(
         self,
@@ -581,10 +623,18 @@ class Follower:
                     f = min(f, _stop_cap(room_rot, p.max_rot_decel, lat) / abs(w))
                 f = min(1.0, f)
                 if f * abs(v) < 0.05 and f * abs(w) < 0.05:
+                    v_want, w_want = v, w
                     blocked = True
                     v = w = 0.0
-                else:
-                    v, w = v * f, w * f
+                    if p.turn_when_blocked and abs(w_want) > 1e-6 and v_want > 0:
+                        # forward is blocked (a corner at a wall) but the chair wants to
+                        # turn: turn in place toward the heading when the footprint swept
+                        # over that turn is clear (the exact form of the thesis' radius
+                        # check); backing out and driving at the wall again was a livelock
+                        turn = max(abs(w_want), w_now)
+                        need = _stop_distance(turn, p.max_rot_decel, lat) + 0.05
+                        if self.swept_clearance(points, 0.0, w_want, need) >= need:
+                            w, blocked, reason = w_want, False, f"{reason} (turn, front blocked)"
         if abs(w) > 1e-6 and abs(v) <= 1e-6:
             turn = max(abs(w), w_now)
             horizon = _stop_distance(turn, p.max_rot_decel, p.latency_s) + 0.05

@@ -489,6 +489,8 @@ BASELINE: dict[str, dict[str, Any]] = {
         "escape_speed": 0.0,
         "prefer_open": False,
         "side_gap_floor": 0.0,
+        "turn_when_blocked": False,
+        "memory_s": 0.0,
         "stop_notice_s": 0.0,
         "stop_rearm_s": 0.0,
     },

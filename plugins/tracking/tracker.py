@@ -486,6 +486,7 @@ class PeopleTracker:
         self.odo = Pose2D()
         self.guide_hist: list[tuple[float, float, float]] = []
         self.guide_occluded = False
+        self._static_ok = False
         self.static = (
             StaticEvidence(params.static_cell, params.static_tau_s, radius=params.static_range)
             if params.static_evidence
@@ -617,7 +618,7 @@ class PeopleTracker:
         """Mask of robot-frame points that lie on static evidence (cells occupied for at
         least ``static_min_s`` recently, within ``reach`` cells); all False when the
         evidence grid is off."""
-        if self.static is None or len(legs) == 0:
+        if self.static is None or not self._static_ok or len(legs) == 0:
             return np.zeros(len(legs), bool)
         ev = self.static.evidence(self.odo.transform_points(legs), time, reach)
         return ev >= self.p.static_min_s
@@ -672,6 +673,10 @@ class PeopleTracker:
         dt = _NOMINAL_DT if self.prev_time is None else max(0.0, time - self.prev_time)
         self.prev_pose = odom_pose if odom_pose is not None else self.prev_pose
         self.prev_time = time
+        # static evidence needs odometry: without it (a recording with scans only) the grid
+        # would sit in the moving laser frame, where a person followed at a constant distance
+        # looks static
+        self._static_ok = odom_pose is not None
 
         self._predict(delta, dt)
         self.odo = odom_pose if odom_pose is not None else self.odo.compose(delta)
@@ -700,7 +705,7 @@ class PeopleTracker:
             if gi is not None and gates[gi] > p.association_gate and len(zs):
                 far = dmat[gi] > p.association_gate
                 for c in np.flatnonzero(far & (dmat[gi] <= gates[gi])).tolist():
-                    if not self._reacquire_ok(zs[c], delta):
+                    if static_z[c] or not self._reacquire_ok(zs[c], delta):
                         dmat[gi, c] = np.inf
             pairs = _greedy_pairs(dmat, gates)
             meas = {r: zs[c] for r, c in pairs}
@@ -756,6 +761,7 @@ class PeopleTracker:
             is_guide = t.id == self.guide_id
             if (
                 self.static is not None
+                and self._static_ok
                 and not is_guide
                 and time - max(t.last_moved, t.created) >= p.static_track_s
                 and self._on_static(m[None, :], time)[0]
@@ -805,7 +811,7 @@ class PeopleTracker:
         if have_scan and len(candidates):
             self._initiate(candidates, delta, time)
 
-        if self.static is not None and have_scan:
+        if self.static is not None and self._static_ok and have_scan:
             # after this frame's checks, so a new arrival is never its own static evidence
             chair = np.array([self.odo.x, self.odo.y])
             self.static.add(self.odo.transform_points(obs.points), chair, time, dt)

@@ -379,3 +379,36 @@ def test_prefer_open_takes_an_open_ray_when_the_average_peaks_on_a_jamb():
     assert math.radians(-14) < h < math.radians(-5)  # through the opening
     assert f.swept_clearance(pts, 0.5, 0.0, 1.0) < 1.0  # straight ahead is blocked ...
     assert out.command.v > 0.05  # ... but the chair drives through the opening
+
+
+def test_turn_in_place_when_the_front_is_blocked_but_the_turn_is_clear():
+    # procedural tour 5: a wall end 7 cm ahead of the front-right corner (just outside the
+    # turning circle), the target heading 70° right (below the 80° turn-in-place threshold):
+    # every forward arc is blocked, turning right in place is clear (the chair backed out and
+    # drove at the wall again, for 100 s)
+    pts = wall((0.80, -0.5), (1.70, 0.9))
+    frame = SensorFrame(0.0, Odometry(0.0, Pose2D(), -0.04, 0.0), ())
+    plain = Follower(FollowingParams(max_rot_vel=2.0))
+    assert plain.swept_clearance(pts, 0.0, -1.0, 1.0) >= 1.0
+    assert plain._safe(frame, pts, 0.3, -0.5, "follow", []).command.is_stop
+    f = Follower(FollowingParams(max_rot_vel=2.0, turn_when_blocked=True))
+    out = f._safe(frame, pts, 0.3, -0.5, "follow", [])
+    assert out.command.v == 0.0 and out.command.w == -0.5
+
+
+def test_obstacle_memory_keeps_a_jamb_that_left_the_lidars_view():
+    # a jamb 6 cm beside the front-left of the chair, seen once, then out of view (beside
+    # the axle neither lidar sees it): turning left in place would swing the corner into it
+    jamb = [(0.7, 0.42), (0.75, 0.42)]
+    guide = guide_at(1.5, 60)  # intermediate zone, to the left: rotate in place
+
+    def run(memory_s):
+        f = Follower(FollowingParams(goal="guide", memory_s=memory_s), Footprint())
+        step(f, guide, jamb, t=0.0)
+        return step(f, guide, (), t=0.025), step(f, guide, (), t=1.0)
+
+    seen_then_gone, much_later = run(0.5)
+    assert seen_then_gone.command.w == 0.0  # still remembered: no turn into it
+    assert much_later.command.w > 0  # forgotten after memory_s
+    forgetful, _ = run(0.0)
+    assert forgetful.command.w > 0  # without memory the chair turns into the jamb
