@@ -18,7 +18,11 @@ for ``lost_updates`` updates in a row, the filter restarts with ``global_particl
 drawn uniformly over the traversable cells, and shrinks back to ``particles`` once the
 cloud has converged (spread below ``converged_spread`` with a scan fit of at least
 ``converged_fit``; a tight cloud that fits badly sits on a look-alike place and restarts
-again). ``uncertain`` is true while the estimate's spread exceeds
+again). A restart remembers the last estimate made before the fit went bad: ``keep_fraction``
+of the new particles are drawn around it and, until convergence, the weights carry a prior
+around it (``prior_floor`` + a Gaussian of ``prior_sigma``): people crowding the lidars
+spoil the fit without moving the chair, and a plain uniform restart then settles in a
+look-alike room as often as not. ``uncertain`` is true while the estimate's spread exceeds
 ``uncertain_spread`` (m) or after a restart until convergence: navigation pauses then.
 
 All randomness comes from the generator given at construction.
@@ -67,6 +71,11 @@ class MCLParams:
     converged_spread: float = 0.3
     converged_fit: float = 0.5
     clearance: float = 0.3
+    keep_fraction: float = 0.1
+    keep_sigma_xy: float = 0.3
+    keep_sigma_theta: float = 0.2
+    prior_sigma: float = 1.0
+    prior_floor: float = 0.01
 
 
 def subsample_beams(scans: tuple[LaserScan, ...] | list[LaserScan], count: int) -> np.ndarray:
@@ -114,6 +123,9 @@ class MonteCarloLocalizer:
         self.fit = 0.0
         self._lost_count = 0
         self._global = False
+        self._prior: Pose2D | None = None
+        self._before: Pose2D | None = None
+        self._last_good: Pose2D | None = None
         self._last_odom: Pose2D | None = None
         self._acc_dist = 0.0
         self._acc_angle = 0.0
@@ -134,13 +146,21 @@ class MonteCarloLocalizer:
         self.th = pose.theta + self.rng.normal(0.0, p.init_sigma_theta, n)
         self.logw = np.zeros(n)
         self._global = False
+        self._prior: Pose2D | None = None
+        self._before: Pose2D | None = None
+        self._last_good: Pose2D | None = None
         self._lost_count = 0
         self.w_slow = self.w_fast = 0.0
         if odom is not None:
             self._last_odom = odom
 
-    def init_global(self, odom: Pose2D | None = None) -> None:
-        """Restart with ``global_particles`` poses uniform over the traversable cells."""
+    def init_global(self, odom: Pose2D | None = None, keep: Pose2D | None = None) -> None:
+        """Restart with ``global_particles`` poses uniform over the traversable cells; with
+        ``keep`` (the estimate before a restart on a bad fit) ``keep_fraction`` of them are
+        drawn around it instead: when the fit was bad because people crowd the lidars, the
+        chair has not moved and the cloud comes back where it was rather than on a
+        look-alike place (the office's row of identical rooms); a real kidnapping still
+        wins through the uniform part."""
         n = self.p.global_particles
         k = self.rng.integers(0, len(self._free_cells), n)
         cells = self._free_cells[k].astype(float)
@@ -148,6 +168,13 @@ class MonteCarloLocalizer:
         self.x = self._ox + (cells[:, 1] + self.rng.random(n)) * res
         self.y = self._oy + (cells[:, 0] + self.rng.random(n)) * res
         self.th = self.rng.uniform(-math.pi, math.pi, n)
+        self._prior = keep
+        m = int(n * self.p.keep_fraction) if keep is not None else 0
+        if m > 0:
+            assert keep is not None
+            self.x[:m] = keep.x + self.rng.normal(0.0, self.p.keep_sigma_xy, m)
+            self.y[:m] = keep.y + self.rng.normal(0.0, self.p.keep_sigma_xy, m)
+            self.th[:m] = keep.theta + self.rng.normal(0.0, self.p.keep_sigma_theta, m)
         self.logw = np.zeros(n)
         self._global = True
         self._lost_count = 0
@@ -248,6 +275,15 @@ class MonteCarloLocalizer:
         self.fit = float(self.weights() @ per_beam)
         self._track_health()
         w = self.weights()
+        if self._global and self._prior is not None and self.p.prior_floor < 1.0:
+            # until it converges, a restart on a bad fit favours the estimate before it
+            # (floor + Gaussian of prior_sigma m): a crowd-blinded scan fits everywhere
+            # equally badly and resampling would otherwise scatter the cloud over
+            # look-alike rooms; a real kidnapping's good fit outweighs the factor of 20
+            d2 = (self.x - self._prior.x) ** 2 + (self.y - self._prior.y) ** 2
+            fl = self.p.prior_floor
+            w = w * (fl + (1.0 - fl) * np.exp(-0.5 * d2 / self.p.prior_sigma**2))
+            w = w / w.sum()
         n_eff = 1.0 / float(np.sum(w**2))
         if n_eff < 0.5 * len(w) or self._global:
             self._resample(w)
@@ -263,8 +299,12 @@ class MonteCarloLocalizer:
             return
         bad = self.w_fast < p.lost_ratio * self.w_slow or self.w_fast < p.lost_floor
         self._lost_count = self._lost_count + 1 if bad else 0
+        if self._lost_count == 1:
+            self._last_good = self._before  # the estimate before the fit went bad
+        if not bad:
+            self._before = self.estimate()
         if self._lost_count >= p.lost_updates:
-            self.init_global()
+            self.init_global(keep=self._last_good)
             self.w_slow = self.w_fast = 0.0
 
     def _resample(self, w: np.ndarray) -> None:
@@ -274,11 +314,13 @@ class MonteCarloLocalizer:
             spread = self.spread()
             if spread < p.converged_spread and self.fit >= p.converged_fit:
                 self._global = False
+                self._prior = None
                 n = p.particles
                 self.w_slow = self.w_fast = 0.0
             elif spread < p.converged_spread:
-                # converged on a pose that does not explain the scan: a look-alike place
-                self.init_global()
+                # converged on a pose that does not explain the scan: a look-alike place,
+                # or people crowding the lidars (then the chair is still where it was)
+                self.init_global(keep=self._last_good)
                 return
             else:
                 n = max(p.particles, int(n * 0.8))

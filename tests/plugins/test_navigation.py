@@ -236,3 +236,62 @@ def test_user_destinations_file_is_merged_and_checked(tmp_path):
     bad.write_text("[places]\n", encoding="utf-8")
     with pytest.raises(DestinationsError, match="unknown tables"):
         load_destinations(bad)
+
+
+def twin_rooms_grid() -> OccupancyGrid:
+    """Two identical 5 × 6 m rooms side by side (x 3-8 and 9-14), each with a 1.2 m door in
+    the same place onto a 2 m corridor along the bottom (x 0.5-22): look-alikes."""
+    data = np.ones((int(10.0 / RES), int(22.5 / RES)))
+    data[int(0.5 / RES) : int(2.5 / RES), int(0.5 / RES) : int(22.0 / RES)] = 0.0
+    for x0 in (3.0, 9.0):
+        data[int(2.65 / RES) : int(8.65 / RES), int(x0 / RES) : int((x0 + 5.0) / RES)] = 0.0
+        d0 = x0 + 1.0
+        data[int(2.5 / RES) : int(2.65 / RES), int(d0 / RES) : int((d0 + 1.2) / RES)] = 0.0
+    return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
+
+
+def crowded_restart(remember: bool, seed: int) -> tuple[MonteCarloLocalizer, Pose2D]:
+    """Crowd the scans of a chair turning in place in the left twin room; ``remember``
+    False = the plain uniform restart (no particles kept, no prior)."""
+    grid = twin_rooms_grid()
+    rng = np.random.default_rng(seed)
+    params = MCLParams(particles=200, global_particles=6000, lost_updates=3)
+    if not remember:
+        params = MCLParams(
+            particles=200,
+            global_particles=6000,
+            lost_updates=3,
+            keep_fraction=0.0,
+            prior_floor=1.0,
+        )
+    mcl = MonteCarloLocalizer(grid, params, rng)
+    odom = Pose2D()
+    truth = Pose2D(5.5, 6.0, 0.3)  # in the left room, away from its door
+    mcl.init_pose(truth, odom)
+    srng = np.random.default_rng(seed + 100)
+    for k in range(60):
+        odom = odom.compose(Pose2D(0.0, 0.0, 0.06))
+        truth = truth.compose(Pose2D(0.0, 0.0, 0.06))
+        scan = scan_at(grid, truth, rng=srng)
+        if 5 <= k < 15:  # legs all around: most beams end 0.3-1.2 m away
+            r = np.array(scan.ranges, dtype=float)
+            crowd = srng.random(len(r)) < 0.7
+            r[crowd] = srng.uniform(0.3, 1.2, int(crowd.sum()))
+            scan = LaserScan(scan.time, r, scan.angle_min, scan.angle_increment, 0.02, 30.0)
+        mcl.update(k * 0.5, odom, [scan])
+    return mcl, truth
+
+
+def test_mcl_restart_on_a_crowded_scan_comes_back_where_the_chair_is():
+    """People crowding the lidars make the fit bad and MCL restarts globally; the chair has
+    not moved. Part of the new cloud is drawn around the last good estimate and, until the
+    cloud converges, weights carry a prior around it, so it comes back there and not in
+    the identical room next door (office run: the chair went on 20 m off)."""
+    for seed in (1, 3):  # seeds where the plain uniform restart lands in the twin room
+        mcl, truth = crowded_restart(True, seed)
+        assert mcl.restarts >= 1
+        est = mcl.estimate()
+        assert not mcl.uncertain and math.hypot(est.x - truth.x, est.y - truth.y) < 0.3
+        plain, truth = crowded_restart(False, seed)
+        est = plain.estimate()
+        assert math.hypot(est.x - truth.x, est.y - truth.y) > 3.0
