@@ -84,7 +84,7 @@ def compute_tour_metrics(run, names: list[str] | None = None) -> dict[str, float
 def sim_speed(quick: bool) -> dict[str, float]:
     """The simulator alone: the chair (oracle follower), the guide walking the care-home tour
     and its pedestrians, both lidars at 40 Hz with 1081 beams. Steps 15 minutes of sensor
-    data (``quick``: 2 minutes) three times (once when quick) and reports the medians of
+    data (``quick``: 2 minutes) three times (seeds 100-102) and reports the medians of
     ``sim_realtime_factor`` (simulated s per s of this process's CPU time spent in
     ``SimBody.read``, i.e. the simulator alone: the one-core figure, honest on a shared,
     loaded machine), ``sim_loop_realtime_factor`` (the same with the oracle controller's CPU

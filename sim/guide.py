@@ -79,8 +79,9 @@ def _matches(text: str, lines: tuple[str, ...]) -> bool:
 APPROACH_REPLAN_S = 5.0
 #: ... and announces from where it stands after this long without getting there (s).
 APPROACH_GIVE_UP_S = 20.0
-#: A walking guide who has not got 0.7 m further in this long (s) with the chair within
-#: 3 m is blocked by the chair (it stands in the door the guide must go back through) ...
+#: A walking guide whose way to the stop has not got 0.5 m shorter in this long (s), with
+#: the chair within 3 m, is blocked by the chair (it stands in the door the guide must go
+#: back through) ...
 BLOCKED_S = 6.0
 #: ... and steps aside, away from the chair, waiting this long (s) there for it to come in.
 MAKE_WAY_WAIT_S = 3.0
@@ -347,7 +348,7 @@ class Guide(Agent):
     _approach_replan_at: float = 0.0
     chair_speaking_until: float = 0.0
     make_way_count: int = 0
-    _stuck_ref: tuple[float, float, float] | None = None
+    _stuck_ref: tuple[float, float, int] | None = None
     _last_walk_t: float = -1.0
     _making_way: bool = False
 
@@ -630,16 +631,23 @@ class Guide(Agent):
                 self.activity = "waiting"
 
     def _blocked_by_chair(self, t: float, dt: float, ctx: SimContext) -> bool:
-        """Whether the walking guide has been stuck (not 0.7 m further in ``BLOCKED_S`` s of
-        walking) with the chair within 3 m: it stands where the guide's way goes."""
-        if self._stuck_ref is None or t - self._last_walk_t > 2.5 * dt:
-            self._stuck_ref = (self.x, self.y, t)  # walking (again) from here
+        """Whether the walking guide has been stuck (its way left to the stop not 0.5 m
+        shorter in ``BLOCKED_S`` s of walking; a guide shuffling beside the chair moves but
+        gets nowhere) with the chair within 3 m: it stands where the guide's way goes."""
+        path = self._path
+        rem = 0.0
+        if path is not None and len(path):
+            rem = math.hypot(self.x - path[0][0], self.y - path[0][1])
+            if len(path) > 1:
+                rem += float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+        ref = self._stuck_ref
+        if ref is None or t - self._last_walk_t > 2.5 * dt or ref[2] != self._stop_index:
+            ref = self._stuck_ref = (rem, t, self._stop_index)  # walking (again) from here
         self._last_walk_t = t
-        rx, ry, rt = self._stuck_ref
-        if math.hypot(self.x - rx, self.y - ry) > 0.7:
-            self._stuck_ref = (self.x, self.y, t)
+        if rem < ref[0] - 0.5:
+            self._stuck_ref = (rem, t, self._stop_index)
             return False
-        return t - rt > BLOCKED_S and self.chair_distance(ctx) < 3.0
+        return t - ref[1] > BLOCKED_S and self.chair_distance(ctx) < 3.0
 
     def _make_way_spot(self, ctx: SimContext) -> tuple[float, float] | None:
         """Where a guide blocked by the chair steps to: 2-3.5 m away in a straight, clear

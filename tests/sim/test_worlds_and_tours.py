@@ -161,3 +161,27 @@ def test_segmentation_maps_are_worlds(shared_data):
     assert len(w.rooms) == 10
     a, b = sorted(w.rooms.values(), key=lambda r: -r.area)[:2]
     assert w.reachable(a.goal, b.goal, 0.3)
+
+
+def test_a_tour_can_begin_at_a_later_stop():
+    """``from_stop`` (``sim run --from-stop N``): the chair at stop N-1 with room to turn and
+    2 m from everyone else, the guide in front of it, the route from stop N on; the seed's
+    other draws (the pedestrians) are those of the whole tour."""
+    import math
+
+    from tourguide.sim.scenario import build_sim
+
+    tour = load_tour("care_home")
+    body, guide = build_sim(tour, None, np.random.default_rng(3), from_stop=17)
+    full, _ = build_sim(tour, None, np.random.default_rng(3))
+    assert [s.target for s in guide.stops] == [s.target for s in tour.stops[17:]]
+    p = body.pose
+    assert tour.world.clearance(np.array([[p.x, p.y]]))[0] >= 0.95 - 1e-6
+    assert math.hypot(p.x - tour.stops[16].point[0], p.y - tour.stops[16].point[1]) < 3.0
+    for a, b in zip(body.agents[1:], full.agents[1:], strict=True):
+        assert (a.name, a.x, a.y) == (b.name, b.x, b.y)
+        assert math.hypot(a.x - p.x, a.y - p.y) >= 2.0
+    local = p.inverse_transform_points(np.array([[guide.x, guide.y]]))[0]
+    assert local[0] > 1.0 and abs(math.atan2(local[1], local[0])) < 1.1  # in front
+    with pytest.raises(ValueError, match="from_stop"):
+        build_sim(tour, None, np.random.default_rng(3), from_stop=len(tour.stops))
