@@ -269,7 +269,7 @@ def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0)
         added = False
         if world.clearance_at(pose.x, pose.y) < 1.0:  # near a wall: maybe a doorway
             width = world_passage_width(world, pose.x, pose.y, pose.theta)
-            grounding.observe_width(width, pose.x, pose.y)
+            grounding.observe_width(width, pose.x, pose.y, pose.theta)
         g = grounding.graph
         if (
             g is None

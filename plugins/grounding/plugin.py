@@ -115,7 +115,7 @@ class GroundingPlugin:
         #: the narrowest free width across the chair's travel since the last node (m), and
         #: where the last doorway not yet behind a node was (map frame, m)
         self.min_width = math.inf
-        self._door_at: tuple[float, float] | None = None
+        self._door_at: tuple[float, float, float] | None = None
 
     # ------------------------------------------------------------------ set-up
     def _ensure_graph(self) -> SemanticGraph:
@@ -148,7 +148,7 @@ class GroundingPlugin:
             return False
         pts = [s.points_robot() for s in scans]
         if pts:
-            self.observe_width(passage_width(np.vstack(pts)), pose.x, pose.y)
+            self.observe_width(passage_width(np.vstack(pts)), pose.x, pose.y, pose.theta)
         graph = self._ensure_graph()
         last = graph._last_xy
         if (
@@ -158,7 +158,7 @@ class GroundingPlugin:
             return False
         return self.observe_profile(time, pose, profile_from_scans(pose, scans, self.max_range))
 
-    def observe_width(self, width: float, x: float, y: float) -> None:
+    def observe_width(self, width: float, x: float, y: float, theta: float = 0.0) -> None:
         """The free width (m) across the chair's travel at map point (x, y) (m;
         ``scene.passage_width``). Below ``door_width`` it is a doorway: the first node at
         least ``DOOR_CLEAR`` m (0.5) beyond the narrowest point is marked as behind it (a node
@@ -166,7 +166,7 @@ class GroundingPlugin:
         if width < self.min_width:
             self.min_width = float(width)
             if width < self.graph_params.door_width:
-                self._door_at = (float(x), float(y))
+                self._door_at = (float(x), float(y), float(theta))
 
     def observe_profile(self, time: float, pose: Pose2D, profile: np.ndarray) -> bool:
         """Like ``observe`` with the node's range profile already computed."""

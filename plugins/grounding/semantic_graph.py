@@ -91,7 +91,7 @@ class GraphParams:
     door_split: float = 0.9
     door_evidence: float = 4.0
     type_floor: float = 0.2
-    door_radius: float = 0.8
+    door_radius: float = 0.0
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> GraphParams:
@@ -157,6 +157,8 @@ class SemanticGraph:
         self._door_ids: list[int] = []
         #: the narrowest points of the doorways passed (D×2, m, map frame)
         self._door_xy = np.zeros((0, 2))
+        #: the chair's heading through each doorway (rad; nan: unknown)
+        self._door_dir = np.zeros(0)
         self.pending_tags: list[tuple[float, str]] = []
 
     # ------------------------------------------------------------------ nodes
@@ -166,7 +168,7 @@ class SemanticGraph:
         pose: Pose2D,
         profile: np.ndarray,
         door: bool = False,
-        door_xy: tuple[float, float] | None = None,
+        door_xy: tuple[float, ...] | None = None,
     ) -> Node | None:
         """Add a node when the chair moved ``node_spacing`` m since the last one (or for the
         first pose); returns it, or None. ``door``: the chair went through a doorway since
@@ -185,15 +187,17 @@ class SemanticGraph:
         pose: Pose2D,
         profile: np.ndarray,
         door: bool = False,
-        door_xy: tuple[float, float] | None = None,
+        door_xy: tuple[float, ...] | None = None,
     ) -> Node:
         """Add a node now and update every particle (Algorithm 1, step 1).
 
         ``door``: the chair passed a doorway (a free width across its travel below
         ``door_width``, ``scene.passage_width``) since the previous node; each particle then
         closes its open region there with probability ``door_split`` and opens a new one.
-        ``door_xy``: where the doorway's narrowest point was (map frame, m); co-visibility
-        through a recorded doorway does not count for merging (``_maybe_merge``).
+        ``door_xy``: where the doorway's narrowest point was (map frame, m) and, optionally,
+        the chair's heading there (rad, map frame: the door's normal, near enough);
+        co-visibility through a recorded doorway does not count for merging
+        (``_maybe_merge``).
 
         The small eigenproblems run with one BLAS thread: with a multi-threaded BLAS on a
         busy machine a 30×30 ``eigh`` takes 20 ms instead of 0.3 ms."""
@@ -206,7 +210,7 @@ class SemanticGraph:
         pose: Pose2D,
         profile: np.ndarray,
         door: bool,
-        door_xy: tuple[float, float] | None = None,
+        door_xy: tuple[float, ...] | None = None,
     ) -> Node:
         prof = np.asarray(profile, dtype=float).reshape(PROFILE_BINS)
         types = np.asarray(self.classify(prof[None]), dtype=float).reshape(len(TYPE_NAMES))
@@ -217,6 +221,8 @@ class SemanticGraph:
             self._door_ids.append(node.id)
         if node.door and door_xy is not None:
             self._door_xy = np.vstack([self._door_xy, [float(door_xy[0]), float(door_xy[1])]])
+            theta = float(door_xy[2]) if len(door_xy) > 2 else math.nan
+            self._door_dir = np.append(self._door_dir, theta)
         self._xy = np.vstack([self._xy, [pose.x, pose.y]])
         self._profiles = np.vstack([self._profiles, prof[None]])
         self._types = np.vstack([self._types, types[None]])
@@ -404,7 +410,8 @@ class SemanticGraph:
 
     def _not_through_door(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """|a|×|b|: 0 where the segment between nodes a[i] and b[j] passes within
-        ``door_radius`` m of a recorded doorway (``_door_xy``), else 1."""
+        ``door_radius`` m of a recorded doorway (``_door_xy``) more than 1 m from both
+        nodes, else 1."""
         out = np.ones((len(a), len(b)))
         if len(self._door_xy) == 0:
             return out
@@ -416,9 +423,17 @@ class SemanticGraph:
         t = np.clip(((dd - pa) * seg).sum(-1) / L2, 0.0, 1.0)
         closest = pa + t[..., None] * seg
         dist = np.hypot(*(closest - dd).transpose(3, 0, 1, 2))
-        # a doorway at either end is where the chair stands, not one it looks through
-        inner = (t > 0.05) & (t < 0.95)
-        through = ((dist < self.params.door_radius) & inner).any(axis=-1)
+        # a doorway within a metre of either end is the one the chair just passed or stands
+        # beside, not one it looks through
+        end_a = np.hypot(*(dd - pa).transpose(3, 0, 1, 2)) > 1.0
+        end_b = np.hypot(*(dd - pb).transpose(3, 0, 1, 2)) > 1.0
+        # looking through a door means looking along its normal (the heading through it),
+        # not along the wall beside it (hallway nodes near a door see each other past it)
+        u = seg / np.sqrt(L2)[..., None]
+        th = np.nan_to_num(self._door_dir, nan=0.0)
+        along = np.abs(u[..., 0] * np.cos(th) + u[..., 1] * np.sin(th))
+        along = np.where(np.isnan(self._door_dir), 1.0, along)
+        through = ((dist < self.params.door_radius) & end_a & end_b & (along > 0.5)).any(axis=-1)
         out[through] = 0.0
         return out
 

@@ -68,7 +68,7 @@ class QuestionParams:
 
     enabled: bool = True
     info_weight: float = 1.0
-    follow_cost: float = 0.0
+    follow_cost: float = 0.1
     base_cost: float = 0.12
     recent_weight: float = 0.5
     recent_tau: float = 15.0

@@ -165,7 +165,8 @@ def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius):
         d = path[min(k + 1, len(path) - 1)] - xy
         pose = Pose2D(xy[0], xy[1], math.atan2(d[1], d[0]))
         if world.clearance_at(pose.x, pose.y) < 1.0:
-            g.observe_width(world_passage_width(world, pose.x, pose.y, pose.theta), xy[0], xy[1])
+            width = world_passage_width(world, pose.x, pose.y, pose.theta)
+            g.observe_width(width, xy[0], xy[1], pose.theta)
         g.observe_profile(k * 0.25, pose, cast_profile(world, float(xy[0]), float(xy[1])))
     graph = g.graph
     merged = []

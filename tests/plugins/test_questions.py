@@ -93,9 +93,13 @@ def test_select_asks_the_question_that_splits_two_candidates_and_the_answer_sett
 def test_no_question_when_certain_invalid_answers_change_nothing_and_the_cap_holds():
     g = _two_candidates()
     did = g.describe(SpatialDescription("lounge", "behind", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
-    q = QuestionsPlugin({"questions": {"non_situated": False}}, grounding=g)
-    # "behind" already picks one region: nothing worth asking right away
+    q = QuestionsPlugin({"questions": {"non_situated": False, "follow_cost": 0.0}}, grounding=g)
+    # "behind" already picks one region: no question is worth more than its cost (the value
+    # left is the "not yet mapped" part, well below a fresh grounding's ln 2 ≈ 0.69)
     assert entropy_of(g.distribution(did)) < 0.2
+    ranked = q.candidates(5.0, Pose2D(0.0, 0.0, 0.0))
+    cost = q.params.base_cost
+    assert ranked and ranked[0][1] + cost < 0.15
     assert q.select(5.0, Pose2D(0.0, 0.0, 0.0)) is None
     did2 = g.describe(SpatialDescription("chapel", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
     before = g.distribution(did2)
@@ -107,7 +111,8 @@ def test_no_question_when_certain_invalid_answers_change_nothing_and_the_cap_hol
     assert first is not None and first.description_id == did2
     capped.answer(first, "invalid", 51.0)
     assert g.distribution(did2) == pytest.approx(before)
-    assert capped.select(200.0, Pose2D(0.0, 0.0, 0.0)) is None  # one question per description
+    later = [capped.select(200.0 + 50 * i, Pose2D(0.0, 0.0, 0.0)) for i in range(3)]
+    assert all(x is None or x.description_id != did2 for x in later)  # one per description
 
 
 def test_default_plugins_include_grounding_and_questions():
