@@ -181,3 +181,32 @@ def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius):
         merged.append(kitchen == lounge)
     # with door_radius 0 (lines of sight through doors count) the rooms merge: the rule matters
     assert not any(merged) if radius > 0 else any(merged)
+
+
+@pytest.mark.parametrize("type_floor", [0.2, 1.0])
+def test_a_lobby_open_to_the_hallway_splits_off_by_its_scene_type(type_floor):
+    """A lobby with a 6 m opening is seen from the hallway as well as from inside: with the
+    scene types in the similarity (type_floor 0.2) it gets its own region for every seed;
+    on co-visibility alone (type_floor 1) it mostly stays in the hallway's region."""
+    p = FloorPlan(40.0, 20.0, name="lobby")
+    p.corridor("hallway", (0, 8, 40, 11))
+    p.room("lobby", (14, 11, 24, 19), type="lobby")
+    p.opening((16, 10.8, 22, 11.2))
+    world = p.to_world((1.0, 9.5, 0.0))
+    path = _drive(world, ["lobby", (38.0, 9.5)])
+    split = []
+    for seed in range(4):
+        params = GraphParams(particles=5, type_floor=type_floor)
+        g = SemanticGraph(params, _classify, np.random.default_rng(seed))
+        for k, xy in enumerate(path):
+            d = path[min(k + 1, len(path) - 1)] - xy
+            g.maybe_add_node(k * 0.25, Pose2D(xy[0], xy[1], math.atan2(d[1], d[0])),
+                             cast_profile(world, float(xy[0]), float(xy[1])))  # fmt: skip
+        best = g.best()
+        of: dict[str, Counter] = {}
+        for n in range(len(g.nodes)):
+            room = world.room_at(*g._xy[n])
+            if room is not None:
+                of.setdefault(room.name, Counter())[best.region_of[n]] += 1
+        split.append(of["lobby"].most_common(1)[0][0] != of["hallway"].most_common(1)[0][0])
+    assert all(split) if type_floor < 1 else sum(split) <= 2
