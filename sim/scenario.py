@@ -72,6 +72,7 @@ class TourRun:
     metrics: dict[str, float] = field(default_factory=dict)
     out_dir: Path | None = None
     start_pose: Pose2D = field(default_factory=Pose2D)
+    interrupted: bool = False
 
     def estimated_world(self) -> np.ndarray:
         """The estimated trajectory in the world frame: rows (t, x, y, theta), N×4 (s, m,
@@ -491,45 +492,48 @@ def run_tour(
     wall0 = time.perf_counter()
     last_progress = -1.0
     following = False
-    while True:
-        if session is not None:
-            if not session.step():
-                break
-            slam = session.last_slam
-            if slam is not None and getattr(slam, "pose", None) is not None:
-                p = slam.pose  # map frame (= odometry frame: origin at the start pose)
-                run.estimate_source = "slam"
+    try:  # an interrupted run (Ctrl-C, SIGTERM in the CLI) still writes its folder
+        while True:
+            if session is not None:
+                if not session.step():
+                    break
+                slam = session.last_slam
+                if slam is not None and getattr(slam, "pose", None) is not None:
+                    p = slam.pose  # map frame (= odometry frame: origin at the start pose)
+                    run.estimate_source = "slam"
+                else:
+                    p = body.odom_pose
             else:
-                p = body.odom_pose
-        else:
-            body.read()
-            if guide.phase in ("lead", "finish", "done") and not following:
-                following = True
-            cmd = (
-                oracle.command(
-                    body.pose, guide, body.bumped, body.world, body.agents[1:], (body.v, body.w)
+                body.read()
+                if guide.phase in ("lead", "finish", "done") and not following:
+                    following = True
+                cmd = (
+                    oracle.command(
+                        body.pose, guide, body.bumped, body.world, body.agents[1:], (body.v, body.w)
+                    )
+                    if following
+                    else VelocityCommand.stop()
                 )
-                if following
-                else VelocityCommand.stop()
-            )
-            body.send(cmd)
-            p = body.odom_pose
-            if realtime:
-                delay = wall0 + body.time - time.perf_counter()
-                if delay > 0:
-                    time.sleep(delay)
-        t = body.time
-        run.estimated.append((round(t, 4), round(p.x, 4), round(p.y, 4), round(p.theta, 5)))
-        if progress and t - last_progress >= 5.0:
-            last_progress = t
-            stops = max(1, len(guide.stops))
-            _progress(min(1.0, guide._stop_index / stops), t)
-        done = guide.done_since()
-        if done is not None and t >= done + settle_time:
-            run.completed = True
-            break
-        if t >= limit:
-            break
+                body.send(cmd)
+                p = body.odom_pose
+                if realtime:
+                    delay = wall0 + body.time - time.perf_counter()
+                    if delay > 0:
+                        time.sleep(delay)
+            t = body.time
+            run.estimated.append((round(t, 4), round(p.x, 4), round(p.y, 4), round(p.theta, 5)))
+            if progress and t - last_progress >= 5.0:
+                last_progress = t
+                stops = max(1, len(guide.stops))
+                _progress(min(1.0, guide._stop_index / stops), t)
+            done = guide.done_since()
+            if done is not None and t >= done + settle_time:
+                run.completed = True
+                break
+            if t >= limit:
+                break
+    except KeyboardInterrupt:
+        run.interrupted = True
     run.wall_time = time.perf_counter() - wall0
     run.sim_time = body.time
     if progress:

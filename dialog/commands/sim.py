@@ -67,6 +67,12 @@ def run(args: argparse.Namespace) -> int:
     tour = load_tour(source)
     if args.from_stop and not 0 < args.from_stop < len(tour.stops):
         raise UserError(f"--from-stop must be in 1..{len(tour.stops) - 1} for {source}")
+    import signal
+
+    def _stop(signum, frame):  # SIGTERM ends the run like Ctrl-C: the folder is written
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _stop)
     result = run_tour(
         tour,
         args.config,
@@ -79,5 +85,7 @@ def run(args: argparse.Namespace) -> int:
         from_stop=args.from_stop,
     )
     print(json.dumps(result.metrics, indent=2, sort_keys=True))
+    if result.interrupted:
+        print(f"interrupted at t = {result.sim_time:.1f} s")
     print(f"run folder: {args.out}")
     return 0 if result.completed else 1

@@ -50,3 +50,21 @@ def test_final_estimate_error_is_small_at_the_start_of_a_tour(controller):
     m = tour_metrics(run)
     assert m["estimate_final_error_m"] < 0.1
     assert run.metrics["estimate_final_error_m"] == pytest.approx(m["estimate_final_error_m"])
+
+
+def test_an_interrupted_run_still_writes_its_folder(tmp_path, monkeypatch):
+    """Ctrl-C (or SIGTERM in ``tourguide sim run``) ends the run; the folder is written."""
+    from tourguide.sim.guide import Guide
+
+    step = Guide.step
+
+    def interrupt_later(self, t, dt, ctx):
+        if t > 2.0:
+            raise KeyboardInterrupt
+        step(self, t, dt, ctx)
+
+    monkeypatch.setattr(Guide, "step", interrupt_later)
+    run = run_tour("office", controller="oracle", progress=False, out_dir=tmp_path / "run")
+    assert run.interrupted and not run.completed and 2.0 < run.sim_time < 2.1
+    for name in ("metrics.json", "groundtruth.jsonl", "estimated.csv", "trajectory.png"):
+        assert (tmp_path / "run" / name).exists(), name
