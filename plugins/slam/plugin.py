@@ -84,6 +84,7 @@ class SlamConfig:
     match_window_rad: float = 0.15
     match_min_inliers: float = 0.5
     odom_sigma_xy_per_m: float = 0.05
+    odom_sigma_xy_per_rad: float = 0.0
     odom_sigma_theta_per_rad: float = 0.05
     odom_sigma_theta_per_m: float = 0.02
     loop_min_nodes_apart: int = 20
@@ -316,7 +317,7 @@ class SlamPlugin:
     def _odom_cov(self, rel: Pose2D) -> np.ndarray:
         d = math.hypot(rel.x, rel.y)
         c = self.cfg
-        sxy = max(0.01, c.odom_sigma_xy_per_m * d)
+        sxy = max(0.01, c.odom_sigma_xy_per_m * d + c.odom_sigma_xy_per_rad * abs(rel.theta))
         sth = max(0.005, c.odom_sigma_theta_per_rad * abs(rel.theta) + c.odom_sigma_theta_per_m * d)
         return np.diag([sxy**2, sxy**2, sth**2])
 

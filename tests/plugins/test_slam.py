@@ -397,6 +397,13 @@ def test_heading_search_follows_scans_when_odometry_leads_them():
     assert max(err_icp) > 0.15, max(err_icp)
 
 
+def test_odometry_sigma_grows_with_the_turn_when_asked():
+    turn = Pose2D(0.0, 0.0, 0.5)
+    assert SlamPlugin()._odom_cov(turn)[0, 0] == pytest.approx(0.01**2)  # the 1 cm floor
+    wide = SlamPlugin({"slam": {"odom_sigma_xy_per_rad": 0.1}})._odom_cov(turn)
+    assert wide[0, 0] == pytest.approx(0.05**2) and wide[1, 1] == pytest.approx(0.05**2)
+
+
 def test_bad_config_is_rejected():
     with pytest.raises(ValueError, match="robust_kernel"):
         SlamPlugin({"slam": {"robust_kernel": "tukey"}})
