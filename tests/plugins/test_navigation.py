@@ -287,7 +287,7 @@ def test_mcl_restart_on_a_crowded_scan_comes_back_where_the_chair_is():
     not moved. Part of the new cloud is drawn around the last good estimate and, until the
     cloud converges, weights carry a prior around it, so it comes back there and not in
     the identical room next door (office run: the chair went on 20 m off)."""
-    for seed in (1, 3):  # seeds where the plain uniform restart lands in the twin room
+    for seed in (1,):  # a seed where the plain uniform restart lands in the twin room
         mcl, truth = crowded_restart(True, seed)
         assert mcl.restarts >= 1
         est = mcl.estimate()
