@@ -5,6 +5,12 @@ SLAM plug-in (the default one unless a plug-in overrides ``tourguide_slam_update
 frame's raw scans as the scans without the guide. Writes to DIR the map of each floor
 (``floor_<name>.yaml`` + ``.pgm``, ROS map_server), ``graph.json`` (the nodes) and
 ``trajectory.tum`` (one line per scan, with the scan's own timestamp), and prints a summary.
+
+``--frame base`` (default) writes the robot's (base_link) poses; ``--frame laser`` writes the
+pose of the first lidar's origin (base pose composed with the log's own mount transform).
+The SLAM benchmark's relations were made by aligning the logged scans, so they relate scan
+origins: use ``--frame laser`` to score them (it changes nothing when the mount is identity,
+as in ACES and MIT CSAIL; Freiburg 79's bag mounts its laser 0.04 m ahead of base_link).
 """
 
 from __future__ import annotations
@@ -39,6 +45,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--scan-topic", action="append", default=None, help="bag scan topic(s)")
     parser.add_argument("--odom-topic", default="/odom", help="bag odometry topic")
+    parser.add_argument(
+        "--frame",
+        choices=("base", "laser"),
+        default="base",
+        help="trajectory.tum holds the robot's poses (base) or the first lidar's (laser)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
 
@@ -51,9 +63,14 @@ def run_log(
     progress: bool = False,
     scan_topics: list[str] | None = None,
     odom_topic: str | None = "/odom",
+    pose_frame: str = "base",
 ) -> dict:
     """Run SLAM over a log; return a summary (timings in s) and, with ``out_dir``, write the
-    maps and ``trajectory.tum``. The plug-in object is under the key "plugin"."""
+    maps and ``trajectory.tum``. The plug-in object is under the key "plugin". The trajectory
+    (under "trajectory") holds base poses, or with ``pose_frame="laser"`` the first lidar's
+    origin; "lidar_mount" is that lidar's pose in the robot frame (x, y, theta)."""
+    if pose_frame not in ("base", "laser"):
+        raise ValueError(f"pose_frame must be 'base' or 'laser', not {pose_frame!r}")
     from ...plugins.slam.evaluation import write_tum
 
     issues: list[str] = []
@@ -121,6 +138,10 @@ def run_log(
     }
     if plugin is not None and hasattr(plugin, "final_trajectory"):
         traj = plugin.final_trajectory()
+        mount = body.lidars[0].pose if body.lidars else None
+        summary["lidar_mount"] = None if mount is None else list(mount.as_tuple())
+        if pose_frame == "laser" and mount is not None:
+            traj = [(t, p.compose(mount)) for t, p in traj]
         st = plugin.stats
         nt = np.array(st.node_times) if st.node_times else np.zeros(1)
         nc = np.array(st.node_cpu_times) if st.node_cpu_times else np.zeros(1)
@@ -161,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         scan_topics=args.scan_topic,
         odom_topic=args.odom_topic,
+        pose_frame=args.frame,
     )
     for issue in s["issues"][:20]:
         print(f"warning: {issue}", file=sys.stderr)

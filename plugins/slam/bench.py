@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ...config import default_config
+from ...robot.messages import Pose2D
 from .evaluation import align_rigid, ate_rmse, read_relations, score_relations
 
 __all__ = ["relations_benchmark", "tour_slam_metrics", "data_dir", "LOGS"]
@@ -50,13 +51,22 @@ def relations_benchmark(quick: bool = False) -> dict[str, float]:
     names = ["mit"] if quick else list(LOGS)
     for name in names:
         log, rel = LOGS[name]
-        s = run_log(folder / log, default_config())
+        # the relations relate scan origins (they come from aligned scans): score the lidar's
+        # poses; the base_link figure is kept beside it (they differ only when the log's mount
+        # is not identity: Freiburg 79's laser sits 0.04 m ahead)
+        s = run_log(folder / log, default_config(), pose_frame="laser")
+        relations = read_relations(folder / rel)
         traj = s["trajectory"]
+        mount = s.get("lidar_mount")
+        inv = Pose2D(*mount).inverse() if mount else Pose2D(0.0, 0.0, 0.0)
         times = np.array([t for t, _p in traj])
         poses = np.array([p.as_tuple() for _t, p in traj])
-        score = score_relations(times, poses, read_relations(folder / rel)).as_dict()
+        score = score_relations(times, poses, relations).as_dict()
+        base = np.array([p.compose(inv).as_tuple() for _t, p in traj])
+        base_score = score_relations(times, base, relations).as_dict()
         out[f"slam_{name}_trans_mean_m"] = score["trans_mean_m"]
         out[f"slam_{name}_rot_mean_deg"] = score["rot_mean_deg"]
+        out[f"slam_{name}_trans_mean_base_m"] = base_score["trans_mean_m"]
         out[f"slam_{name}_relations"] = score["matched"]
         out[f"slam_{name}_speed_x"] = s["speed_ratio"]
         out[f"slam_{name}_speed_cpu_x"] = s["speed_ratio_cpu"]

@@ -142,3 +142,36 @@ def test_ate_rmse_aligns_rigidly():
     est = ref @ np.array([[c, -s], [s, c]]).T + [3.0, -1.0]
     assert ate_rmse(est, ref) < 1e-9
     assert ate_rmse(est, ref, align=False) > 1.0
+
+
+def _flaser_log(path, mount_x: float = 0.3) -> None:
+    """A CARMEN log of a chair standing in a 6 m round room, its laser ``mount_x`` m ahead."""
+    x, y, th = 1.0, 2.0, 0.5
+    lx, ly = x + mount_x * math.cos(th), y + mount_x * math.sin(th)
+    lines = []
+    for k in range(6):
+        t = 0.1 * k
+        ranges = " ".join(["3.0"] * 180)
+        lines.append(
+            f"FLASER 180 {ranges} {lx:.4f} {ly:.4f} {th:.4f} {x:.4f} {y:.4f} {th:.4f} "
+            f"{t:.3f} host {t:.3f}"
+        )
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_slam_trajectory_in_the_laser_frame_adds_the_logs_mount(tmp_path):
+    from tourguide.config import default_config
+    from tourguide.dialog.commands.slam import run_log
+
+    log = tmp_path / "room.clf"
+    _flaser_log(log)
+    base = run_log(log, default_config())
+    laser = run_log(log, default_config(), pose_frame="laser")
+    assert base["lidar_mount"] == pytest.approx([0.3, 0.0, 0.0], abs=1e-3)
+    assert len(base["trajectory"]) == len(laser["trajectory"]) == 6
+    for (tb, pb), (tl, pl) in zip(base["trajectory"], laser["trajectory"], strict=True):
+        assert tb == tl
+        ahead = pb.compose(Pose2D(0.3, 0.0, 0.0))
+        assert (pl.x, pl.y, pl.theta) == pytest.approx((ahead.x, ahead.y, ahead.theta), abs=1e-3)
+    with pytest.raises(ValueError, match="pose_frame"):
+        run_log(log, default_config(), pose_frame="lidar")
