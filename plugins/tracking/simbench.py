@@ -231,8 +231,10 @@ def tour_metrics(run) -> dict[str, float]:
 
 
 def loss_diagnosis(run) -> list[dict[str, Any]]:
-    """Why the guide was lost, and where the chair stopped for safety: one record per
-    GUIDE_LOST and COLLISION_STOP event of a finished run — its time (s), the chair's and the
+    """Why the guide was lost, where the chair stopped for safety and where the guide had to
+    wait: one record per GUIDE_LOST and COLLISION_STOP event, wall contact and waiting
+    episode (``guide_waited``: >= 0.5 s, with the follower's command reasons from 5 s before
+    it) of a finished run; for events — its time (s), the chair's and the
     guide's true positions (map frame, m), their distance, whether a lidar had a line of sight
     to the guide then, the guide's activity, the tracker's last guide estimate (robot frame)
     and its error against the truth, and for losses how long before the event the tracker's
@@ -312,6 +314,37 @@ def loss_diagnosis(run) -> list[dict[str, Any]]:
                     math.hypot(row["estimate"][0] - gl[0], row["estimate"][1] - gl[1]), 2
                 )
         out.append(row)
+    # where the tour time went: episodes (>= 0.5 s) of the guide waiting for the chair, with
+    # the follower's command reasons from 5 s before the episode to its end
+    fp = _plugin(run, "tourguide.following")
+    why = [(t, r) for t, _ms, r in fp.log] if fp is not None else []
+    wt = np.array([t for t, _r in why]) if why else np.zeros(0)
+    start = None
+    for tt in times + [math.inf]:
+        g = by_t[tt].get("guide") if tt in by_t else None
+        waiting = g is not None and g["activity"] == "waiting"
+        if waiting and start is None:
+            start = tt
+        elif not waiting and start is not None:
+            if tt - start >= 0.5:
+                lo, hi = np.searchsorted(wt, start - 5.0), np.searchsorted(wt, tt)
+                reasons: dict[str, int] = {}
+                for _t, r in why[lo:hi]:
+                    reasons[r] = reasons.get(r, 0) + 1
+                rec = by_t[start]
+                chair = (rec["x"], rec["y"], rec["theta"])
+                gd = rec["guide"]
+                out.append(
+                    {
+                        "t": round(start, 3),
+                        "kind": "guide_waited",
+                        "seconds": round(min(tt, times[-1]) - start, 2),
+                        "chair": chair,
+                        "distance": round(math.hypot(gd["x"] - chair[0], gd["y"] - chair[1]), 2),
+                        "reasons": dict(sorted(reasons.items(), key=lambda kv: -kv[1])[:6]),
+                    }
+                )
+            start = None
     for c in run.body.collisions:
         k = int(np.searchsorted(times, round(c.time, 4)))
         rec = by_t[times[min(k, len(times) - 1)]]
