@@ -73,8 +73,13 @@ class QuestionsPlugin:
         prm = self.params
         if g is None or g.graph is None or not g.descriptions or pose is None:
             return []
-        particles = g.graph.particles
-        weights = np.array([p.weight for p in particles])
+        # particles with the same segmentation (resampled copies) have the same regions,
+        # groundings and question values: evaluate one of each, with their summed weight
+        groups: dict[tuple[int, ...], list] = {}
+        for p in g.graph.particles:
+            groups.setdefault(tuple(p.region_of), []).append(p)
+        particles = [ps[0] for ps in groups.values()]
+        weights = np.array([sum(q.weight for q in ps) for ps in groups.values()])
         weights = weights / weights.sum()
         totals: dict[Candidate, float] = {}
         seen: dict[Candidate, float] = {}
