@@ -424,8 +424,10 @@ def oracle_tour_bundle(
     dialog with the guide's speech, segmentation at the tour's end) runs on the frames, so
     the map bundle is the one a tour produces without depending on the following stage.
     Writes ``out_dir/map`` (the bundle) and ``out_dir/groundtruth.jsonl`` (header + the
-    first step: the tour's start pose, which anchors the SLAM frame). Returns ``out_dir``;
-    ValueError when the tour ended without a bundle."""
+    first step: the tour's start pose, which anchors the SLAM frame). A tour the guide has not
+    finished by ``max_time`` (s; the tour's own limit by default) is ended there
+    (``finish_tour``: the bundle holds the places tagged so far). Returns ``out_dir``;
+    ValueError when no bundle was written."""
     from ...dialog.session import Session
     from ...robot.clock import VirtualClock
     from ...robot.messages import VelocityCommand
@@ -479,6 +481,11 @@ def oracle_tour_bundle(
         if log is not None and body.time >= next_log:
             next_log += 60.0
             log(f"tour {t.name}: t={body.time:.0f} s, wall {_time.perf_counter() - wall0:.0f} s")
+    finished = guide.done_since() is not None
+    if session.dialog.mode == "tour":
+        # the guide did not finish in time (the oracle can stall at a tight spot): end the
+        # tour here, so the bundle holds the places tagged so far
+        session.dialog.finish_tour()
     session.close()
     first = body.groundtruth[0]
     with open(out / "groundtruth.jsonl", "w", encoding="utf-8") as fh:
@@ -489,10 +496,11 @@ def oracle_tour_bundle(
     if log is not None:
         log(
             f"tour {t.name}: {body.time:.0f} s simulated, {_time.perf_counter() - wall0:.0f} s wall, "
-            f"finished={guide.done_since() is not None}, collisions={len(body.collisions)}"
+            f"guide finished={finished}, collisions={len(body.collisions)}, "
+            f"places={len(session.dialog.record.tags)} tags"
         )
     if not (out / "map" / "bundle.json").exists():
-        raise ValueError(f"{out}/map: the tour wrote no map bundle (finished: {done is not None})")
+        raise ValueError(f"{out}/map: the tour wrote no map bundle (guide finished: {finished})")
     return out
 
 
@@ -569,11 +577,12 @@ def main(argv: list[str] | None = None) -> int:
         metavar=("TOUR", "OUT"),
         help="play a built-in tour with the oracle driving and the program mapping; write OUT",
     )
+    ap.add_argument("--max-time", type=float, help="--make-tour-bundle: end the tour here (s)")
     args = ap.parse_args(argv)
     say = lambda m: print(m, flush=True)  # noqa: E731
     if args.make_tour_bundle:
         try:
-            out = oracle_tour_bundle(*args.make_tour_bundle, log=say)
+            out = oracle_tour_bundle(*args.make_tour_bundle, max_time=args.max_time, log=say)
         except ValueError as exc:
             print(f"bench: error: {exc}", file=sys.stderr)
             return 2
