@@ -39,7 +39,7 @@ import numpy as np
 from ..dialog import replies
 from ..plugins import hookimpl
 from ..robot.messages import Pose2D, Utterance
-from .people import Agent, Gait, SimContext, _segment_hits_box
+from .people import Agent, Gait, SimContext
 
 __all__ = [
     "Line",
@@ -647,30 +647,7 @@ class Guide(Agent):
         if rem < ref[0] - 0.5:
             self._stuck_ref = (rem, t, self._stop_index)
             return False
-        return (
-            t - ref[1] > BLOCKED_S
-            and self.chair_distance(ctx) < 3.0
-            and self._chair_in_the_way(ctx)
-        )
-
-    def _chair_in_the_way(self, ctx: SimContext) -> bool:
-        """Whether the chair's footprint (grown by the body radius + 0.3 m) lies across the
-        straight line to the next point of the guide's way, or the guide is within 0.5 m
-        of it."""
-        if ctx.chair_rect is None or self._path is None or not len(self._path):
-            return False
-        if ctx.chair_gap(self.x, self.y)[0] < 0.5:
-            return True
-        c = ctx.chair
-        b, f, h = ctx.chair_rect
-        grow = self.body_radius + 0.3
-        ct, st = math.cos(c.theta), math.sin(c.theta)
-        tx, ty = float(self._path[0][0]), float(self._path[0][1])
-        ax = ct * (self.x - c.x) + st * (self.y - c.y)
-        ay = -st * (self.x - c.x) + ct * (self.y - c.y)
-        bx = ct * (tx - c.x) + st * (ty - c.y)
-        by = -st * (tx - c.x) + ct * (ty - c.y)
-        return _segment_hits_box(ax, ay, bx, by, b - grow, f + grow, -h - grow, h + grow)
+        return t - ref[1] > BLOCKED_S and self.chair_distance(ctx) < 3.0
 
     def _make_way_spot(self, ctx: SimContext) -> tuple[float, float] | None:
         """Where a guide blocked by the chair steps to: 2-3.5 m away in a straight, clear
