@@ -359,11 +359,12 @@ class Follower:
         )
         d0 = self._rect_distance(pts)
         dk = self._rect_distance(local)
-        closest = float(d0.min())
-        # already closer than the margin (driving along a wall): the limit is what the chair
-        # has now, less a tolerance for range noise, so it can always drive on or away
-        limit = m if closest >= m else max(0.0, closest - 0.02)
-        bad = ((dk < limit) | (dk <= 0.0)).any(axis=1)  # never into the footprint
+        # a point already closer than the margin (driving along a wall) may not come closer
+        # than it is now, less a tolerance for range noise, so the chair can always drive on
+        # or away; every other point keeps the full margin (one close point used to shrink
+        # the margin for all of them: a jamb at the side let the chair drive into a wall)
+        limit = np.where(d0 >= m, m, np.maximum(0.0, d0 - 0.02))
+        bad = ((dk < limit[None, :]) | (dk <= 0.0)).any(axis=1)  # never into the footprint
         if not bad.any():
             return horizon
         first = int(np.argmax(bad))
