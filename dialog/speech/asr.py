@@ -80,7 +80,8 @@ class Recognition:
     """A decoded utterance. ``hypotheses`` is empty when nothing in-grammar was heard;
     ``rejected`` then says why ("partial path", "low confidence", "no hypothesis").
     ``raw`` is the decoder's best path, accepted or not; ``decode_s`` the wall time (s) of
-    all passes; ``features`` the numbers the confidence came from."""
+    all decoding, streamed or not (``features["tail_s"]``: the part after the last sample);
+    ``features`` the numbers the confidence came from."""
 
     hypotheses: tuple[Hypothesis, ...]
     rejected: str = ""
@@ -122,6 +123,33 @@ class Recognizer(ABC):
     def recognize(self, samples: np.ndarray) -> Recognition:
         """Decode one utterance (int16, 16 kHz, with some context either side)."""
 
+    # Streaming: the pipeline feeds an utterance while it is being spoken, so only its tail
+    # is decoded after the end of speech. This default buffers and decodes at ``finish``.
+
+    def start_stream(self) -> None:
+        """Begin an utterance with the active grammar (an utterance in progress is dropped)."""
+        self._stream_buf: list[np.ndarray] = []
+
+    def feed(self, samples: np.ndarray) -> None:
+        """Add samples (int16, 16 kHz) to the utterance begun by :meth:`start_stream`."""
+        if not hasattr(self, "_stream_buf"):
+            raise SpeechError("feed() before start_stream()")
+        self._stream_buf.append(np.asarray(samples, dtype=np.int16))
+
+    def finish(self) -> Recognition:
+        """End the streamed utterance and return its recognition; ``features`` carry
+        ``tail_s``/``tail_cpu_s``, the wall/CPU time (s) of this call."""
+        t0, c0 = time.perf_counter(), time.thread_time()
+        buf = getattr(self, "_stream_buf", [])
+        self._stream_buf = []
+        rec = self.recognize(np.concatenate(buf) if buf else np.zeros(0, np.int16))
+        rec.features.update(tail_s=time.perf_counter() - t0, tail_cpu_s=time.thread_time() - c0)
+        return rec
+
+    def abort(self) -> None:
+        """Drop the streamed utterance (half duplex, or a burst too short to be speech)."""
+        self._stream_buf = []
+
     def close(self) -> None:
         """Free the decoder."""
 
@@ -146,6 +174,9 @@ class PocketsphinxRecognizer(Recognizer):
     PHONE_SEARCH = "_phone_loop"
     #: hypotheses whose words last up to this long (s) keep the plain ``margin_mid``.
     SHORT_WORDS_S = 0.75
+    #: streamed utterances are decoded again whole until one this long (s) has been heard:
+    #: the live cepstral mean is then the speaker's, not pocketsphinx's generic start value.
+    WARM_AFTER_S = 1.0
 
     def __init__(self, config: dict[str, Any] | None = None) -> None:
         try:
@@ -169,16 +200,35 @@ class PocketsphinxRecognizer(Recognizer):
         for label, path in (("speech.pocketsphinx_hmm", hmm), ("speech.pocketsphinx_dict", dic)):
             if not Path(path).exists():
                 raise SpeechError(f"{label}: {path} does not exist")
-        beams = {
-            "beam": float(sc.get("ps_beam", 1e-30)),
-            "pbeam": float(sc.get("ps_pbeam", 1e-30)),
-            "wbeam": float(sc.get("ps_wbeam", 1e-20)),
+        search = {
+            "beam": float(sc.get("ps_beam", 1e-48)),
+            "pbeam": float(sc.get("ps_pbeam", 1e-48)),
+            "wbeam": float(sc.get("ps_wbeam", 7e-29)),
+            "topn": int(sc.get("ps_topn", 8)),
         }
-        self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL", **beams)
-        self._decoder.add_allphone_file(self.PHONE_SEARCH, str(model / "en-us-phone.lm.bin"))
+        if search["topn"] < 1:
+            raise SpeechError(f"speech.ps_topn must be >= 1, got {search['topn']}")
+        self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL", **search)
+        # The confidence's phone loop runs in a decoder of its own, fed the same audio at the
+        # same time (pocketsphinx decodes one search per decoder and utterance).
+        self._phone = pocketsphinx.Decoder(
+            hmm=hmm,
+            dict=dic,
+            lm=None,
+            allphone=str(model / "en-us-phone.lm.bin"),
+            loglevel="FATAL",
+            **search,
+        )
         self._searches: dict[str, str] = {}
         self._fsgs: dict[str, Any] = {}
         self._active: str | None = None
+        self._stream_key: str | None = None  # grammar of the utterance being streamed
+        self._cold_buf = []
+        #: False until the live CMN has seen a speaker (see ``WARM_AFTER_S``).
+        self.warm = False
+        self._stream_cpu = 0.0
+        self._stream_wall = 0.0
+        self._stream_n = 0
         self.added_words: dict[str, list[str]] = {}
 
     # ------------------------------------------------------------------ grammars
@@ -208,9 +258,11 @@ class PocketsphinxRecognizer(Recognizer):
             except (ValueError, RuntimeError) as exc:
                 raise SpeechError(f"pocketsphinx rejected grammar {key!r}: {exc}") from exc
             self._searches[key] = name
+            self._fsgs[key] = self._decoder.get_fsg(name)
         self._active = key
-        self._decoder.activate_search(self._searches[key])
-        self._fsgs[key] = self._decoder.get_fsg()
+        if self._stream_key is None:
+            # (during a streamed utterance the new grammar is used from the next one on)
+            self._decoder.activate_search(self._searches[key])
 
     @property
     def active(self) -> str | None:
@@ -218,13 +270,46 @@ class PocketsphinxRecognizer(Recognizer):
 
     # ------------------------------------------------------------------ decoding
 
-    def _decode(self, search: str, pcm: bytes) -> tuple[Any, int]:
-        d = self._decoder
-        d.activate_search(search)
-        d.start_utt()
-        d.process_raw(pcm, False, True)
-        d.end_utt()
-        return d.hyp(), d.n_frames()
+    def start_stream(self) -> None:
+        if self._active is None:
+            raise SpeechError("no grammar set: call set_grammar() first")
+        if self._stream_key is not None:
+            self.abort()
+        self._decoder.activate_search(self._searches[self._active])
+        self._decoder.start_utt()
+        self._phone.start_utt()
+        self._stream_key = self._active
+        self._cold_buf: list[bytes] = []
+        self._stream_cpu = 0.0
+        self._stream_wall = 0.0
+        self._stream_n = 0
+
+    def feed(self, samples: np.ndarray, full_utt: bool = False) -> None:
+        """Decode ``samples`` with the grammar and the phone loop as they arrive (live
+        cepstral mean normalisation; ``full_utt`` = the whole utterance at once, batch CMN)."""
+        if self._stream_key is None:
+            raise SpeechError("feed() before start_stream()")
+        t0, c0 = time.perf_counter(), time.thread_time()
+        pcm = np.asarray(samples, dtype=np.int16).astype("<i2").tobytes()
+        self._decoder.process_raw(pcm, False, full_utt)
+        self._phone.process_raw(pcm, False, full_utt)
+        if not self.warm and not full_utt:
+            self._cold_buf.append(pcm)
+        self._stream_n += len(samples)
+        self._stream_cpu += time.thread_time() - c0
+        self._stream_wall += time.perf_counter() - t0
+
+    def abort(self) -> None:
+        if self._stream_key is not None:
+            self._decoder.end_utt()
+            self._phone.end_utt()
+            self._stream_key = None
+
+    def recognize(self, samples: np.ndarray) -> Recognition:
+        """The whole utterance at once (batch CMN): ``start_stream``, ``feed``, ``finish``."""
+        self.start_stream()
+        self.feed(samples, full_utt=True)
+        return self.finish()
 
     @staticmethod
     def _coverage(d: Any) -> dict[str, float]:
@@ -253,16 +338,34 @@ class PocketsphinxRecognizer(Recognizer):
             outer_f = max(0, lead - 50) + max(0, tail - 50)
         return {"word_s": word_f / 100.0, "filler_s": inner_f / 100.0, "outside_s": outer_f / 100.0}
 
-    def recognize(self, samples: np.ndarray) -> Recognition:
-        if self._active is None:
-            raise SpeechError("no grammar set: call set_grammar() first")
+    def finish(self) -> Recognition:
+        if self._stream_key is None:
+            raise SpeechError("finish() before start_stream()")
         t0 = time.perf_counter()
         c0 = time.thread_time()
-        pcm = np.asarray(samples, dtype=np.int16).astype("<i2").tobytes()
-        audio_s = len(samples) / 16000.0
         d = self._decoder
-        fsg = self._fsgs[self._active]
-        hyp, n_frames = self._decode(self._searches[self._active], pcm)
+        key, self._stream_key = self._stream_key, None
+        d.end_utt()
+        self._phone.end_utt()
+        audio_s = self._stream_n / 16000.0
+        if not self.warm and self._cold_buf:
+            # Cold start: live CMN began from pocketsphinx's generic initial mean, which can
+            # lose the first utterance; decode it again whole (batch CMN), which also gives
+            # both decoders this speaker's mean for the streamed utterances that follow.
+            pcm = b"".join(self._cold_buf)
+            for dec in (d, self._phone):
+                dec.start_utt()
+                dec.process_raw(pcm, False, True)
+                dec.end_utt()
+                dec.set_cmn(dec.get_cmn(True))
+            feats_cold = 1.0
+        else:
+            feats_cold = 0.0
+        self._cold_buf = []
+        if audio_s >= self.WARM_AFTER_S:
+            self.warm = True
+        fsg = self._fsgs[key]
+        hyp, n_frames = d.hyp(), d.n_frames()
         raw = hyp.hypstr.strip() if hyp is not None and hyp.hypstr else ""
         cands: dict[str, float] = {}
         if raw and fsg.accept(raw):
@@ -275,14 +378,20 @@ class PocketsphinxRecognizer(Recognizer):
                 cands[text] = _ln(nb.score)
         posterior = float(d.get_prob()) if raw else 0.0
         feats: dict[str, float] = {"frames": float(n_frames), "posterior": posterior}
-        feats.update(self._coverage(d))
+        feats.update(self._coverage(d), cold_start=feats_cold)
+        if self._active != key:
+            d.activate_search(self._searches[self._active])  # a grammar set mid-utterance
+
+        def done(hyps: tuple[Hypothesis, ...], why: str) -> Recognition:
+            tail_s, tail_cpu = time.perf_counter() - t0, time.thread_time() - c0
+            feats.update(
+                tail_s=tail_s, tail_cpu_s=tail_cpu, decode_cpu_s=self._stream_cpu + tail_cpu
+            )
+            return Recognition(hyps, why, raw, self._stream_wall + tail_s, audio_s, feats)
+
         if not cands:
-            why = "partial path" if raw else "no hypothesis"
-            feats["decode_cpu_s"] = time.thread_time() - c0
-            d.activate_search(self._searches[self._active])
-            return Recognition((), why, raw, time.perf_counter() - t0, audio_s, feats)
-        phone_hyp, _ = self._decode(self.PHONE_SEARCH, pcm)
-        d.activate_search(self._searches[self._active])
+            return done((), "partial path" if raw else "no hypothesis")
+        phone_hyp = self._phone.hyp()
         phone_ln = _ln(phone_hyp.score) if phone_hyp is not None else -745.0
         best_text = max(cands, key=cands.get)
         best_ln = cands[best_text]
@@ -306,15 +415,12 @@ class PocketsphinxRecognizer(Recognizer):
             Hypothesis(text, float(score), float(accept * p))
             for (text, score), p in zip(ordered, post, strict=True)
         )
-        elapsed = time.perf_counter() - t0
-        feats["decode_cpu_s"] = time.thread_time() - c0
         unmatched = feats["filler_s"] + feats["outside_s"]
         if unmatched > self.max_unmatched_s:
-            why = f"speech outside the grammar's words ({unmatched:.2f} s)"
-            return Recognition((), why, raw, elapsed, audio_s, feats)
+            return done((), f"speech outside the grammar's words ({unmatched:.2f} s)")
         if hyps[0].confidence < self.reject_below:
-            return Recognition((), "low confidence", raw, elapsed, audio_s, feats)
-        return Recognition(hyps, "", raw, elapsed, audio_s, feats)
+            return done((), "low confidence")
+        return done(hyps, "")
 
 
 class VoskRecognizer(Recognizer):

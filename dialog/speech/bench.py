@@ -111,11 +111,11 @@ def run_asr_bench(
         latency = latency_cpu = None
         if recs:
             r = recs[-1] if u is None else next(r for r in recs if r.utterance is u)
-            latency = max(0.0, r.detected_time - true_end) + r.decode_s
-            # The same with the decode's CPU time: what an idle core would take.
-            latency_cpu = max(0.0, r.detected_time - true_end) + r.features.get(
-                "decode_cpu_s", r.decode_s
-            )
+            # End of speech -> the chunk that closed the utterance has arrived (the SAD's
+            # hangover, rounded up to a 30 ms chunk) -> the rest of the decode and the parse.
+            latency = max(0.0, r.arrival_time - true_end) + r.tail_s
+            # The same with the CPU time of that rest: what an idle core would take.
+            latency_cpu = max(0.0, r.arrival_time - true_end) + r.tail_cpu_s
         return {
             "mode": mode,
             "cond": cond,
@@ -129,6 +129,9 @@ def run_asr_bench(
             "latency": latency,
             "latency_cpu": latency_cpu,
             "decode_s": sum(r.decode_s for r in recs),
+            "tail_s": sum(r.tail_s for r in recs),
+            "tail_cpu_s": sum(r.tail_cpu_s for r in recs),
+            "decode_cpu_s": sum(r.features.get("decode_cpu_s", 0.0) for r in recs),
             "audio_s": sum(r.audio_s for r in recs),
             "rejected": ";".join(r.rejected for r in recs if r.rejected),
             "raw": ";".join(r.raw for r in recs),
@@ -161,6 +164,8 @@ def run_asr_bench(
         summary[f"oog_{cond}"] = sum(r["accepted"] for r in t) / len(t)
     lat = [r["latency"] for r in trials if r["kind"] == "ig" and r["latency"] is not None]
     rtf = [r["decode_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
+    rtf_cpu = [r["decode_cpu_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
+    tail_cpu = [r["tail_cpu_s"] for r in trials if r["kind"] == "ig" and r["segments"]]
     lat_cpu = [
         r["latency_cpu"] for r in trials if r["kind"] == "ig" and r["latency_cpu"] is not None
     ]
@@ -171,6 +176,9 @@ def run_asr_bench(
         latency_p95=_pctl(lat, 95),
         latency_max=max(lat) if lat else float("nan"),
         rtf_median=statistics.median(rtf) if rtf else float("nan"),
+        rtf_cpu_median=statistics.median(rtf_cpu) if rtf_cpu else float("nan"),
+        tail_cpu_p50=_pctl(tail_cpu, 50),
+        tail_cpu_p95=_pctl(tail_cpu, 95),
         n_in_grammar=float(len(ig)),
         n_out_of_grammar=float(len(oog) * 2),
         n_voices=float(len(VOICES)),
@@ -227,7 +235,8 @@ def latency(quick: bool) -> dict[str, float]:
     """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
     s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
     keys = ("latency_p50", "latency_p95", "latency_max", "latency_cpu_p50", "latency_cpu_p95")
-    return {k: round(s[k], 4) for k in (*keys, "rtf_median")}
+    extra = ("tail_cpu_p50", "tail_cpu_p95", "rtf_median", "rtf_cpu_median")
+    return {k: round(s[k], 4) for k in (*keys, *extra)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -246,10 +255,19 @@ def main(argv: list[str] | None = None) -> int:
         help="place/object names listened for: every name of the word lists (default) or "
         "only those the corpus uses (a building's configured rooms)",
     )
+    parser.add_argument(
+        "--streaming",
+        choices=("on", "off", "config"),
+        default="config",
+        help="decode each utterance while it is spoken (on) or after its end (off); "
+        "default: speech.streaming",
+    )
     args = parser.parse_args(argv)
+    global _OVERRIDES
     if args.vocabulary == "corpus":
-        global _OVERRIDES
-        _OVERRIDES = (("vocabulary", "corpus"),)
+        _OVERRIDES += (("vocabulary", "corpus"),)
+    if args.streaming != "config":
+        _OVERRIDES += (("streaming", args.streaming == "on"),)
     out = {
         "asr_sentence_acc": sentence_accuracy(args.quick),
         "asr_false_accept": false_accept(args.quick),

@@ -112,6 +112,34 @@ class SegmentRecord:
     audio_s: float
     mode: str
     features: dict[str, float]
+    #: wall/CPU time (s) from the arrival of the audio chunk that ended the utterance to the
+    #: utterance being ready (the rest of the decode, then the parse): what the end of speech
+    #: costs on top of the SAD's hangover. Without streaming: the whole decode and parse.
+    tail_s: float = 0.0
+    tail_cpu_s: float = 0.0
+    #: stream time (s) at which that chunk had fully arrived (>= ``detected_time``).
+    arrival_time: float = 0.0
+
+
+class _Events:
+    """A :class:`~tourguide.dialog.speech.sad.SegmentListener` that queues the detector's
+    start/audio/end events in order, to be handed to the recognizer after each chunk."""
+
+    def __init__(self) -> None:
+        self.items: list[tuple[str, Any]] = []
+
+    def start(self, samples: np.ndarray) -> None:
+        self.items.append(("start", samples))
+
+    def audio(self, samples: np.ndarray) -> None:
+        self.items.append(("audio", samples))
+
+    def end(self, segment: SpeechSegment | None) -> None:
+        self.items.append(("end", segment))
+
+    def take(self) -> list[tuple[str, Any]]:
+        items, self.items = self.items, []
+        return items
 
 
 class AudioPipelineSource(UtteranceSource):
@@ -145,6 +173,12 @@ class AudioPipelineSource(UtteranceSource):
         self.recognizer = recognizer if recognizer is not None else make_recognizer(config)
         self.grammar_provider = grammar_provider or default_grammar_provider(config)
         self.detector = make_detector(config, t0)
+        #: streaming recognition: each utterance is fed to the decoder while it is spoken
+        #: (``speech.streaming``); otherwise it is decoded whole after its end.
+        self.streaming = bool(sc.get("streaming", False))
+        self._events = _Events()
+        if self.streaming:
+            self.detector.listener = self._events
         self._stream_t = t0  # loop time of the next sample
         self._started = isinstance(frames, ArrayFrames)
         self.log: list[SegmentRecord] = []
@@ -153,7 +187,7 @@ class AudioPipelineSource(UtteranceSource):
         self._lock = threading.Lock()
         self._threaded = threaded
         self._done: queue.Queue[Utterance] = queue.Queue()
-        self._todo: queue.Queue[tuple[SpeechSegment, str] | None] = queue.Queue()
+        self._todo: queue.Queue[tuple[list, str, float, float] | None] = queue.Queue()
         self._worker: threading.Thread | None = None
         self._closed = False
         self._apply_grammar()
@@ -197,6 +231,7 @@ class AudioPipelineSource(UtteranceSource):
         return chunk
 
     def poll(self, now: float) -> list[Utterance]:
+        t_arrival = _time.perf_counter()
         chunk = self._read(now)
         segments: list[SpeechSegment] = []
         if len(chunk):
@@ -215,9 +250,10 @@ class AudioPipelineSource(UtteranceSource):
                 segments = self.detector.process(chunk)
         if self.frames.finished:
             segments += self.detector.flush()
+        work = self._events.take() if self.streaming else [("end", g) for g in segments]
         if self._threaded:
-            for seg in segments:
-                self._todo.put((seg, self.mode))
+            if work:
+                self._todo.put((work, self.mode, self._stream_t, t_arrival))
             out = []
             while True:
                 try:
@@ -225,31 +261,74 @@ class AudioPipelineSource(UtteranceSource):
                 except queue.Empty:
                     break
             return out
-        out = []
-        for seg in segments:
-            u = self._recognize(seg, self.mode)
-            if u is not None:
-                out.append(u)
-        return out
+        return self._handle(work, self.mode, self._stream_t, t_arrival)
 
-    def process_recording(self, samples: np.ndarray, t0: float = 0.0) -> list[Utterance]:
+    def process_recording(
+        self, samples: np.ndarray, t0: float = 0.0, chunk_s: float = 0.03
+    ) -> list[Utterance]:
         """Run a whole recording (int16, 16 kHz; first sample at ``t0``) through SAD + ASR +
-        NLU synchronously, independent of the frame source; returns the utterances."""
+        NLU synchronously, independent of the frame source, in chunks of ``chunk_s`` (s) as a
+        microphone would deliver them (a streaming decoder works during the speech, so each
+        record's ``tail_s`` is what remains after the end); returns the utterances."""
         self.detector.reset(t0)
-        segments = self.detector.process(np.asarray(samples, dtype=np.int16))
-        segments += self.detector.flush()
-        return [u for seg in segments if (u := self._recognize(seg, self.mode)) is not None]
+        self._events.take()
+        x = np.asarray(samples, dtype=np.int16)
+        step = max(1, int(round(chunk_s * SAMPLE_RATE)))
+        out: list[Utterance] = []
+        for i in range(0, len(x), step):
+            t_arrival = _time.perf_counter()
+            segments = self.detector.process(x[i : i + step])
+            if i + step >= len(x):
+                segments += self.detector.flush()
+            t_end = t0 + min(len(x), i + step) / SAMPLE_RATE
+            work = self._events.take() if self.streaming else [("end", g) for g in segments]
+            out += self._handle(work, self.mode, t_end, t_arrival)
+        return out
 
     def _work(self) -> None:
         while True:
             item = self._todo.get()
             if item is None:
                 return
-            u = self._recognize(*item)
-            if u is not None:
+            for u in self._handle(*item):
                 self._done.put(u)
 
     # ------------------------------------------------------------------ recognition
+
+    def _handle(
+        self, work: list[tuple[str, Any]], mode: str, arrival: float, t_arrival: float
+    ) -> list[Utterance]:
+        """Hand the detector's events of one chunk to the recognizer, in order: "start"
+        begins a streamed utterance with the mode's grammar, "audio" frames are fed (one call
+        per run of frames), "end" finishes it (a segment) or drops it (None). ``arrival`` is
+        the stream time (s) the chunk ended at; ``t_arrival`` the wall clock when it was read."""
+        out: list[Utterance] = []
+        pending: list[np.ndarray] = []
+        c_arrival = _time.thread_time()
+        for kind, item in work:
+            if kind == "audio":
+                pending.append(item)
+                continue
+            with self._lock:
+                if pending:
+                    self.recognizer.feed(np.concatenate(pending))
+                    pending = []
+                if kind == "start":
+                    # Re-activate our grammar: a recognizer may be shared between sources.
+                    self.recognizer.set_grammar(self._label, self._grammar)
+                    self.recognizer.start_stream()
+                    self.recognizer.feed(item)
+                    continue
+                if item is None:
+                    self.recognizer.abort()
+                    continue
+            u = self._recognize(item, mode, arrival, t_arrival, c_arrival)
+            if u is not None:
+                out.append(u)
+        if pending:
+            with self._lock:
+                self.recognizer.feed(np.concatenate(pending))
+        return out
 
     def _parse(self, text: str):
         parse = self._grammar.parse(text) if hasattr(self._grammar, "parse") else None
@@ -257,15 +336,29 @@ class AudioPipelineSource(UtteranceSource):
             return "none", {}
         return str(parse.intent), {k: str(v) for k, v in dict(parse.slots).items()}
 
-    def _recognize(self, seg: SpeechSegment, mode: str) -> Utterance | None:
-        t_start = _time.perf_counter()
+    def _recognize(
+        self,
+        seg: SpeechSegment,
+        mode: str,
+        arrival: float | None = None,
+        t_arrival: float | None = None,
+        c_arrival: float | None = None,
+    ) -> Utterance | None:
+        t_start = _time.perf_counter() if t_arrival is None else t_arrival
+        c_start = _time.thread_time() if c_arrival is None else c_arrival
         if seg.clipped > self.max_clipped:
+            if self.streaming:
+                with self._lock:
+                    self.recognizer.abort()
             rec = Recognition((), f"clipped ({100 * seg.clipped:.1f}% of samples)")
         else:
             with self._lock:
-                # Re-activate our grammar: a recognizer may be shared between sources.
-                self.recognizer.set_grammar(self._label, self._grammar)
-                rec = self.recognizer.recognize(seg.samples)
+                if self.streaming:
+                    rec = self.recognizer.finish()
+                else:
+                    # Re-activate our grammar: a recognizer may be shared between sources.
+                    self.recognizer.set_grammar(self._label, self._grammar)
+                    rec = self.recognizer.recognize(seg.samples)
         utterance = None
         rejected = rec.rejected
         if rec.best is not None:
@@ -313,10 +406,13 @@ class AudioPipelineSource(UtteranceSource):
                 rec.raw,
                 utterance,
                 rejected,
-                _time.perf_counter() - t_start,
+                rec.decode_s,
                 rec.audio_s,
                 mode,
                 dict(rec.features),
+                tail_s=_time.perf_counter() - t_start,
+                tail_cpu_s=_time.thread_time() - c_start,
+                arrival_time=seg.detected_time if arrival is None else arrival,
             )
         )
         return utterance

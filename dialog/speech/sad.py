@@ -21,13 +21,20 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from .audio import SAMPLE_RATE
 from .base import SpeechError
 
-__all__ = ["FRAME_SAMPLES", "SpeechSegment", "SpeechDetector", "frame_energy_db"]
+__all__ = [
+    "FRAME_SAMPLES",
+    "SegmentListener",
+    "SpeechSegment",
+    "SpeechDetector",
+    "frame_energy_db",
+]
 
 #: Samples per SAD frame (30 ms at 16 kHz).
 FRAME_SAMPLES = 480
@@ -39,6 +46,19 @@ def frame_energy_db(frames: np.ndarray) -> np.ndarray:
     f = np.asarray(frames, dtype=float)
     f = f - f.mean(axis=1, keepdims=True)
     return 10.0 * np.log10(np.mean(f * f, axis=1) + 1e-3)
+
+
+class SegmentListener(Protocol):
+    """Told of an utterance while it is spoken (streaming recognition): ``start`` at the
+    onset with the audio so far (pre-roll padding included), ``audio`` with each later 30 ms
+    frame, ``end`` with the finished :class:`SpeechSegment` — or ``None`` when the burst was
+    too short to be speech or the detector was reset (half duplex)."""
+
+    def start(self, samples: np.ndarray) -> None: ...
+
+    def audio(self, samples: np.ndarray) -> None: ...
+
+    def end(self, segment: SpeechSegment | None) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -105,6 +125,8 @@ class SpeechDetector:
         self.min_speech_frames = int(round(min_speech_s / FRAME_S))
         self.max_frames = int(round(max_utterance_s / FRAME_S))
         self.floor_frames = max(1, int(round(floor_window_s / FRAME_S)))
+        #: optional :class:`SegmentListener`: told of each utterance while it is spoken.
+        self.listener: SegmentListener | None = None
         self.reset(t0)
 
     # ------------------------------------------------------------------ state
@@ -112,6 +134,8 @@ class SpeechDetector:
     def reset(self, t: float) -> None:
         """Forget any utterance in progress; the next sample fed is at stream time ``t`` (s).
         The noise floor is kept (it describes the room, not the utterance)."""
+        if getattr(self, "_in_speech", False) and self.listener is not None:
+            self.listener.end(None)
         self._t0 = t
         self._frame_index = 0  # frames consumed since t0
         self._rest = np.zeros(0, dtype=np.int16)
@@ -198,11 +222,15 @@ class SpeechDetector:
                 hist = list(self._history)
                 keep = min(len(hist), (i - self._utt_start) + 1 + self.pad_frames)
                 self._utt_frames = [f for f, _ in hist[-keep:]]
+                if self.listener is not None:
+                    self.listener.start(np.concatenate(self._utt_frames))
                 self._in_speech = True
                 self._last_speech = i
                 self._silence_run = 0
             return None
         self._utt_frames.append(frame)
+        if self.listener is not None:
+            self.listener.audio(frame)
         if is_speech:
             self._last_speech = i
             self._silence_run = 0
@@ -221,6 +249,8 @@ class SpeechDetector:
         self._silence_run = 0
         n_speech = self._last_speech - self._utt_start + 1
         if n_speech < self.min_speech_frames:
+            if self.listener is not None:
+                self.listener.end(None)
             return None
         # Keep pad_frames of audio after the last speech frame (the hangover supplies it).
         tail = max(0, (detected_frame - 1 - self._last_speech) - self.pad_frames)
@@ -228,10 +258,13 @@ class SpeechDetector:
             frames = frames[:-tail]
         samples = np.concatenate(frames)
         clipped = float(np.mean(np.abs(samples.astype(np.int32)) >= 32767))
-        return SpeechSegment(
+        seg = SpeechSegment(
             samples=samples,
             start_time=self._time(self._utt_start),
             end_time=self._time(self._last_speech + 1),
             detected_time=self._time(detected_frame),
             clipped=clipped,
         )
+        if self.listener is not None:
+            self.listener.end(seg)
+        return seg

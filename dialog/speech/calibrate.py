@@ -1,0 +1,166 @@
+"""Calibrate the recognizer's rejection thresholds on half of the speech corpus.
+
+``python -m tourguide.dialog.speech.calibrate [--quick] [--max-false-accept 0.03]
+[--streaming on|off] [--trials FILE] [--json FILE]``
+
+1. runs the speech benchmark (:func:`tourguide.dialog.speech.bench.run_asr_bench`) with the
+   rejection tests switched off (``reject_below = 0``, ``max_unmatched_s`` = 99 s), so every
+   in-grammar hypothesis is kept together with the features the tests use (``margin``,
+   ``word_s``, ``filler_s``, ``outside_s``, ``nbest_posterior``); ``--trials FILE`` reads the
+   trials of such a run (its ``--json`` output) instead of running it again;
+2. splits the corpus by sentence: even indices of ``IN_GRAMMAR``/``OUT_OF_GRAMMAR`` are the
+   calibration half, odd indices the held-out half (each sentence is in one half only, under
+   every noise condition and mode);
+3. grid-searches ``margin_mid``, ``margin_mid_per_s`` and ``max_unmatched_s`` (with
+   ``margin_scale`` and ``reject_below`` as configured) for the best mean intent+slots
+   accuracy over the three conditions on the calibration half, subject to at most
+   ``--max-false-accept`` out-of-grammar acceptances (clean and white noise) on that half;
+4. prints the figures of the chosen thresholds on both halves. The held-out half's are the
+   honest ones; the thresholds are applied exactly as
+   :meth:`~tourguide.dialog.speech.asr.PocketsphinxRecognizer.finish` applies them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["split_half", "apply_thresholds", "calibrate", "main"]
+
+NO_REJECTION: tuple[tuple[str, Any], ...] = (("reject_below", 0.0), ("max_unmatched_s", 99.0))
+
+
+def split_half(trial: dict[str, Any]) -> str:
+    """ "cal" for even sentence indices of the corpus, "test" for odd ones."""
+    from .corpus import IN_GRAMMAR, OUT_OF_GRAMMAR
+
+    if trial["kind"] == "ig":
+        index = [t for _, t in IN_GRAMMAR].index(trial["ref"])
+    else:
+        index = list(OUT_OF_GRAMMAR).index(trial["ref"])
+    return "cal" if index % 2 == 0 else "test"
+
+
+def apply_thresholds(
+    trials: list[dict[str, Any]],
+    margin_mid: float,
+    margin_mid_per_s: float,
+    max_unmatched_s: float,
+    margin_scale: float = 0.25,
+    reject_below: float = 0.3,
+    short_words_s: float = 0.75,
+) -> dict[str, float]:
+    """The bench's summary figures had these thresholds been in force: per condition the
+    exact and intent+slots accuracy of in-grammar trials, and the out-of-grammar acceptance.
+    ``trials`` come from a run without rejection (``NO_REJECTION``)."""
+    groups: dict[tuple[str, str], list[tuple[bool, bool, bool]]] = {}
+    for t in trials:
+        ok = bool(t["accepted"])
+        if ok:
+            longer = min(t["word_s"], 2.0) - short_words_s
+            mid = margin_mid + margin_mid_per_s * max(0.0, longer)
+            z = max(-60.0, min(60.0, -(t["margin"] - mid) / margin_scale))
+            conf = t["nbest_posterior"] / (1.0 + math.exp(z))
+            ok = conf >= reject_below and t["filler_s"] + t["outside_s"] <= max_unmatched_s
+        groups.setdefault((t["kind"], t["cond"]), []).append(
+            (ok, ok and bool(t["semantic"]), ok and bool(t["exact"]))
+        )
+    out: dict[str, float] = {}
+    for (kind, cond), rows in sorted(groups.items()):
+        a = np.array(rows, dtype=float)
+        if kind == "ig":
+            out[f"{cond}_exact"] = float(a[:, 2].mean())
+            out[f"{cond}_semantic"] = float(a[:, 1].mean())
+        else:
+            out[f"oog_{cond}"] = float(a[:, 0].mean())
+    return out
+
+
+def _objective(r: dict[str, float]) -> float:
+    keys = [k for k in r if k.endswith("_semantic")]
+    return float(np.mean([r[k] for k in keys])) if keys else 0.0
+
+
+def calibrate(
+    trials: list[dict[str, Any]], max_false_accept: float = 0.03, **fixed: float
+) -> dict[str, Any]:
+    """Grid search on the calibration half (see the module docstring); returns the chosen
+    thresholds and the figures on each half."""
+    cal = [t for t in trials if split_half(t) == "cal"]
+    test = [t for t in trials if split_half(t) == "test"]
+    best: tuple[float, float, float, float] | None = None
+    for mid in np.round(np.arange(-1.2, 0.61, 0.1), 2):
+        for per_s in np.round(np.arange(0.0, 1.21, 0.1), 2):
+            for unmatched in (0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 99.0):
+                r = apply_thresholds(cal, mid, per_s, unmatched, **fixed)
+                fa = max(v for k, v in r.items() if k.startswith("oog_"))
+                if fa > max_false_accept:
+                    continue
+                s = _objective(r)
+                if best is None or s > best[0] + 1e-9:
+                    best = (s, float(mid), float(per_s), float(unmatched))
+    if best is None:
+        raise ValueError(f"no thresholds keep false accepts <= {max_false_accept}")
+    _, mid, per_s, unmatched = best
+    chosen = {"margin_mid": mid, "margin_mid_per_s": per_s, "max_unmatched_s": unmatched}
+    return {
+        "thresholds": chosen,
+        "calibration_half": apply_thresholds(cal, mid, per_s, unmatched, **fixed),
+        "held_out_half": apply_thresholds(test, mid, per_s, unmatched, **fixed),
+        "no_rejection_all": apply_thresholds(trials, -1e9, 0.0, 1e9, reject_below=0.0),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m tourguide.dialog.speech.calibrate")
+    parser.add_argument("--quick", action="store_true", help="a third of the corpus")
+    parser.add_argument("--max-false-accept", type=float, default=0.03)
+    parser.add_argument("--trials", metavar="FILE", help="trials of an earlier run (--json)")
+    parser.add_argument("--json", metavar="FILE", help="write the run's trials here")
+    parser.add_argument(
+        "--streaming",
+        choices=("on", "off", "config"),
+        default="config",
+        help="calibrate the streaming decoder (on) or the whole-segment one (off)",
+    )
+    args = parser.parse_args(argv)
+    overrides = NO_REJECTION
+    if args.streaming != "config":
+        overrides += (("streaming", args.streaming == "on"),)
+    if args.trials:
+        with open(args.trials, encoding="utf-8") as fh:
+            trials = json.load(fh)["trials"]
+    else:
+        from .bench import run_asr_bench
+
+        trials = run_asr_bench(args.quick, 0, overrides)["trials"]
+        if args.json:
+            with open(args.json, "w", encoding="utf-8") as fh:
+                json.dump({"trials": trials}, fh)
+    from ...config import default_config
+
+    sc = default_config()["speech"]
+    fixed = {"margin_scale": float(sc["margin_scale"]), "reject_below": float(sc["reject_below"])}
+    result = calibrate(trials, args.max_false_accept, **fixed)
+    current = {k: float(sc[k]) for k in ("margin_mid", "margin_mid_per_s", "max_unmatched_s")}
+    result["current_defaults"] = {
+        "thresholds": current,
+        "held_out_half": apply_thresholds(
+            [t for t in trials if split_half(t) == "test"],
+            current["margin_mid"],
+            current["margin_mid_per_s"],
+            current["max_unmatched_s"],
+            **fixed,
+        ),
+    }
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
