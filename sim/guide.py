@@ -346,6 +346,7 @@ class Guide(Agent):
     _rng: np.random.Generator | None = None
     _approach_since: float | None = None
     _approach_replan_at: float = 0.0
+    _approach_via: list[tuple[float, float]] = field(default_factory=list)
     chair_speaking_until: float = 0.0
     make_way_count: int = 0
     _stuck_ref: tuple[float, float, int] | None = None
@@ -485,13 +486,28 @@ class Guide(Agent):
         if t - self._approach_replan_at > APPROACH_REPLAN_S:
             self._approach_replan_at = t
             self._path = None  # the spot moved with the chair, or the way was blocked: re-plan
+            if not self._approach_via and waited > APPROACH_REPLAN_S:
+                # still not in front after 5 s: go round the chair's other side (the side
+                # the guide is on may be too narrow to pass, e.g. against a hallway wall)
+                self._approach_via = self._other_side(ctx)
+        if self._approach_via and self.settings.start_in_front:
+            if self._walk_path(self._approach_via[0], dt, ctx, self.settings.speed) or (
+                math.hypot(self.x - self._approach_via[0][0], self.y - self._approach_via[0][1])
+                < 0.3
+            ):
+                self._approach_via.pop(0)
+                self._path = None
+            if waited <= 2 * APPROACH_GIVE_UP_S:
+                return
         if (
             not self.settings.start_in_front
             or self._walk_path(spot, dt, ctx, self.settings.speed)
             or (math.hypot(self.x - spot[0], self.y - spot[1]) < 0.3)
             # a real guide who cannot get round to the front says so from where they stand
-            or waited > APPROACH_GIVE_UP_S
+            or (waited > APPROACH_GIVE_UP_S and not self._approach_via)
+            or waited > 2 * APPROACH_GIVE_UP_S
         ):
+            self._approach_via = []
             self._approach_since = None
             self._path = None
             self.speed = 0.0
@@ -500,6 +516,22 @@ class Guide(Agent):
             self._acked = False
             self._need_front = False
             self._announced_at = -1.0
+
+    def _other_side(self, ctx: SimContext) -> list[tuple[float, float]]:
+        """Waypoints round the chair's side away from the guide (beside its back, then
+        beside its front, 0.6 m out), if both have room (0.35 m to walls); else []."""
+        if ctx.chair_rect is None:
+            return []
+        b, f, h = ctx.chair_rect
+        local = ctx.chair.inverse_transform_points(np.array([[self.x, self.y]]))[0]
+        side = -1.0 if local[1] >= 0 else 1.0
+        out = h + self.body_radius + 0.35
+        pts = ctx.chair.transform_points(np.array([[b - 0.2, side * out], [f + 0.2, side * out]]))
+        if local[0] > (b + f) / 2:  # the guide is beside the front already: one waypoint
+            pts = pts[1:]
+        if (ctx.world.clearance(pts) < 0.35).any():
+            return []
+        return [(float(x), float(y)) for x, y in pts]
 
     def _phase_announce(self, t: float, dt: float, ctx: SimContext) -> None:
         self.activity = "announcing"

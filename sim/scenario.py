@@ -181,7 +181,7 @@ class OracleFollower:
         margin: float | None = None,
     ) -> np.ndarray:
         """Whether each candidate's swept footprint keeps ``margin`` (default
-        ``self.margin``, m) from walls and people (K booleans)."""
+        ``self.margin``, m) from walls and ``self.margin`` from people (K booleans)."""
         margin = self.margin if margin is None else margin
         x, y, th = poses
         c, s_ = np.cos(th)[..., None], np.sin(th)[..., None]
@@ -193,7 +193,7 @@ class OracleFollower:
         for a in agents:
             if math.hypot(a.x - chair.x, a.y - chair.y) > 3.0:
                 continue
-            d = np.hypot(px - a.x, py - a.y) - (a.body_radius * 0.6 + margin)
+            d = np.hypot(px - a.x, py - a.y) - (a.body_radius * 0.6 + self.margin)
             ok &= (d > 0).all(axis=(1, 2))
         return ok
 
@@ -292,7 +292,8 @@ class OracleFollower:
         cost = np.where(idle, cost + 1.0, cost)
         if not (ok & ~idle).any():
             # wedged (in a door at an angle): every move comes within the margin; a
-            # narrower one (still no contact) lets it turn or back out of there
+            # narrower one from walls (still no contact; people keep theirs) lets it turn
+            # or back out of there
             ok = self._safe(poses, chair, world, agents, margin=0.03)
         if ok.any():
             k = int(np.argmin(np.where(ok, cost, np.inf)))

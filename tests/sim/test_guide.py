@@ -208,3 +208,29 @@ def test_guide_stands_where_the_chair_can_see_it(two_rooms):
     open_chair = Pose2D(3.0, 5.0, 0.0)
     ctx = SimContext(two_rooms, open_chair, 0.9, [guide], rng, (-0.3, 0.8, 0.35))
     assert guide._front_spot(ctx) == pytest.approx((4.9, 5.0), abs=1e-9)
+
+
+def test_guide_goes_round_the_other_side_to_get_in_front():
+    """The office tour's stall: the chair stands near a hallway's wall, the guide behind it
+    on that (too narrow) side. The guide used to give up after 20 s and announce from
+    behind, where the chair cannot see it, for ever; it goes round the other side."""
+    from tourguide.robot.mapio import OccupancyGrid
+    from tourguide.sim.world import World
+
+    res = 0.05
+    data = np.ones((int(4.5 / res), int(22 / res)))
+    data[int(1 / res) : int(3.5 / res), int(1 / res) : int(21 / res)] = 0.0  # y 0..2.5
+    hall = World("hall", OccupancyGrid(data, res, Pose2D(-1.0, -1.0, 0.0)), start=Pose2D(5, 1, 0))
+    rng = np.random.default_rng(1)
+    stops = [TourStop((15.0, 1.25), "", [Line("we are in the hallway")])]
+    guide = make_guide("guide", Pose2D(8.6, 2.2, 0.0), stops, GuideSettings(listen=False), rng)
+    chair = Pose2D(10.0, 1.6, 0.3)
+    body = SimBody(hall, rng, SimSettings(), agents=[guide], pose=chair)
+    for _ in range(40 * 40):
+        body.read()
+        if guide.phase != "approach":
+            break
+    assert guide.phase == "announce"
+    local = chair.inverse_transform_points(np.array([[guide.x, guide.y]]))[0]
+    assert local[0] > 1.2 and abs(local[1]) < 0.6  # in front of the chair
+    assert not body.people_contacts
