@@ -698,7 +698,8 @@ class Guide(Agent):
                 if d < d0 + 0.8 or d <= best_d:
                     continue
                 line = np.linspace((self.x, self.y), (cx, cy), 12)[1:]
-                if (ctx.world.clearance(line) < self.body_radius).any():
+                # (0.6 body radii: a guide squeezed against furniture may stand closer)
+                if (ctx.world.clearance(line) < 0.6 * self.body_radius).any():
                     continue
                 if any(ctx.chair_gap(px, py)[0] < self.body_radius for px, py in line):
                     continue

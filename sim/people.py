@@ -190,7 +190,9 @@ class Agent:
         if ctx.world.clearance_at(nx, ny) < wall:
             nx, ny = px + tox * plain * dt, py + toy * plain * dt  # plain path step
             c_new = ctx.world.clearance_at(nx, ny)
-            if c_new < wall and c_new < ctx.world.clearance_at(px, py):
+            if c_new < 0.5 * self.body_radius or (
+                c_new < wall and c_new < ctx.world.clearance_at(px, py) - 0.005
+            ):
                 nx, ny = px, py  # never a step into a wall (the target lies beyond one)
             sp = math.hypot(nx - px, ny - py) / dt
         if avoid:
