@@ -19,7 +19,7 @@ Entropies are in nats (seed 000 Table I prints −H).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -191,6 +191,8 @@ def relation_to_landmark(
     p_l = landmark_distribution(regions, landmark)
     if p_l.sum() <= 0:
         return np.zeros(n), False
+    if params.region_width != params.distance_width and relation in ("near", "away", "next_to"):
+        params = replace(params, distance_width=params.region_width)
     out = np.zeros(n)
     for j in np.flatnonzero(p_l > 1e-3):
         cj = regions.centroids[j]

@@ -75,7 +75,11 @@ class RelationParams:
     ``next_to_distance`` (m); ``down_min`` (m): "down the hallway" starts this far along the
     hallway from the chair; ``down_lateral`` (m): how far from the hallway's axis a place
     down the hallway may lie; ``across_min``/``across_max`` (m): distance range of "across
-    from"; ``past_margin`` (m): how far beyond the landmark "past" begins.
+    from"; ``past_margin`` (m): how far beyond the landmark "past" begins;
+    ``region_width`` (m): the distance softness used instead of ``distance_width`` when the
+    landmark is a region (``grounding.relation_to_landmark``): both centroids are means of
+    the chair's nodes, which cover part of a room only, so a region-to-region distance is
+    less certain than one from the chair.
     """
 
     near_distance: float = 6.0
@@ -87,6 +91,7 @@ class RelationParams:
     across_min: float = 3.0
     across_max: float = 14.0
     past_margin: float = 1.0
+    region_width: float = 2.0
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> RelationParams:

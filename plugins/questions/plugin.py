@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 
 from ...dialog.replies import RELATION_WORDS, article, describe_phrase
 from ...robot.messages import Pose2D, Question
-from ..grounding.grounding import Answer, entropy
+from ..grounding.grounding import CORRIDOR_WORDS, Answer, entropy
 from ..grounding.plugin import GroundingPlugin, grounding_for
 from ..manager import hookimpl
 from .qmdp import (
@@ -95,7 +95,9 @@ class QuestionsPlugin:
                     for k in range(len(regions)):
                         tl = regions.tag_label_prob
                         for lab in regions.labels[k]:
-                            if lab != d.sdc.figure and tl(lab)[k] >= prm.landmark_confidence:
+                            if lab == d.sdc.figure or lab in CORRIDOR_WORDS:
+                                continue  # every room is "near the hallway": no landmark
+                            if tl(lab)[k] >= prm.landmark_confidence:
                                 labels.add(lab)
                 cands += [Candidate(d.id, "near", lab) for lab in sorted(labels)]
             mapped = [g.mapped(p, d.id) for p in particles]

@@ -160,3 +160,22 @@ def test_plugin_grounds_a_pending_description_once_regions_appear():
     assert g.graph.weights.sum() == pytest.approx(1.0)
     labels = g.region_labels()
     assert "hallway" in labels.values()
+
+
+def test_region_landmarks_get_the_softer_region_width():
+    """near/away to a region landmark use ``region_width`` (centroids are uncertain), to the
+    chair ``distance_width``."""
+    from tourguide.plugins.grounding.grounding import relation_to_landmark
+
+    regions = _regions()
+    pose = Pose2D(0.0, 0.0, 0.0)
+    soft = RelationParams(region_width=3.0)
+    sharp = RelationParams(region_width=1.0)
+    # room "a" (≈ (30.3, 6.3)) and the kitchen "c" (≈ (-7.7, 0.3)): 38 m apart, not near;
+    # the hallway's centroid (20, 0) is ≈ 11.7 m from "a"
+    r_soft, _ = relation_to_landmark(regions, "near", "hallway", pose, soft)
+    r_sharp, _ = relation_to_landmark(regions, "near", "hallway", pose, sharp)
+    assert r_soft[1] > r_sharp[1]  # farther than 6 m: the softer edge keeps more
+    ego_soft, _ = relation_to_landmark(regions, "near", "robot", pose, soft)
+    ego_sharp, _ = relation_to_landmark(regions, "near", "robot", pose, sharp)
+    assert np.allclose(ego_soft, ego_sharp)  # the chair's own distances are not softened

@@ -125,3 +125,15 @@ def test_default_plugins_include_grounding_and_questions():
 def entropy_of(dist: dict[int, float]) -> float:
     p = np.array([v for v in dist.values() if v > 0])
     return float(-(p * np.log(p)).sum())
+
+
+def test_the_hallway_is_no_landmark_for_a_non_situated_question():
+    """Every room is "near the hallway": a tagged hallway must not become the landmark L of
+    "Is the F near the L?" (the simulated guide judges it from the hallway's centroid, in the
+    middle of a 50 m hallway, and says no, which pushed the right room down)."""
+    g = _two_candidates()
+    g.describe(SpatialDescription("lounge", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    q = QuestionsPlugin({"questions": {"landmark_confidence": 0.0}}, grounding=g)
+    ranked = q.candidates(10.0, Pose2D(0.0, 0.0, 0.0))
+    assert ranked and all(c.landmark != "hallway" for c, _ in ranked)
+    assert {c.relation for c, _ in ranked} >= {"front", "behind"}
