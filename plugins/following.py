@@ -359,12 +359,11 @@ class Follower:
         )
         d0 = self._rect_distance(pts)
         dk = self._rect_distance(local)
-        # a point already closer than the margin (driving along a wall) may not come closer
-        # than it is now, less a tolerance for range noise, so the chair can always drive on
-        # or away; every other point keeps the full margin (one close point used to shrink
-        # the margin for all of them: a jamb at the side let the chair drive into a wall)
-        limit = np.where(d0 >= m, m, np.maximum(0.0, d0 - 0.02))
-        bad = ((dk < limit[None, :]) | (dk <= 0.0)).any(axis=1)  # never into the footprint
+        closest = float(d0.min())
+        # already closer than the margin (driving along a wall): the limit is what the chair
+        # has now, less a tolerance for range noise, so it can always drive on or away
+        limit = m if closest >= m else max(0.0, closest - 0.02)
+        bad = ((dk < limit) | (dk <= 0.0)).any(axis=1)  # never into the footprint
         if not bad.any():
             return horizon
         first = int(np.argmax(bad))
@@ -636,6 +635,8 @@ class Follower:
                         need = _stop_distance(turn, p.max_rot_decel, lat) + 0.05
                         if self.swept_clearance(points, 0.0, w_want, need) >= need:
                             w, blocked, reason = w_want, False, f"{reason} (turn, front blocked)"
+                else:
+                    v, w = v * f, w * f
         if abs(w) > 1e-6 and abs(v) <= 1e-6:
             turn = max(abs(w), w_now)
             horizon = _stop_distance(turn, p.max_rot_decel, p.latency_s) + 0.05

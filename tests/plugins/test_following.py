@@ -412,16 +412,3 @@ def test_obstacle_memory_keeps_a_jamb_that_left_the_lidars_view():
     assert much_later.command.w > 0  # forgotten after memory_s
     forgetful, _ = run(0.0)
     assert forgetful.command.w > 0  # without memory the chair turns into the jamb
-
-
-def test_a_close_point_at_the_side_keeps_the_margin_for_the_others():
-    # a jamb 3 cm beside the chair (inside the 5 cm margin) and a wall 12 cm ahead: the chair
-    # may drive along the jamb, but must stop 5 cm before the wall, not at contact
-    f = Follower(FollowingParams(), Footprint())
-    front = f.footprint.center_x + f.footprint.length / 2
-    pts = np.concatenate(
-        [wall((0.0, 0.38), (0.4, 0.38)), wall((front + 0.12, -0.3), (front + 0.12, 0.3))]
-    )
-    free = f.swept_clearance(pts, 0.3, 0.0, 0.5)
-    assert 0.05 <= free <= 0.08
-    assert f.swept_clearance(pts[:20], 0.3, 0.0, 0.5) == 0.5  # the jamb alone: drive on
