@@ -1,14 +1,15 @@
 """Navigation benchmark (issue 8): seeded random "take me to X" requests in simulation.
 
 For each built-in world: a map bundle is built from the world's **true** map and rooms
-(``truth_semantic_map``: the tour pipeline's own bundle is not used yet, see
-docs/navigation.md), a Session in navigation mode runs on a SimBody with walking pedestrians,
+(``truth_semantic_map``), or a tour's bundle is loaded (``tour_bundle``; made by
+``oracle_tour_bundle``; its SLAM frame anchored in the world at the tour's start pose), a
+Session in navigation mode runs on a SimBody with walking pedestrians,
 and ``requests`` seeded random destinations are asked for one after the other through the
 dialog ("wheelchair, take me to X" → "Going to X?" → "yes"). The chair starts at the world's
 start pose (MCL seeded there) and every request starts where the last one ended.
 
-Metrics (keys prefixed ``nav_``): success (stopped inside the destination region within
-1.0 m of its goal point), collisions, path ratio (driven length / shortest feasible path
+Metrics (keys prefixed ``nav_``): success (stopped inside the world's room of that name
+within 1.0 m of the goal point, carried into the world frame), collisions, path ratio (driven length / shortest feasible path
 from the same start, median), request-to-first-motion after the confirmation (median and
 max, s), localization RMSE (m, over all frames while navigating), and the kidnapping
 recovery time (s) of a separate scenario. ``python -m tourguide.plugins.navigation.bench``
