@@ -144,16 +144,21 @@ def world_passage_width(world, x: float, y: float, theta: float, radius: float =
     return passage_width(local, max_width=2 * radius)
 
 
-_ARRAYS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+_ARRAYS: dict[int, tuple[object, np.ndarray, np.ndarray]] = {}
 
 
 def _world_arrays(world) -> tuple[np.ndarray, np.ndarray]:
+    """The world's distance transform and blocked mask, cached per world. The cache holds
+    the world itself and checks it: an id alone is reused once a world is freed, and a new
+    world at the old address got the old world's arrays (a test-order dependent failure)."""
     key = id(world)
-    if key not in _ARRAYS:
+    hit = _ARRAYS.get(key)
+    if hit is None or hit[0] is not world:
         if len(_ARRAYS) > 8:
             _ARRAYS.clear()
-        _ARRAYS[key] = (np.asarray(world.distance, dtype=float), ~world.grid.free())
-    return _ARRAYS[key]
+        hit = (world, np.asarray(world.distance, dtype=float), ~world.grid.free())
+        _ARRAYS[key] = hit
+    return hit[1], hit[2]
 
 
 def laser_features(profiles: np.ndarray) -> np.ndarray:
