@@ -201,16 +201,17 @@ class PocketsphinxRecognizer(Recognizer):
             if not Path(path).exists():
                 raise SpeechError(f"{label}: {path} does not exist")
         search = {
-            "beam": float(sc.get("ps_beam", 1e-48)),
-            "pbeam": float(sc.get("ps_pbeam", 1e-48)),
-            "wbeam": float(sc.get("ps_wbeam", 7e-29)),
-            "topn": int(sc.get("ps_topn", 8)),
+            "beam": float(sc.get("ps_beam", 1e-30)),
+            "pbeam": float(sc.get("ps_pbeam", 1e-30)),
+            "wbeam": float(sc.get("ps_wbeam", 1e-20)),
+            "topn": int(sc.get("ps_topn", 4)),
         }
         if search["topn"] < 1:
             raise SpeechError(f"speech.ps_topn must be >= 1, got {search['topn']}")
         self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL", **search)
         # The confidence's phone loop runs in a decoder of its own, fed the same audio at the
-        # same time (pocketsphinx decodes one search per decoder and utterance).
+        # same time (pocketsphinx decodes one search per decoder and utterance), with the same
+        # search settings (scores are only comparable between equal settings).
         self._phone = pocketsphinx.Decoder(
             hmm=hmm,
             dict=dic,

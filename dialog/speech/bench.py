@@ -239,6 +239,27 @@ def latency(quick: bool) -> dict[str, float]:
     return {k: round(s[k], 4) for k in (*keys, *extra)}
 
 
+def parse_sets(parser: Any, items: list[str]) -> tuple[tuple[str, Any], ...]:
+    """``--set KEY=VALUE`` items as ``[speech]`` overrides (VALUE read as TOML, else as a
+    bare string); an unknown KEY is a usage error naming it."""
+    import tomllib
+
+    from ...config import default_config
+
+    known = default_config()["speech"]
+    out: list[tuple[str, Any]] = []
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or key not in known:
+            parser.error(f"--set {item!r}: expected KEY=VALUE with KEY a [speech] setting")
+        try:
+            parsed = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            parsed = value
+        out.append((key, parsed))
+    return tuple(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m tourguide.dialog.speech.bench [--quick] [--json FILE]``: the speech figures
     alone (the same functions ``tourguide bench`` calls)."""
@@ -262,8 +283,17 @@ def main(argv: list[str] | None = None) -> int:
         help="decode each utterance while it is spoken (on) or after its end (off); "
         "default: speech.streaming",
     )
+    parser.add_argument(
+        "--set",
+        metavar="KEY=VALUE",
+        action="append",
+        default=[],
+        help="override a [speech] setting for this run (TOML value, e.g. ps_topn=4, "
+        "reject_below=0.0); repeatable",
+    )
     args = parser.parse_args(argv)
     global _OVERRIDES
+    _OVERRIDES += parse_sets(parser, args.set)
     if args.vocabulary == "corpus":
         _OVERRIDES += (("vocabulary", "corpus"),)
     if args.streaming != "config":

@@ -1,7 +1,7 @@
 """Calibrate the recognizer's rejection thresholds on half of the speech corpus.
 
 ``python -m tourguide.dialog.speech.calibrate [--quick] [--max-false-accept 0.03]
-[--streaming on|off] [--trials FILE] [--json FILE]``
+[--streaming on|off] [--set KEY=VALUE ...] [--trials FILE] [--json FILE]``
 
 1. runs the speech benchmark (:func:`tourguide.dialog.speech.bench.run_asr_bench`) with the
    rejection tests switched off (``reject_below = 0``, ``max_unmatched_s`` = 99 s), so every
@@ -128,8 +128,13 @@ def main(argv: list[str] | None = None) -> int:
         default="config",
         help="calibrate the streaming decoder (on) or the whole-segment one (off)",
     )
+    parser.add_argument(
+        "--set", metavar="KEY=VALUE", action="append", default=[], help="[speech] override"
+    )
     args = parser.parse_args(argv)
-    overrides = NO_REJECTION
+    from .bench import parse_sets
+
+    overrides = NO_REJECTION + parse_sets(parser, args.set)
     if args.streaming != "config":
         overrides += (("streaming", args.streaming == "on"),)
     if args.trials:

@@ -25,9 +25,7 @@ __all__ = [
 ]
 
 _TOUR_RULES = """
-<own> = my | our | your;
-<dplace> = /8/ the <place> | /1/ <own> <place> | /1/ a <place_c> | /1/ an <place_v>;
-<dobject> = /8/ the <object> | /1/ <own> <object> | /1/ a <object_c> | /1/ an <object_v>;
+<det> = the | a | an | my | our | your;
 <persp> = i am | i'm | we are | we're | you are | you're;
 <posloc> = in | at | inside | entering | going through | going into | facing | approaching | near;
 <posobj> = at | near | next to | facing | approaching | by;
@@ -42,18 +40,18 @@ _TOUR_RULES = """
 <end_tour> = [we are] done with the tour | that is the end of the tour | the tour is over;
 <stop_listening> = stop listening;
 <resume_listening> = start listening;
-<tag_place> = <persp> [now] <posloc> <dplace> | (this is | here is) <dplace>;
-<tag_object> = <persp> [now] <posobj> <dobject> | (this is | here is) <dobject>;
-<describe> = <dplace> is <rel> | <dplace> is <relto> <dplace>;
+<tag_place> = <persp> [now] <posloc> <det> <place> | (this is | here is) <det> <place>;
+<tag_object> = <persp> [now] <posobj> <det> <object> | (this is | here is) <det> <object>;
+<describe> = <det> <place> is <rel> | <det> <place> is <relto> <det> <place>;
 <answer> = yes [it is] | no [it isn't | it is not] | i don't know;
 public <utterance> = <init_tracking> | <query_tracking> | <follow> | <stop> | <end_tour>
     | <stop_listening> | <resume_listening> | <tag_place> | <tag_object> | <describe> | <answer>;
 """
 
 _NAVIGATION_RULES = """
-<dplace> = /8/ the <place> | /1/ (my | our) <place> | /1/ a <place_c> | /1/ an <place_v>;
+<det> = the | a | an | my | our;
 <go> = take me | go | drive | bring me | drive me;
-<goto> = <kw> [please] <go> [back] to <dplace> [please];
+<goto> = <kw> [please] <go> [back] to <det> <place> [please];
 <where> = <kw> where (am i | are we);
 <stop> = [<kw>] stop;
 <answer> = yes | no;
@@ -68,18 +66,6 @@ def _alternatives(names: list[str]) -> str:
     if not clean:
         return "<VOID>"
     return " | ".join(clean)
-
-
-def _name_rules(rule: str, names: list[str]) -> list[str]:
-    """``<rule>`` (every name) and ``<rule_c>``/``<rule_v>`` (the names that take "a"/"an":
-    by the first letter, consonant or vowel), so the grammar has no "an kitchen"."""
-    vowel = [n for n in names if n[:1].lower() in "aeiou"]
-    consonant = [n for n in names if n[:1].lower() not in "aeiou"]
-    return [
-        f"<{rule}> = {_alternatives(names)};",
-        f"<{rule}_c> = {_alternatives(consonant)};",
-        f"<{rule}_v> = {_alternatives(vowel)};",
-    ]
 
 
 def _spoken_names(grammar: Any, list_name: str, vocab: str) -> list[str]:
@@ -155,10 +141,10 @@ class CompactGrammar:
                 "#JSGF V1.0;",
                 f"grammar {self.mode}_speech;",
                 rules.strip(),
-                *_name_rules("place", self.places),
+                f"<place> = {_alternatives(self.places)};",
             ]
             if self.mode == "tour":
-                body += _name_rules("object", self.objects)
+                body.append(f"<object> = {_alternatives(self.objects)};")
             else:
                 body.append(f"<kw> = {self.keyword};")
             self._jsgf = "\n".join(body) + "\n"

@@ -1,5 +1,5 @@
-"""Streaming recognition: SAD events, the decoder fed during speech, the compact grammar's
-articles, and the threshold calibration on a corpus split."""
+"""Streaming recognition: SAD events, the decoder fed during speech, and the threshold
+calibration on a corpus split."""
 
 from __future__ import annotations
 
@@ -77,15 +77,6 @@ def psx():
     r = PocketsphinxRecognizer(None)
     r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
     return r
-
-
-def test_compact_grammar_uses_a_and_an_by_the_name(psx):
-    fsg = psx._fsgs["tour"]
-    assert fsg.accept("we are in the kitchen")
-    assert fsg.accept("we are in an office")
-    assert fsg.accept("this is a kitchen")
-    assert not fsg.accept("we are in an kitchen")
-    assert not fsg.accept("this is a office")
 
 
 def test_streamed_decode_leaves_little_after_the_end(psx, synth):

@@ -30,9 +30,10 @@ def _run(max_time: float, mic: str = "sim-audio"):
 
 
 def test_voice_tour_start_ci():
-    """The first 23 s: tracking, following, and the first place tagged by voice (the guide's
-    "yes" to the confirmation comes after the chair stops speaking; half duplex)."""
-    session, guide = _run(max_time=23.0)
+    """The first 32 s: tracking, following, and the first place tagged by voice — asked
+    back when the confidence is middling ("Did you say ...?") and confirmed by the guide's
+    spoken "yes", which comes after the chair stops speaking (half duplex)."""
+    session, guide = _run(max_time=32.0)
     log = session.source.log
     heard = [r.utterance.intent for r in log if r.utterance is not None]
     assert heard[:2] == ["init_tracking", "follow"], [(r.raw, r.rejected) for r in log]
