@@ -17,10 +17,16 @@ accuracy on held-out procedural floors (``tourguide bench``: ``scene_accuracy``)
 
 from __future__ import annotations
 
+import hashlib
+import logging
 import math
+import os
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "PROFILE_BINS",
@@ -34,6 +40,8 @@ __all__ = [
     "SceneClassifier",
     "sample_training_data",
     "default_classifier",
+    "cached_training_data",
+    "cache_dir",
 ]
 
 PROFILE_BINS = 120
@@ -270,13 +278,60 @@ def training_worlds(n_procedural: int, seed: int) -> list:
     return worlds
 
 
+def cache_dir() -> Path:
+    """Where derived data is cached between runs: ``$TOURGUIDE_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/tourguide``, else ``~/.cache/tourguide``."""
+    if os.environ.get("TOURGUIDE_CACHE_DIR"):
+        return Path(os.environ["TOURGUIDE_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "tourguide"
+
+
+def _training_key(per_room: int, n_procedural: int, seed: int) -> str:
+    """A digest of everything the training data depends on: the arguments, this module, the
+    procedural floors' and the simulator's sources and the built-in worlds' files."""
+    root = Path(__file__).resolve().parents[2]
+    files = [Path(__file__).resolve(), Path(__file__).with_name("procedural.py").resolve()]
+    files += sorted((root / "sim").glob("*.py"))
+    files += sorted(p for p in (root / "sim" / "worlds").rglob("*") if p.is_file())
+    h = hashlib.sha256(f"{per_room} {n_procedural} {seed} {np.__version__}".encode())
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:20]
+
+
+def cached_training_data(
+    per_room: int = 12, n_procedural: int = 6, seed: int = 1000
+) -> tuple[np.ndarray, np.ndarray]:
+    """``sample_training_data`` over ``training_worlds``, cached on disk (``cache_dir()``)
+    under a digest of its inputs: computing it ray casts ~1500 profiles (about 4 s of CPU),
+    which every session would otherwise pay. A missing, stale or unreadable cache file is
+    recomputed; a cache that cannot be written is logged and skipped."""
+    path = cache_dir() / f"scene_training_{_training_key(per_room, n_procedural, seed)}.npz"
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return data["profiles"], data["types"].astype(str)
+    except (OSError, KeyError, ValueError):
+        pass
+    rng = np.random.default_rng(seed)
+    prof, types = sample_training_data(training_worlds(n_procedural, seed), per_room, rng)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
+        np.savez_compressed(tmp, profiles=prof, types=types.astype("U16"))
+        tmp.replace(path)
+    except OSError as exc:
+        log.warning("cannot cache the scene training data in %s: %s", path.parent, exc)
+    return prof, types
+
+
 @lru_cache(maxsize=2)
 def default_classifier(
     per_room: int = 12, n_procedural: int = 6, seed: int = 1000
 ) -> SceneClassifier:
-    """The classifier the plug-in uses, trained once per process on simulated data (about
-    1-2 s). Procedural training floors use seeds from 1000 on; the benchmark tests on other
-    seeds."""
-    rng = np.random.default_rng(seed)
-    prof, types = sample_training_data(training_worlds(n_procedural, seed), per_room, rng)
+    """The classifier the plug-in uses, trained once per process on simulated data (its
+    training profiles are cached on disk: see ``cached_training_data``). Procedural training
+    floors use seeds from 1000 on; the benchmark tests on other seeds."""
+    prof, types = cached_training_data(per_room, n_procedural, seed)
     return SceneClassifier(seed=seed).fit(prof, types)
