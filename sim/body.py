@@ -46,6 +46,7 @@ class SimSettings:
     max_v: float = 1.0
     max_w: float = 1.0
     max_acc_v: float = 0.8
+    max_dec_v: float = 2.0
     max_acc_w: float = 1.5
     odom_scale_sigma: float = 0.02
     odom_drift_deg_per_m: float = 0.2
@@ -228,7 +229,11 @@ class SimBody(RobotBody):
         # kinematics with limits
         tv = max(-s.max_v, min(s.max_v, self.cmd.v))
         tw = max(-s.max_w, min(s.max_w, self.cmd.w))
-        self.v += max(-s.max_acc_v * dt, min(s.max_acc_v * dt, tv - self.v))
+        # slowing down (towards zero, not through it) brakes at max_dec_v: wheelchair
+        # controllers set deceleration separately from, and higher than, acceleration
+        braking = abs(tv) < abs(self.v) and tv * self.v >= 0.0
+        acc = s.max_dec_v if braking else s.max_acc_v
+        self.v += max(-acc * dt, min(acc * dt, tv - self.v))
         self.w += max(-s.max_acc_w * dt, min(s.max_acc_w * dt, tw - self.w))
         new = _integrate(self.pose, self.v, self.w, dt)
         moving = abs(self.v) > 1e-9 or abs(self.w) > 1e-9

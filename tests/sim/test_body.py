@@ -30,9 +30,15 @@ def test_velocity_and_acceleration_limits(box_world):
     assert np.all(dv <= 0.8 / 40 + 1e-12)  # acceleration limit 0.8 m/s²
     assert max(speeds) <= 1.0 + 1e-12 and math.isclose(speeds[-1], 1.0)
     body.send(VelocityCommand(0.0, -9.0))
+    speeds = []
     for _ in range(80):
         body.read()
+        speeds.append(body.v)
     assert math.isclose(body.w, -1.0)
+    # braking is max_dec_v (2.0 m/s²): from 1.0 m/s to rest in 0.5 s (20 steps)
+    dv = np.diff([1.0] + speeds)
+    assert np.all(dv >= -2.0 / 40 - 1e-12) and dv[0] < -0.8 / 40
+    assert speeds[19] == 0.0 and speeds[18] > 0.0
 
 
 def test_arc_integration_is_exact(box_world):
