@@ -431,6 +431,26 @@ def _progress(frac: float, t: float, width: int = 30) -> None:
     sys.stderr.flush()
 
 
+def sim_session(config: dict[str, Any], body, guide, seed: int, *, realtime: bool = False):
+    """The whole program (a :class:`~tourguide.dialog.session.Session`) on a simulated body,
+    hearing the simulated ``guide`` as text and telling it what the chair says; virtual
+    clock; the loop's generator seeded with ``seed + 1`` (``config["loop"]["seed"]`` is set
+    to ``seed``)."""
+    from ..dialog.session import Session
+    from ..robot.clock import VirtualClock
+
+    config.setdefault("loop", {})["seed"] = seed
+    return Session(
+        config,
+        body,
+        source=SimGuideSource(guide),
+        clock=VirtualClock(),
+        rng=np.random.default_rng(seed + 1),
+        extra_plugins=[("sim.guide", GuidePlugin(guide))],
+        realtime=realtime,
+    )
+
+
 def run_tour(
     tour: TourScript | str | Path,
     config: dict[str, Any] | None = None,
@@ -466,19 +486,7 @@ def run_tour(
         run.out_dir = Path(out_dir)
         config.setdefault("dialog", {})["bundle_dir"] = str(run.out_dir / "map")
     if controller == "session":
-        from ..dialog.session import Session
-        from ..robot.clock import VirtualClock
-
-        config.setdefault("loop", {})["seed"] = seed
-        session = Session(
-            config,
-            body,
-            source=SimGuideSource(guide),
-            clock=VirtualClock(),
-            rng=np.random.default_rng(seed + 1),
-            extra_plugins=[("sim.guide", GuidePlugin(guide))],
-            realtime=realtime,
-        )
+        session = sim_session(config, body, guide, seed, realtime=realtime)
         run.session = session
     elif controller == "oracle":
         guide.settings.listen = False

@@ -429,12 +429,9 @@ def oracle_tour_bundle(
     finished by ``max_time`` (s; the tour's own limit by default) is ended there
     (``finish_tour``: the bundle holds the places tagged so far). Returns ``out_dir``;
     ValueError when no bundle was written."""
-    from ...dialog.session import Session
-    from ...robot.clock import VirtualClock
     from ...robot.messages import VelocityCommand
     from ...sim.body import SimBody
-    from ...sim.guide import GuidePlugin, SimGuideSource
-    from ...sim.scenario import OracleFollower, build_sim
+    from ...sim.scenario import OracleFollower, build_sim, sim_session
     from ...sim.tour import load_tour
 
     t = load_tour(tour)
@@ -462,14 +459,7 @@ def oracle_tour_bundle(
         SimBody.send(body, own)
 
     body.send = oracle_send  # type: ignore[method-assign]
-    session = Session(
-        cfg,
-        body,
-        source=SimGuideSource(guide),
-        clock=VirtualClock(),
-        rng=np.random.default_rng(seed + 1),
-        extra_plugins=[("sim.guide", GuidePlugin(guide))],
-    )
+    session = sim_session(cfg, body, guide, seed)
     limit = t.max_time if max_time is None else float(max_time)
     wall0 = _time.perf_counter()
     next_log = 0.0

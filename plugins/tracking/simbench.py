@@ -400,10 +400,7 @@ def record_stretch(
     tracker (None: the configuration's). Ends early 2 s after the guide's finishing line.
     Returns a Stretch that :func:`tour_metrics` accepts."""
     from ...config import default_config
-    from ...dialog.session import Session
-    from ...robot.clock import VirtualClock
-    from ...sim.guide import GuidePlugin, SimGuideSource
-    from ...sim.scenario import build_sim
+    from ...sim.scenario import build_sim, sim_session
     from ...sim.tour import TourScript, load_tour
 
     if not isinstance(tour, TourScript):
@@ -415,15 +412,7 @@ def record_stretch(
     plugins["disable"] = sorted(set(plugins.get("disable", [])) | set(TOUR_ONLY_DISABLE))
     seed = tour.seed if seed is None else int(seed)
     body, guide = build_sim(tour, cfg, np.random.default_rng(seed))
-    cfg.setdefault("loop", {})["seed"] = seed
-    session = Session(
-        cfg,
-        body,
-        source=SimGuideSource(guide),
-        clock=VirtualClock(),
-        rng=np.random.default_rng(seed + 1),
-        extra_plugins=[("sim.guide", GuidePlugin(guide))],
-    )
+    session = sim_session(cfg, body, guide, seed)
     tp = session.pm.get_plugin("tourguide.tracking")
     tp.record_frames = record_frames
     w0 = _time.perf_counter()
