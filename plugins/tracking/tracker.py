@@ -140,6 +140,7 @@ class TrackingParams:
     static_min_s: float = 1.5
     static_track_s: float = 3.0
     static_range: float = 4.0
+    static_person_clear: float = 0.4
     cv_accel_sigma: float = 2.0
     cv_position_sigma: float = 0.02
     cv_max_speed: float = 2.5
@@ -614,6 +615,19 @@ class PeopleTracker:
         st = delta.inverse_transform_points(self.prev_structure)
         return bool(np.hypot(*(st - z).T).min() > self.p.init_structure_radius)
 
+    def _person_positions(self, time: float) -> np.ndarray:
+        """Robot-frame means (K×2) of the guide's track and of tracks that moved within
+        ``static_track_s``: where returns are people, not static structure."""
+        if not self.tracks:
+            return np.zeros((0, 2))
+        means = self.means()
+        keep = [
+            i
+            for i, t in enumerate(self.tracks)
+            if t.id == self.guide_id or time - t.last_moved <= self.p.static_track_s
+        ]
+        return means[keep, :2] if keep else np.zeros((0, 2))
+
     def _on_static(self, legs: np.ndarray, time: float, reach: int = 0) -> np.ndarray:
         """Mask of robot-frame points that lie on static evidence (cells occupied for at
         least ``static_min_s`` recently, within ``reach`` cells); all False when the
@@ -814,7 +828,16 @@ class PeopleTracker:
         if self.static is not None and self._static_ok and have_scan:
             # after this frame's checks, so a new arrival is never its own static evidence
             chair = np.array([self.odo.x, self.odo.y])
-            self.static.add(self.odo.transform_points(obs.points), chair, time, dt)
+            pts = obs.points
+            people = self._person_positions(time)
+            if len(pts) and len(people) and p.static_person_clear > 0:
+                # a person standing still (the guide narrating) is not furniture: returns
+                # near the guide's or a recently moving track build no evidence, else the
+                # spot where the guide stood would later end its new track and leave only
+                # furniture for the lock
+                d2 = ((pts[:, None, :] - people[None, :, :]) ** 2).sum(-1).min(1)
+                pts = pts[d2 > p.static_person_clear**2]
+            self.static.add(self.odo.transform_points(pts), chair, time, dt)
 
         # compare like with like next frame: merged observations (thesis) or raw legs (cv)
         self.prev_legs = obs.legs if p.method == "cv" else zs
