@@ -513,3 +513,33 @@ def test_static_evidence_rejects_furniture_legs_but_tracks_a_walker():
     assert thesis_on_table > 50  # the thesis checks let jittering table legs become people
     assert on_table == 0
     assert walker < 0.25 and thesis_walker < 0.25
+
+
+def _guide_returns_to_where_it_stood(clear: float) -> float:
+    """The guide walks up to (1.8, 0.2) and stands there, locked, until t = 7 s; steps out of
+    view for 3 s (lost); walks back to the same spot (1 m/s from 1.3 m to its left) and
+    stands there until t = 15 s. Returns the distance (m) from that spot to the nearest track
+    at the end (9 when there is none)."""
+    params = TrackingParams(static_evidence=True, static_person_clear=clear)
+    tracker = PeopleTracker(params, np.random.default_rng(0))
+    res = None
+    for k in range(int(15.0 / 0.025)):
+        t = k * 0.025
+        if 7.0 <= t < 10.0:
+            circles = []
+        else:
+            walk = max(0.0, 1.3 - (t - (0.0 if t < 7.0 else 10.0)))  # m still to go
+            circles = person(1.8, 0.2 + walk, 11.0 * min(t, 1.3) if t < 7 else 11.0 * t)
+            if walk == 0.0:
+                circles = person(1.8, 0.2, 0.0)
+        res = tracker.update(t, Pose2D(), (cast(circles, time=t),))
+        if k == 80:
+            assert tracker.lock_guide(t) is not None
+    assert res is not None
+    return min((math.hypot(p.x - 1.8, p.y - 0.2) for p in res.people), default=9.0)
+
+
+def test_a_guide_standing_still_builds_no_static_evidence():
+    assert _guide_returns_to_where_it_stood(0.4) < 0.25
+    # without the clearance the spot became "static" and the returning guide is no track
+    assert _guide_returns_to_where_it_stood(0.0) > 1.0
