@@ -44,7 +44,6 @@ __all__ = ["DialogManager", "Pending", "TourRecord"]
 log = logging.getLogger(__name__)
 
 
-
 @dataclass
 class Pending:
     """What the dialog waits for an answer to: ``kind`` is one of "tag", "describe",

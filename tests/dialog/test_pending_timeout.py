@@ -71,17 +71,13 @@ def test_a_notice_after_the_question_restarts_the_wait_and_an_answer_still_lands
 
 def test_unanswered_confirmation_is_dropped_with_never_mind_and_zero_disables():
     dialog, _, said = make_dialog()
-    dialog.hear(
-        Utterance("we are done with the tour", intent="end_tour", slots={}, confidence=1.0)
-    )
+    dialog.hear(Utterance("we are done with the tour", intent="end_tour", slots={}, confidence=1.0))
     dialog.check_pending(12.5)
     dialog.check_pending(25.0)
     assert [t for _, t in said][-1] == NEVER_MIND
     assert dialog.pending is None
 
     dialog, _, said = make_dialog(timeout=0.0)
-    dialog.hear(
-        Utterance("we are done with the tour", intent="end_tour", slots={}, confidence=1.0)
-    )
+    dialog.hear(Utterance("we are done with the tour", intent="end_tour", slots={}, confidence=1.0))
     dialog.check_pending(1000.0)
     assert dialog.pending is not None and len(said) == 1
