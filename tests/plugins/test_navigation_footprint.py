@@ -45,6 +45,19 @@ def door_grid() -> OccupancyGrid:
     return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
 
 
+def door_map() -> SemanticMap:
+    """``door_grid`` as a bundle: "lab" left of the wall, "lounge" right of it."""
+    grid = door_grid()
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    labels[:, : int(6.0 / RES)] = 1
+    labels[:, int(6.0 / RES) :] = 2
+    rooms = [
+        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
+        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
+    ]
+    return SemanticMap(grid, labels, rooms, "1")
+
+
 def segment_fits(of: OrientedFootprint, a: np.ndarray, b: np.ndarray) -> bool:
     th = math.atan2(b[1] - a[1], b[0] - a[0])
     t = np.linspace(0.0, 1.0, 60)[1:, None]
@@ -116,15 +129,8 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
     """The nurse's-station failure: a walker stood in the way (there: on the goal), the
     dynamic layer marked it, and while the way was blocked nothing expired the mark: the way
     stayed "blocked" until the request failed."""
-    grid = door_grid()
-    labels = np.zeros(grid.shape, dtype=np.int32)
-    labels[:, : int(6.0 / RES)] = 1
-    labels[:, int(6.0 / RES) :] = 2
-    rooms = [
-        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
-        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
-    ]
-    smap = SemanticMap(grid, labels, rooms, "1")
+    smap = door_map()
+    rooms = smap.regions
     nav = make_plugin(default_config())
     nav.set_maps([smap])
     pose = Pose2D(3.0, 4.0, 0.0)
@@ -133,7 +139,7 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
     cm = nav.current.costmap
     # somebody standing in the door (the only way), seen at t = 0
     cm.add_obstacles(np.array([[6.0, y] for y in np.arange(5.6, 6.85, 0.1)]), 0.0)
-    scan = _scan(grid, pose)
+    scan = _scan(smap.grid, pose)
     outs = []
     for k in range(1, 80):  # 0.125 s steps, the chair held still (odometry constant)
         t = k * 0.125
@@ -151,15 +157,8 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
 def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in():
     """After arriving, a walker marked around the chair at the goal stayed in the dynamic
     layer (it expired only while driving): every later request failed with "no way"."""
-    grid = door_grid()
-    labels = np.zeros(grid.shape, dtype=np.int32)
-    labels[:, : int(6.0 / RES)] = 1
-    labels[:, int(6.0 / RES) :] = 2
-    rooms = [
-        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
-        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
-    ]
-    smap = SemanticMap(grid, labels, rooms, "1")
+    smap = door_map()
+    rooms = smap.regions
     nav = make_plugin(default_config())
     nav.set_maps([smap])
     nav.set_initial_pose(Pose2D(3.0, 4.0, 0.0), "1")
@@ -180,15 +179,8 @@ def test_marks_right_beside_the_chair_do_not_hold_its_start():
     """A walker who stood beside the parked chair (marked, not tracked) walled it in at the
     next request: first motion came only when the marks expired (6 s). Marks within
     near_clear_m of the chair are forgotten when a request starts; farther ones stay."""
-    grid = door_grid()
-    labels = np.zeros(grid.shape, dtype=np.int32)
-    labels[:, : int(6.0 / RES)] = 1
-    labels[:, int(6.0 / RES) :] = 2
-    rooms = [
-        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
-        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
-    ]
-    smap = SemanticMap(grid, labels, rooms, "1")
+    smap = door_map()
+    rooms = smap.regions
     nav = make_plugin(default_config())
     nav.set_maps([smap])
     nav.set_initial_pose(Pose2D(3.0, 4.0, 0.0), "1")
