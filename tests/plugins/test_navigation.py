@@ -47,23 +47,6 @@ def room_grid(w: float = 12.0, h: float = 8.0) -> OccupancyGrid:
     return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
 
 
-def scan_at(grid: OccupancyGrid, pose: Pose2D, n: int = 181, rng=None) -> LaserScan:
-    """A 360° scan (one sensor at the axle) ray-marched from ``pose`` in 1 cm steps."""
-    blocked = ~grid.free()
-    angles = -math.pi + 2 * math.pi * np.arange(n) / n
-    t = np.arange(0.0, 15.0, 0.01)
-    xs = pose.x + np.cos(angles + pose.theta)[:, None] * t[None, :]
-    ys = pose.y + np.sin(angles + pose.theta)[:, None] * t[None, :]
-    rows = np.clip((ys / RES).astype(int), 0, grid.height - 1)
-    cols = np.clip((xs / RES).astype(int), 0, grid.width - 1)
-    hit = blocked[rows, cols]
-    first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(t) - 1)
-    r = t[first]
-    if rng is not None:
-        r = r + rng.normal(0.0, 0.01, n)
-    return LaserScan(0.0, r, -math.pi, 2 * math.pi / n, 0.02, 30.0)
-
-
 # ----------------------------------------------------------------------------- cost map
 
 
@@ -134,7 +117,7 @@ def test_goal_in_obstacle_and_unreachable_goal_raise():
 # ----------------------------------------------------------------------------- MCL
 
 
-def test_mcl_tracks_a_moving_chair_with_noisy_odometry():
+def test_mcl_tracks_a_moving_chair_with_noisy_odometry(scan_at):
     grid = room_grid()
     rng = np.random.default_rng(1)
     mcl = MonteCarloLocalizer(grid, MCLParams(particles=200), rng)
@@ -154,7 +137,7 @@ def test_mcl_tracks_a_moving_chair_with_noisy_odometry():
     assert not mcl.uncertain
 
 
-def test_mcl_relocalizes_a_kidnapped_chair():
+def test_mcl_relocalizes_a_kidnapped_chair(scan_at):
     grid = room_grid()
     rng = np.random.default_rng(2)
     params = MCLParams(particles=200, global_particles=6000, lost_updates=3)
@@ -250,9 +233,10 @@ def twin_rooms_grid() -> OccupancyGrid:
     return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
 
 
-def crowded_restart(remember: bool, seed: int) -> tuple[MonteCarloLocalizer, Pose2D]:
+def crowded_restart(remember: bool, seed: int, scan_at) -> tuple[MonteCarloLocalizer, Pose2D]:
     """Crowd the scans of a chair turning in place in the left twin room; ``remember``
-    False = the plain uniform restart (no particles kept, no prior)."""
+    False = the plain uniform restart (no particles kept, no prior); ``scan_at`` is the
+    fixture's scan function."""
     grid = twin_rooms_grid()
     rng = np.random.default_rng(seed)
     params = MCLParams(particles=200, global_particles=6000, lost_updates=3)
@@ -282,16 +266,16 @@ def crowded_restart(remember: bool, seed: int) -> tuple[MonteCarloLocalizer, Pos
     return mcl, truth
 
 
-def test_mcl_restart_on_a_crowded_scan_comes_back_where_the_chair_is():
+def test_mcl_restart_on_a_crowded_scan_comes_back_where_the_chair_is(scan_at):
     """People crowding the lidars make the fit bad and MCL restarts globally; the chair has
     not moved. Part of the new cloud is drawn around the last good estimate and, until the
     cloud converges, weights carry a prior around it, so it comes back there and not in
     the identical room next door (office run: the chair went on 20 m off)."""
     for seed in (1,):  # a seed where the plain uniform restart lands in the twin room
-        mcl, truth = crowded_restart(True, seed)
+        mcl, truth = crowded_restart(True, seed, scan_at)
         assert mcl.restarts >= 1
         est = mcl.estimate()
         assert not mcl.uncertain and math.hypot(est.x - truth.x, est.y - truth.y) < 0.3
-        plain, truth = crowded_restart(False, seed)
+        plain, truth = crowded_restart(False, seed, scan_at)
         est = plain.estimate()
         assert math.hypot(est.x - truth.x, est.y - truth.y) > 3.0

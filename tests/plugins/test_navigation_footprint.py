@@ -21,41 +21,15 @@ from tourguide.plugins.navigation.footprint import (
 from tourguide.plugins.navigation.planner import cost_to_goal, extract_path, shortcut
 from tourguide.plugins.navigation.plugin import make_plugin
 from tourguide.robot.body import Footprint
-from tourguide.robot.mapio import OccupancyGrid
 from tourguide.robot.messages import (
     EventKind,
-    LaserScan,
     Odometry,
     Pose2D,
     SensorFrame,
     TrackingResult,
 )
-from tourguide.robot.semantic_map import Region, SemanticMap
 
 RES = 0.05
-
-
-def door_grid() -> OccupancyGrid:
-    data = np.zeros((int(8.0 / RES), int(12.0 / RES)))
-    data[:4, :] = data[-4:, :] = 1.0
-    data[:, :4] = data[:, -4:] = 1.0
-    mid = int(6.0 / RES)
-    data[:, mid - 2 : mid + 2] = 1.0
-    data[int(5.6 / RES) : int(6.8 / RES), mid - 2 : mid + 2] = 0.0
-    return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
-
-
-def door_map() -> SemanticMap:
-    """``door_grid`` as a bundle: "lab" left of the wall, "lounge" right of it."""
-    grid = door_grid()
-    labels = np.zeros(grid.shape, dtype=np.int32)
-    labels[:, : int(6.0 / RES)] = 1
-    labels[:, int(6.0 / RES) :] = 2
-    rooms = [
-        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
-        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
-    ]
-    return SemanticMap(grid, labels, rooms, "1")
 
 
 def segment_fits(of: OrientedFootprint, a: np.ndarray, b: np.ndarray) -> bool:
@@ -64,7 +38,7 @@ def segment_fits(of: OrientedFootprint, a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.all(of.fits(a + t * (b - a), th)))
 
 
-def test_oriented_maps_hold_the_rectangle_not_a_circle():
+def test_oriented_maps_hold_the_rectangle_not_a_circle(door_grid):
     grid = door_grid()
     cm = CostMap(grid, Footprint())
     of = OrientedFootprint(cm, Footprint(), FootprintParams())
@@ -83,7 +57,7 @@ def test_oriented_maps_hold_the_rectangle_not_a_circle():
     assert of.turn_fits((3.0, 4.0), 0.0, math.pi)
 
 
-def test_footprint_path_fits_where_the_axle_path_clips():
+def test_footprint_path_fits_where_the_axle_path_clips(door_grid):
     grid = door_grid()
     cm = CostMap(grid, Footprint())
     of = OrientedFootprint(cm, Footprint(), FootprintParams())
@@ -112,20 +86,7 @@ def test_footprint_path_fits_where_the_axle_path_clips():
     assert abs(math.atan2(b[1] - a[1], b[0] - a[0])) < math.radians(25)
 
 
-def _scan(grid: OccupancyGrid, pose: Pose2D, n: int = 181) -> LaserScan:
-    blocked = ~grid.free()
-    angles = -math.pi + 2 * math.pi * np.arange(n) / n
-    t = np.arange(0.0, 15.0, 0.01)
-    xs = pose.x + np.cos(angles + pose.theta)[:, None] * t[None, :]
-    ys = pose.y + np.sin(angles + pose.theta)[:, None] * t[None, :]
-    rows = np.clip((ys / RES).astype(int), 0, grid.height - 1)
-    cols = np.clip((xs / RES).astype(int), 0, grid.width - 1)
-    hit = blocked[rows, cols]
-    first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(t) - 1)
-    return LaserScan(0.0, t[first], -math.pi, 2 * math.pi / n, 0.02, 30.0)
-
-
-def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
+def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave(door_map, scan_at):
     """The nurse's-station failure: a walker stood in the way (there: on the goal), the
     dynamic layer marked it, and while the way was blocked nothing expired the mark: the way
     stayed "blocked" until the request failed."""
@@ -139,7 +100,7 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
     cm = nav.current.costmap
     # somebody standing in the door (the only way), seen at t = 0
     cm.add_obstacles(np.array([[6.0, y] for y in np.arange(5.6, 6.85, 0.1)]), 0.0)
-    scan = _scan(smap.grid, pose)
+    scan = scan_at(smap.grid, pose)
     outs = []
     for k in range(1, 80):  # 0.125 s steps, the chair held still (odometry constant)
         t = k * 0.125
@@ -154,7 +115,7 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave():
     assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
 
 
-def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in():
+def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in(door_map):
     """After arriving, a walker marked around the chair at the goal stayed in the dynamic
     layer (it expired only while driving): every later request failed with "no way"."""
     smap = door_map()
@@ -175,7 +136,7 @@ def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in():
     assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
 
 
-def test_marks_right_beside_the_chair_do_not_hold_its_start():
+def test_marks_right_beside_the_chair_do_not_hold_its_start(door_map):
     """A walker who stood beside the parked chair (marked, not tracked) walled it in at the
     next request: first motion came only when the marks expired (6 s). Marks within
     near_clear_m of the chair are forgotten when a request starts; farther ones stay."""

@@ -24,36 +24,11 @@ from tourguide.plugins.navigation.footprint import (
 from tourguide.plugins.navigation.planner import cost_to_goal
 from tourguide.plugins.navigation.plugin import make_plugin
 from tourguide.robot.body import Footprint
-from tourguide.robot.mapio import OccupancyGrid
 from tourguide.robot.messages import Pose2D, VelocityCommand
-from tourguide.robot.semantic_map import Region, SemanticMap, save_bundle
-
-RES = 0.05
+from tourguide.robot.semantic_map import save_bundle
 
 
-def door_grid() -> OccupancyGrid:
-    data = np.zeros((int(8.0 / RES), int(12.0 / RES)))
-    data[:4, :] = data[-4:, :] = 1.0
-    data[:, :4] = data[:, -4:] = 1.0
-    mid = int(6.0 / RES)
-    data[:, mid - 2 : mid + 2] = 1.0  # the wall: x 5.9 - 6.1
-    data[int(5.6 / RES) : int(6.8 / RES), mid - 2 : mid + 2] = 0.0
-    return OccupancyGrid(data, RES, Pose2D(0.0, 0.0, 0.0))
-
-
-def door_map() -> SemanticMap:
-    grid = door_grid()
-    labels = np.zeros(grid.shape, dtype=np.int32)
-    labels[:, : int(6.0 / RES)] = 1
-    labels[:, int(6.0 / RES) :] = 2
-    rooms = [
-        Region(1, "lab", centroid=(3.0, 4.0), goal=(3.0, 4.0)),
-        Region(2, "lounge", centroid=(9.0, 4.0), goal=(9.0, 4.0)),
-    ]
-    return SemanticMap(grid, labels, rooms, "1")
-
-
-def test_map_clearance_measures_the_rectangle_to_the_wall():
+def test_map_clearance_measures_the_rectangle_to_the_wall(door_map):
     nav = make_plugin(default_config())
     nav.set_maps([door_map()])
     cur = nav.current
@@ -63,7 +38,7 @@ def test_map_clearance_measures_the_rectangle_to_the_wall():
     assert c[1] == pytest.approx(5.9 - 4.8 - 0.35, abs=0.03)  # side to the wall
 
 
-def test_map_guard_refuses_a_command_into_a_wall_the_lidars_would_miss():
+def test_map_guard_refuses_a_command_into_a_wall_the_lidars_would_miss(door_map):
     nav = make_plugin(default_config())
     nav.set_maps([door_map()])
     cur = nav.current
@@ -89,7 +64,7 @@ def test_map_guard_refuses_a_command_into_a_wall_the_lidars_would_miss():
     assert off._map_guard(off.current, near, into) is into
 
 
-def test_footprint_search_leaves_a_start_that_touches_the_margin():
+def test_footprint_search_leaves_a_start_that_touches_the_margin(door_grid):
     """A chair that brushed the wall (its front in the margin) had no footprint successor
     at all: the search gave up and the axle-only path cut the next door."""
     grid = door_grid()
@@ -110,7 +85,7 @@ def test_footprint_search_leaves_a_start_that_touches_the_margin():
         assert of.fits(p[None], float(th))[0]
 
 
-def test_tour_bundle_is_anchored_at_the_tours_start_pose(tmp_path):
+def test_tour_bundle_is_anchored_at_the_tours_start_pose(tmp_path, door_map):
     smap = door_map()
     save_bundle([smap], tmp_path / "map")
     start = Pose2D(4.0, 12.5, 0.5)
