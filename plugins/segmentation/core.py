@@ -77,6 +77,7 @@ class SegmentationParams:
     snap_radius_m: float = 1.5
     duplicate_merge_m: float = 15.0
     min_component_m2: float = 0.5
+    goal_clearance_m: float = 0.6
 
     @staticmethod
     def from_config(section: dict) -> SegmentationParams:

@@ -368,6 +368,8 @@ def segment(
     regions, boundaries = build_regions(fine, grid, clearance)
     smap = SemanticMap(grid, fine, regions, floor, boundaries, notes)
     _attach_tags(smap, places, fine_place, place_tags, other_tags, fine_other, method)
+    if p.goal_clearance_m > 0:
+        _goals_at_tags(smap, clearance, p.goal_clearance_m)
     return smap
 
 
@@ -579,6 +581,36 @@ def _merge_untagged(
         vol_d[t] += vol_d.pop(c)
         target[target == c] = t
     return target[labels]
+
+
+def _goals_at_tags(smap: SemanticMap, clearance: np.ndarray, min_clear_m: float) -> None:
+    """Move each named region's goal to where its place was tagged: the region's cell nearest
+    the mean of its inside tags' positions (m, map frame) among those with at least
+    ``min_clear_m`` clearance (at most 0.7 of the region's largest clearance). The guide
+    named the place there, so that is where "take me to the X" should end, not the middle
+    of a region that may also hold a stretch of hallway."""
+    lab = smap.labels
+    grid = smap.grid
+    by_id = {r.id: r for r in smap.regions}
+    for rid, r in by_id.items():
+        if not r.label:
+            continue
+        pts = [
+            (t.pose.x, t.pose.y)
+            for t in r.tags
+            if t.pose is not None
+            and t.label.strip().lower() == r.label.strip().lower()
+            and t.position in INSIDE_POSITIONS
+        ]
+        if not pts:
+            continue
+        rr, cc = np.nonzero(lab == rid)
+        clr = clearance[rr, cc]
+        good = clr >= min(min_clear_m, 0.7 * float(clr.max()))
+        xy = grid.cell_to_world(np.column_stack([rr[good], cc[good]]))
+        target = np.mean(np.asarray(pts, dtype=float), axis=0)
+        goal = xy[int(np.argmin(np.hypot(*(xy - target).T)))]
+        r.goal = (round(float(goal[0]), 3), round(float(goal[1]), 3))
 
 
 def _attach_tags(

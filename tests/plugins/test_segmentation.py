@@ -14,7 +14,7 @@ from tourguide.dialog.cli import main
 from tourguide.plugins.manager import make_plugin_manager
 from tourguide.plugins.segmentation import SegmentationError, segment
 from tourguide.plugins.segmentation.bench import synthetic_office
-from tourguide.plugins.segmentation.core import segments_clear
+from tourguide.plugins.segmentation.core import SegmentationParams, segments_clear
 from tourguide.plugins.segmentation.evaluate import TruthRooms, load_truth, score
 from tourguide.plugins.segmentation.tagsfile import TagsFileError, load_tags
 from tourguide.robot.mapio import FREE, OCCUPIED, OccupancyGrid, save_map
@@ -60,6 +60,23 @@ def test_two_rooms_split_at_the_door_and_named():
     assert b.kind == "doorway" and abs(b.x - 6.3) < 0.6 and b.width <= 2.0
     assert smap.region_at(*k.goal) is k
     assert (smap.labels[~grid.free()] == 0).all() and (smap.labels[grid.free()] > 0).all()
+
+
+def test_a_named_regions_goal_is_where_its_place_was_tagged():
+    # the kitchen tagged near its north-west corner: "take me to the kitchen" should end
+    # there, at a point with room for the chair, not at the clear point nearest the centroid
+    grid, _ = two_rooms()
+    tags = [place("kitchen", 1.5, 4.0), place("lounge", 9, 2)]
+    smap = segment(grid, tags, "semantic")
+    (k,) = smap.find("kitchen")
+    assert np.hypot(k.goal[0] - 1.5, k.goal[1] - 4.0) < 0.2
+    assert smap.region_at(*k.goal) is k
+    # goal_clearance_m = 0 keeps the centroid rule: the goal is then the room's middle
+    params = SegmentationParams.from_config(
+        {**default_config()["segmentation"], "goal_clearance_m": 0.0}
+    )
+    (k0,) = segment(grid, tags, "semantic", params=params).find("kitchen")
+    assert np.hypot(k0.goal[0] - k0.centroid[0], k0.goal[1] - k0.centroid[1]) < 0.3
 
 
 def test_one_room_with_two_labels_is_split_between_them():
