@@ -189,11 +189,9 @@ class Agent:
         wall = self.body_radius * 0.8
         if ctx.world.clearance_at(nx, ny) < wall:
             nx, ny = px + tox * plain * dt, py + toy * plain * dt  # plain path step
-            c_new = ctx.world.clearance_at(nx, ny)
-            if c_new < 0.5 * self.body_radius or (
-                c_new < wall and c_new < ctx.world.clearance_at(px, py) - 0.005
-            ):
-                nx, ny = px, py  # never a step into a wall (the target lies beyond one)
+            if not self._step_ok(px, py, nx, ny, ctx):
+                # against a wall or a door jamb: slide along it, a little away from it
+                nx, ny = self._wall_slide(px, py, nx - px, ny - py, ctx)
             sp = math.hypot(nx - px, ny - py) / dt
         if avoid:
             nx, ny = self._keep_off_chair(px, py, nx, ny, ctx)
@@ -209,6 +207,42 @@ class Agent:
         self.speed = sp
         self.gait.advance(moved)
         return moved
+
+    def _step_ok(self, px: float, py: float, nx: float, ny: float, ctx: SimContext) -> bool:
+        """A step may end closer to a wall than 0.8 body radii only if it does not lose
+        clearance, and never closer than half a body radius."""
+        c_new = ctx.world.clearance_at(nx, ny)
+        if c_new < 0.5 * self.body_radius:
+            return False
+        return c_new >= 0.8 * self.body_radius or c_new >= ctx.world.clearance_at(px, py) - 0.005
+
+    def _wall_slide(
+        self, px: float, py: float, mx: float, my: float, ctx: SimContext
+    ) -> tuple[float, float]:
+        """Where a step (mx, my) (m, map frame) blocked by a wall ends instead: its part along
+        the wall (the component against the clearance gradient dropped) plus a push of up to
+        half its length away from the wall; the push alone when sliding is blocked too; no
+        step at all when both are. Without this a walker pressed against a door jamb by the
+        others' repulsion stood there for good, its straight step to the next path point
+        cutting the jamb's corner."""
+        h = 0.075
+        w = ctx.world
+        gx = w.clearance_at(px + h, py) - w.clearance_at(px - h, py)
+        gy = w.clearance_at(px, py + h) - w.clearance_at(px, py - h)
+        gn = math.hypot(gx, gy)
+        step = math.hypot(mx, my)
+        if gn < 1e-9 or step < 1e-9:
+            return px, py
+        gx, gy = gx / gn, gy / gn
+        into = mx * gx + my * gy
+        tx, ty = (mx - into * gx, my - into * gy) if into < 0 else (mx, my)
+        push = 0.5 * step
+        for cx, cy in ((tx + push * gx, ty + push * gy), (push * gx, push * gy)):
+            k = min(1.0, step / max(math.hypot(cx, cy), 1e-9))
+            nx, ny = px + cx * k, py + cy * k
+            if self._step_ok(px, py, nx, ny, ctx):
+                return nx, ny
+        return px, py
 
     def _under_chair(self, x: float, y: float, ctx: SimContext) -> bool:
         """Whether (x, y) is too close to the chair for this body to stand there."""

@@ -107,3 +107,16 @@ def test_the_guide_reacts_to_the_chairs_wording():
         g = Guide("g", 0.0, 0.0)
         g.hear(line, 0.0)
         assert (g._acked, g._need_front) == (acked, front), line
+
+
+def test_a_walker_pressed_against_a_door_jamb_slides_through(two_rooms):
+    # regression: a walker beside the jamb whose straight step to the next path point cuts
+    # the jamb's corner used to stand there for good (seen as walkers frozen in doorways)
+    walker = Walker("p", 9.75, 5.5, 0.0, goals=[(14.0, 7.0)], walk_speed=1.0, loop=False)
+    walker.path = np.array([[10.5, 6.2], [14.0, 7.0]])
+    body = SimBody(two_rooms, np.random.default_rng(0), quiet(), agents=[walker],
+                   pose=Pose2D(3.0, 2.0, 0.0))  # fmt: skip
+    for _ in range(40 * 10):
+        body.read()
+        assert two_rooms.clearance_at(walker.x, walker.y) >= 0.5 * walker.body_radius
+    assert math.hypot(walker.x - 14.0, walker.y - 7.0) < 0.3  # through the door and there
