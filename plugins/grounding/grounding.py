@@ -40,6 +40,7 @@ __all__ = [
     "ground_evidence",
     "mapped_probability",
     "joint_exclusion",
+    "joint_conditionals",
     "entropy",
 ]
 
@@ -385,6 +386,67 @@ def joint_exclusion(
             f = np.exp(logf - logf.max()) * (norm[d] > 0)
             q[d] = f / f.sum()
     return q
+
+
+def joint_conditionals(
+    liks: list[np.ndarray],
+    figures: list[str],
+    exclusion: float,
+    d: int,
+    max_states: int = 200_000,
+) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+    """Description ``d``'s marginal under the joint of ``joint_exclusion`` and, for every
+    other live description e coupled to it, the conditional p(γ_e = j | γ_d = i) (K×K, rows
+    normalized; a row whose γ_d = i is impossible holds e's marginal).
+
+    With these an answer about d, which multiplies d's likelihood by p(z | a, R_i), moves
+    every other description exactly: p'(γ_e) = Σ_i p'(γ_d = i) p(γ_e | γ_d = i), because
+    the answer's factor depends on γ_d alone. The question asker uses it to value a question
+    by the entropy it removes from all the groundings (``qmdp.joint_expected_value``).
+    Exact by enumeration while K^n ≤ ``max_states``; beyond, the conditionals of the mean
+    field (e independent of the rest: p(γ_e = j | γ_d = i) ∝ q_e(j)(1 − exclusion·[i = j])).
+    """
+    n = len(liks)
+    k = len(liks[d])
+    norm = [np.asarray(v, dtype=float) / max(float(np.sum(v)), 1e-300) for v in liks]
+    live = [e for e in range(n) if float(np.sum(liks[e])) > 0]
+    others = [e for e in live if e != d and figures[e] != figures[d]]
+    marg = joint_exclusion(liks, figures, exclusion, max_states)
+    if d not in live or not others or exclusion <= 0 or k == 0:
+        return marg[d], {}
+    cond: dict[int, np.ndarray] = {}
+    if float(k) ** len(live) <= max_states:
+        joint = np.ones((k,) * len(live))
+        for axis, e in enumerate(live):
+            shape = [1] * len(live)
+            shape[axis] = k
+            joint = joint * norm[e].reshape(shape)
+        eye = np.eye(k)
+        for a_, b_ in (
+            (live.index(a), live.index(b))
+            for a in live
+            for b in live
+            if a < b and figures[a] != figures[b]
+        ):
+            shape = [1] * len(live)
+            shape[a_], shape[b_] = k, k
+            joint = joint * (1.0 - exclusion * eye).reshape(shape)
+        ad = live.index(d)
+        for e in others:
+            ae = live.index(e)
+            rest = tuple(i for i in range(len(live)) if i not in (ad, ae))
+            pair = joint.sum(axis=rest) if rest else joint
+            if ad > ae:
+                pair = pair.T
+            cond[e] = pair
+    else:
+        for e in others:
+            cond[e] = marg[e][None, :] * (1.0 - exclusion * np.eye(k))
+    for e in others:
+        c = cond[e]
+        z = c.sum(axis=1, keepdims=True)
+        cond[e] = np.where(z > 1e-300, c / np.maximum(z, 1e-300), marg[e][None, :])
+    return marg[d], cond
 
 
 def entropy(p: np.ndarray) -> float:

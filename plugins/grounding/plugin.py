@@ -100,7 +100,7 @@ class GroundingPlugin:
         )
         self.max_range = float(section.get("max_range", 30.0))
         self.label_prior = float(section.get("label_prior", 0.1))
-        self.exclusion = float(section.get("exclusion", 0.5))
+        self.exclusion = float(section.get("exclusion", 0.9))
         self._classify = classify
         self.rng = np.random.default_rng(int(config.get("loop", {}).get("seed", 0)))
         self.graph: SemanticGraph | None = None
@@ -109,6 +109,7 @@ class GroundingPlugin:
         self._next_id = 1
         self._cache: dict[int, tuple[Particle, tuple, RegionSet, dict[int, np.ndarray | None]]] = {}
         self._evidence: dict[int, dict[int, float]] = {}
+        self._liks: dict[int, dict[int, np.ndarray]] = {}
         self.unmapped_evidence = float(section.get("unmapped_evidence", 0.5))
         self.pending_tags: list[tuple[str, float | None, float | None]] = []
         self.timings: list[float] = []
@@ -283,11 +284,20 @@ class GroundingPlugin:
                     regions.described[k][lab] = regions.described[k].get(lab, 0.0) + float(m)
         self._cache[id(p)] = (p, key, regions, out)
         self._evidence[id(p)] = evidence
+        self._liks[id(p)] = liks
         if len(self._cache) > 4 * len(graph.particles):
             live = {id(q) for q in graph.particles}
             self._cache = {k: v for k, v in self._cache.items() if k in live}
             self._evidence = {k: v for k, v in self._evidence.items() if k in live}
+            self._liks = {k: v for k, v in self._liks.items() if k in live}
         return regions, out
+
+    def particle_likelihoods(self, p: Particle) -> dict[int, np.ndarray]:
+        """Per grounded description of particle ``p`` its unnormalized likelihood over the
+        regions (Eq. 2 × compatibility × answers) before the joint "one place per region":
+        the input of ``grounding.joint_exclusion`` / ``joint_conditionals``."""
+        self.particle_groundings(p)
+        return self._liks.get(id(p), {})
 
     def answer_likelihoods(
         self, regions: RegionSet, answers: list[Answer]

@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 
 from ...dialog.replies import RELATION_WORDS, article, describe_phrase
 from ...robot.messages import Pose2D, Question
-from ..grounding.grounding import CORRIDOR_WORDS, Answer, entropy
+from ..grounding.grounding import CORRIDOR_WORDS, Answer, entropy, joint_conditionals
 from ..grounding.plugin import GroundingPlugin, grounding_for
 from ..manager import hookimpl
 from .qmdp import (
@@ -23,6 +23,7 @@ from .qmdp import (
     QuestionParams,
     answer_likelihood_matrix,
     expected_value,
+    joint_expected_value,
     question_cost,
     situated_relations,
     with_unmapped,
@@ -84,6 +85,10 @@ class QuestionsPlugin:
         totals: dict[Candidate, float] = {}
         seen: dict[Candidate, float] = {}
         per_particle = [g.particle_groundings(p) for p in particles]
+        liks_pp = [g.particle_likelihoods(p) for p in particles] if prm.joint_value else []
+        mapped_pp = [{i: g.mapped(p, i) for i in g.descriptions} for p in particles]
+        settled = [self._settled(p, regions, pose) for p, (regions, _) in zip(
+            particles, per_particle, strict=True)]  # fmt: skip
         for d in g.descriptions.values():
             if d.asked >= prm.max_per_description:
                 continue
@@ -100,12 +105,32 @@ class QuestionsPlugin:
                             if tl(lab)[k] >= prm.landmark_confidence:
                                 labels.add(lab)
                 cands += [Candidate(d.id, "near", lab) for lab in sorted(labels)]
-            mapped = [g.mapped(p, d.id) for p in particles]
+            mapped = [mp[d.id] for mp in mapped_pp]
+            # per particle, how an answer about d moves the other descriptions (the joint
+            # "one place per region"): (m_e, p(γ_e | γ_d), q_e) for joint_expected_value
+            coupled: list[list] = [[] for _ in particles]
+            for pi, liks in enumerate(liks_pp):
+                ids = list(liks)
+                if d.id not in liks or len(ids) < 2:
+                    continue
+                figs = [g.descriptions[i].sdc.figure for i in ids]
+                _, cond = joint_conditionals(
+                    [liks[i] for i in ids], figs, g.exclusion, ids.index(d.id)
+                )
+                dists = per_particle[pi][1]
+                for e, ce in cond.items():
+                    qe = dists.get(ids[e])
+                    if qe is not None:
+                        coupled[pi].append((mapped_pp[pi][ids[e]], ce, np.asarray(qe)))
             for c in cands:
                 q = 0.0
-                for w, (regions, dists), pm in zip(weights, per_particle, mapped, strict=True):
+                for pi, (w, (regions, dists), pm) in enumerate(
+                    zip(weights, per_particle, mapped, strict=True)
+                ):
                     p = dists.get(d.id)
                     value = 0.0
+                    if c.relation == "in" and not settled[pi]:
+                        p = None  # just entered: the guide may name the place first
                     if p is not None and entropy(p) > 1e-6:
                         m = answer_likelihood_matrix(
                             regions, c.relation, c.landmark, pose, g.relation_params,
@@ -113,13 +138,31 @@ class QuestionsPlugin:
                         )  # fmt: skip
                         if m is not None and pm * float(p[m[1]].sum()) >= prm.min_mass:
                             pa, lik = with_unmapped(p, m[0], pm, g.answer_model)
-                            value = expected_value(pa, lik, prm.info_weight)
+                            if coupled[pi]:
+                                value = joint_expected_value(pa, lik, coupled[pi], prm.info_weight)
+                            else:
+                                value = expected_value(pa, lik, prm.info_weight)
                             seen[c] = seen.get(c, 0.0) + w
                     q += w * (value - cost)  # Eqs. 4 and 7
                 totals[c] = q
         ranked = [(c, v) for c, v in totals.items() if seen.get(c, 0.0) > 0]
         ranked.sort(key=lambda cv: (-cv[1], cv[0].description_id, cv[0].relation, cv[0].landmark))
         return ranked
+
+    def _settled(self, p, regions, pose: Pose2D) -> bool:
+        """Whether "Are we in the F?" may be asked in particle ``p``: the chair's newest
+        ``in_settle_nodes`` nodes all lie in the region that holds it (``RegionSet.containing``).
+        Right after entering a place the guide usually names it ("we are in the kitchen"),
+        and the region holding the chair is still the one it came from or a mix of both:
+        asked then, the question is answered "no" about a place that was never a candidate."""
+        n = self.params.in_settle_nodes
+        if n <= 0:
+            return True
+        inside = regions.containing(pose.x, pose.y)
+        if not inside.any() or len(p.region_of) < n:
+            return False
+        rid = int(regions.ids[int(np.argmax(inside))])
+        return all(r == rid for r in p.region_of[-n:])
 
     def select(self, time: float, pose: Pose2D | None) -> Question | None:
         """The best question if it beats following the guide (Q̄(A_F) = −follow_cost)."""

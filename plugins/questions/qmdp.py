@@ -54,6 +54,7 @@ __all__ = [
     "QuestionParams",
     "Candidate",
     "expected_value",
+    "joint_expected_value",
     "with_unmapped",
     "question_cost",
     "ANSWERS",
@@ -81,6 +82,8 @@ class QuestionParams:
     landmark_confidence: float = 0.5
     context_after: float = 30.0
     non_situated: bool = True
+    joint_value: bool = True
+    in_settle_nodes: int = 3
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> QuestionParams:
@@ -159,6 +162,48 @@ def expected_value(p: np.ndarray, lik: np.ndarray, info_weight: float) -> float:
         post = lik[z] * p / pz[z]  # Eq. 9
         ev += info_weight * (h0 - entropy(post)) * pz[z]  # Eqs. 8, 10
     return float(ev)
+
+
+def _entropies(rows: np.ndarray) -> np.ndarray:
+    """Row-wise Shannon entropy (nats) of non-negative rows (each normalized first)."""
+    q = rows / np.maximum(rows.sum(axis=1, keepdims=True), 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(q > 0, q * np.log(np.where(q > 0, q, 1.0)), 0.0)
+    return -t.sum(axis=1)
+
+
+def joint_expected_value(
+    p: np.ndarray,
+    lik: np.ndarray,
+    others: list[tuple[float, np.ndarray, np.ndarray]],
+    info_weight: float,
+) -> float:
+    """Eqs. 8-11 over the joint of all descriptions: the expected entropy removed from the
+    asked description's grounding *and* from the others' (nats), Σ_z p(z | a) F(I_z).
+
+    ``p`` (K + 1: the regions and "not yet mapped", ``with_unmapped``) and ``lik`` (Z×(K + 1))
+    as for ``expected_value``. ``others``: per other description e, (m_e, C_e, q_e): the
+    probability that e's figure is mapped, p(γ_e = j | γ_d = i) (K×K,
+    ``grounding.joint_conditionals``) and e's current marginal q_e (K). After answer z,
+    d's posterior p'_z moves e to p'_z[:K] · C_e + p'_z[K] q_e (when d's figure is not
+    mapped it exerts no exclusion: e keeps its current marginal, an approximation), and
+    I_z = H(p) − H(p'_z) + Σ_e m_e (H(q_e) − H(q'_{e,z})). With no others this equals
+    ``expected_value``: "Are we in the F?" answered yes in a region two descriptions
+    share settles both."""
+    p = np.asarray(p, dtype=float)
+    pz = lik @ p  # Eq. 11
+    live = pz > 1e-12
+    if not np.any(live):
+        return 0.0
+    post = lik[live] * p[None, :] / pz[live, None]  # Eq. 9, one row per answer
+    gain = entropy(p) - _entropies(post)
+    k = post.shape[1] - 1
+    for m_e, cond, q_e in others:
+        if m_e <= 0:
+            continue
+        moved = post[:, :k] @ cond + post[:, k:] * q_e[None, :]
+        gain = gain + m_e * (entropy(q_e) - _entropies(moved))
+    return float(info_weight * np.sum(gain * pz[live]))  # Eqs. 8, 10
 
 
 def question_cost(
