@@ -133,6 +133,11 @@ class TrackingParams:
     lock_max_distance: float = 3.0
     lock_from_observation: bool = True
     lock_recent_s: float = 0.0
+    lock_person_like: bool = False
+    lock_wide_half_angle: float = 0.0
+    lock_pair_min: float = 0.1
+    guide_reach_speed: float = 0.0
+    guide_reach_max: float = 2.5
     removal_radius: float = 0.5
     static_evidence: bool = False
     static_cell: float = 0.1
@@ -153,8 +158,9 @@ class TrackingParams:
     def from_config(config: dict[str, Any] | None) -> TrackingParams:
         """Parameters from the merged configuration's ``[tracking]`` section."""
         section = dict((config or {}).get("tracking", {}))
-        if "lock_half_angle_deg" in section:
-            section["lock_half_angle"] = math.radians(float(section.pop("lock_half_angle_deg")))
+        for key in ("lock_half_angle", "lock_wide_half_angle"):
+            if f"{key}_deg" in section:
+                section[key] = math.radians(float(section.pop(f"{key}_deg")))
         params = dataclass_from_section(TrackingParams, section, "tracking")
         if params.method not in METHODS:
             raise ValueError(
@@ -615,6 +621,81 @@ class PeopleTracker:
         st = delta.inverse_transform_points(self.prev_structure)
         return bool(np.hypot(*(st - z).T).min() > self.p.init_structure_radius)
 
+    def _reach_candidate(
+        self,
+        gi: int,
+        zs: np.ndarray,
+        unused: np.ndarray,
+        static_z: np.ndarray,
+        delta: Pose2D,
+        time: float,
+    ) -> int | None:
+        """``guide_reach_speed``: the observation that may re-acquire the unseen guide
+        beyond its gate, or None. The guide walks at most ``guide_reach_speed`` m/s, so while
+        unseen for u s it is within ``association_gate`` + speed·u (at most
+        ``guide_reach_max``) of where it was last seen (odometry frame), whatever the coast
+        predicted (a guide turning 90° through a door while the coast carries the estimate
+        straight on). Candidates: observations no filter took, not on static evidence, with
+        no static structure of the previous scan within ``init_structure_radius``, not
+        within ``association_gate`` of another estimate; the one nearest the coasted
+        prediction wins."""
+        p = self.p
+        if not self.guide_hist:
+            return None
+        unseen = time - self.tracks[gi].last_seen
+        if unseen <= 0:
+            return None
+        reach = min(p.guide_reach_max, p.association_gate + p.guide_reach_speed * unseen)
+        _, lx, ly = self.guide_hist[-1]
+        last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
+        ok = unused & ~static_z & (np.hypot(*(zs - last).T) <= reach)
+        if len(self.tracks) > 1:
+            # true distances (dmat is inf where static evidence kept a filter off)
+            others = _pairwise(np.delete(self.means(), gi, axis=0), zs)
+            ok &= others.min(axis=0) > p.association_gate
+        cand = np.flatnonzero(ok)
+        cand = [c for c in cand.tolist() if self._reacquire_ok(zs[c], delta)]
+        if not cand:
+            return None
+        pred = self.means()[gi]
+        d = np.hypot(*(zs[cand] - pred).T)
+        return cand[int(np.argmin(d))]
+
+    def _guide_hidden(
+        self, scans: tuple[LaserScan, ...], points: np.ndarray, pred: np.ndarray, unseen: float
+    ) -> bool:
+        """Whether the unseen guide may be hidden from both lidars (robot frame, m): the
+        coasted prediction ``pred`` is behind a wall or door frame, or (with
+        ``guide_reach_speed``) one of the places it could have walked to since it was last
+        seen is: eight points on the circle of radius min(speed·``unseen``,
+        ``guide_reach_max``) round the last-seen position and the point halfway to the
+        prediction, each only when the straight way to it from the last-seen position has
+        no return of this frame (``points``) within 0.15 m (the guide cannot walk through a
+        wall). A guide who turned through a door beside the chair's path is hidden by the
+        door's frame while the straight coast runs on in plain view."""
+        p = self.p
+        if line_of_sight(scans, pred, p.guide_occlusion_margin) is False:
+            return True
+        if p.guide_reach_speed <= 0 or not self.guide_hist:
+            return False
+        _, lx, ly = self.guide_hist[-1]
+        last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
+        r = min(p.guide_reach_max, p.guide_reach_speed * unseen)
+        if r < 0.2:
+            return False
+        a = np.arange(8) * (math.pi / 4)
+        ends = np.vstack([last + r * np.column_stack([np.cos(a), np.sin(a)]), (last + pred) / 2])
+        if len(points):
+            near = points[np.hypot(*(points - last).T) <= r + 0.2]
+            if len(near):
+                # distance of every return to every way last -> end (segments)
+                d = ends - last
+                rel = near[None, :, :] - last[None, None, :]
+                u = np.clip((rel * d[:, None, :]).sum(-1) / (d**2).sum(-1)[:, None], 0.0, 1.0)
+                gap = np.hypot(*(rel - u[:, :, None] * d[:, None, :]).transpose(2, 0, 1))
+                ends = ends[(gap > 0.15).all(axis=1)]
+        return any(line_of_sight(scans, q, p.guide_occlusion_margin) is False for q in ends)
+
     def _person_positions(self, time: float) -> np.ndarray:
         """Robot-frame means (K×2) of the guide's track and of tracks that moved within
         ``static_track_s``: where returns are people, not static structure."""
@@ -726,6 +807,15 @@ class PeopleTracker:
             unused = np.ones(len(zs), bool)
             for _, c in pairs:
                 unused[c] = False
+            if gi is not None and gi not in meas and p.guide_reach_speed > 0:
+                c = self._reach_candidate(gi, zs, unused, static_z, delta, time)
+                if c is not None:
+                    # the guide reappeared where it could have walked (round a door frame)
+                    # but far from the coast: restart its cloud on the observation
+                    meas[gi] = zs[c]
+                    unused[c] = False
+                    noise = self.rng.normal(0.0, p.observation_sigma, (p.particles, 2))
+                    self.particles[gi, :, :2] = zs[c] + noise
             candidates = zs[unused & ~self._on_static(zs, time, reach=1)]
 
         # weight and resample only the filters with an observation
@@ -800,7 +890,7 @@ class PeopleTracker:
                 else:
                     # a hidden guide (wall or door frame between a lidar and the prediction)
                     # is not missing: only the time it should have been visible counts
-                    self.guide_occluded = line_of_sight(scans, m, p.guide_occlusion_margin) is False
+                    self.guide_occluded = self._guide_hidden(scans, obs.points, m, unseen)
                     if self.guide_occluded:
                         t.occluded += dt
                     lost = unseen - t.occluded > timeout or unseen > p.guide_occluded_timeout_s
@@ -939,33 +1029,36 @@ class PeopleTracker:
     # ----------------------------------------------------------------- guide
     def lock_guide(self, time: float) -> PersonEstimate | None:
         """Lock the closest estimate in front of the chair as the guide (§5.1.8); None when
-        nobody stands there."""
+        nobody stands there.
+
+        The front region is |bearing| <= ``lock_half_angle`` and distance <=
+        ``lock_max_distance`` (robot frame, from the axle centre); with
+        ``lock_from_observation``, when no estimate is there a filter is started on the
+        closest leg observation there (a guide standing still never moved a leg).
+        ``lock_recent_s`` (> 0) prefers estimates that moved 0.3 m within that many seconds.
+
+        ``lock_person_like`` (our extension) ranks the candidates instead, the closest of
+        the first non-empty tier winning: estimates seen in the last 0.2 s that moved
+        recently, with two legs, then with one; estimates seen that are not on static
+        evidence, two legs then one; leg observations (both legs of a person merged) not on
+        static evidence, two legs then one; two-leg observations on static evidence (a guide
+        who stood long enough to become evidence). "Two legs": two leg observations of the
+        frame ``lock_pair_min``..``cv_pair_distance`` m apart around it (a person's stance; a
+        wheelchair's wheels are 0.6 m apart, a table leg stands alone). Then, with
+        ``lock_wide_half_angle`` > ``lock_half_angle``, the same person-like tiers (moving
+        estimates, non-static observations, two legs only) in the wider region (a guide who
+        stands where the chair can see it but 40-60° to the side); last, anything in the
+        front region as the thesis does.
+        """
         p = self.p
-        means = self.means()
-        best = None
-        if len(means):
-            dist = np.hypot(means[:, 0], means[:, 1])
-            bearing = np.abs(np.arctan2(means[:, 1], means[:, 0]))
-            ok = (bearing <= p.lock_half_angle) & (dist <= p.lock_max_distance)
-            if p.lock_recent_s > 0:
-                # "I am in front of you" is said by someone who just walked there: prefer
-                # estimates that moved within lock_recent_s over long-static ones (a track
-                # latched onto furniture or a wall fragment would win on distance alone)
-                recent = np.array([time - t.last_moved <= p.lock_recent_s for t in self.tracks])
-                if (ok & recent).any():
-                    ok = ok & recent
-            if ok.any():
-                best = int(np.argmin(np.where(ok, dist, np.inf)))
-        if best is None and p.lock_from_observation and self.last_obs is not None:
-            legs = merge_legs(self.last_obs.legs, p.cv_pair_distance)
-            if len(legs):
-                dist = np.hypot(legs[:, 0], legs[:, 1])
-                bearing = np.abs(np.arctan2(legs[:, 1], legs[:, 0]))
-                ok = (bearing <= p.lock_half_angle) & (dist <= p.lock_max_distance)
-                if ok.any():
-                    z = legs[int(np.argmin(np.where(ok, dist, np.inf)))]
-                    self._new_track(z, time, confirmed=True)
-                    best = len(self.tracks) - 1
+        if not p.lock_person_like:
+            best = self._lock_closest(time, p.lock_half_angle)
+        else:
+            best = self._lock_ranked(time, p.lock_half_angle, wide=False)
+            if best is None and p.lock_wide_half_angle > p.lock_half_angle:
+                best = self._lock_ranked(time, p.lock_wide_half_angle, wide=True)
+            if best is None:
+                best = self._lock_closest(time, p.lock_half_angle)
         if best is None:
             return None
         t = self.tracks[best]
@@ -984,6 +1077,97 @@ class PeopleTracker:
             float(t.velocity[1]),
             is_guide=True,
         )
+
+    def _in_front(self, xy: np.ndarray, half: float) -> np.ndarray:
+        """Mask of robot-frame points in the lock region of half-angle ``half`` (rad)."""
+        if len(xy) == 0:
+            return np.zeros(0, bool)
+        dist = np.hypot(xy[:, 0], xy[:, 1])
+        bearing = np.abs(np.arctan2(xy[:, 1], xy[:, 0]))
+        return (bearing <= half) & (dist <= self.p.lock_max_distance)
+
+    def _two_legs(self, xy: np.ndarray, legs: np.ndarray) -> np.ndarray:
+        """Mask of robot-frame points (a person's centre) with two of the leg observations
+        ``legs`` within ``cv_pair_distance``/2 + 0.1 m of them, ``lock_pair_min`` to
+        ``cv_pair_distance`` m apart."""
+        out = np.zeros(len(xy), bool)
+        if len(legs) < 2 or len(xy) == 0:
+            return out
+        near = _pairwise(xy, legs) <= self.p.cv_pair_distance / 2 + 0.1
+        dl = _pairwise(legs, legs)
+        pair = (dl >= self.p.lock_pair_min) & (dl <= self.p.cv_pair_distance)
+        for i in np.flatnonzero(near.sum(axis=1) >= 2).tolist():
+            idx = np.flatnonzero(near[i])
+            out[i] = bool(pair[np.ix_(idx, idx)].any())
+        return out
+
+    def _closest(self, xy: np.ndarray, tiers: list[np.ndarray]) -> int | None:
+        """Index of the point of ``xy`` closest to the chair in the first non-empty mask."""
+        dist = np.hypot(xy[:, 0], xy[:, 1]) if len(xy) else np.zeros(0)
+        for mask in tiers:
+            if mask.any():
+                return int(np.argmin(np.where(mask, dist, np.inf)))
+        return None
+
+    def _lock_closest(self, time: float, half: float) -> int | None:
+        """The thesis lock (with ``lock_recent_s``): the closest estimate in the region, else
+        (``lock_from_observation``) a new filter on the closest leg observation there."""
+        p = self.p
+        means = self.means()
+        if len(means):
+            ok = self._in_front(means, half)
+            if p.lock_recent_s > 0:
+                # "I am in front of you" is said by someone who just walked there: prefer
+                # estimates that moved within lock_recent_s over long-static ones (a track
+                # latched onto furniture or a wall fragment would win on distance alone)
+                recent = np.array([time - t.last_moved <= p.lock_recent_s for t in self.tracks])
+                if (ok & recent).any():
+                    ok &= recent
+            best = self._closest(means, [ok])
+            if best is not None:
+                return best
+        if p.lock_from_observation and self.last_obs is not None:
+            legs = merge_legs(self.last_obs.legs, p.cv_pair_distance)
+            best = self._closest(legs, [self._in_front(legs, half)])
+            if best is not None:
+                self._new_track(legs[best], time, confirmed=True)
+                return len(self.tracks) - 1
+        return None
+
+    def _lock_ranked(self, time: float, half: float, wide: bool) -> int | None:
+        """``lock_person_like``: the candidate of the first non-empty tier (see
+        :meth:`lock_guide`) in the region of half-angle ``half``; ``wide``: only moving
+        estimates and non-static observations, two legs only."""
+        p = self.p
+        raw = self.last_obs.legs if self.last_obs is not None else np.zeros((0, 2))
+        means = self.means()
+        if len(means):
+            ok = self._in_front(means, half)
+            horizon = p.lock_recent_s if p.lock_recent_s > 0 else 10.0
+            recent = np.array([time - t.last_moved <= horizon for t in self.tracks])
+            seen = np.array([time - t.last_seen <= 0.2 for t in self.tracks])
+            static = self._on_static(means, time)
+            two = self._two_legs(means, raw)
+            ok &= seen
+            tiers = [ok & recent & two] if wide else [ok & recent & two, ok & recent]
+            if not wide:
+                tiers += [ok & ~static & two, ok & ~static]
+            best = self._closest(means, tiers)
+            if best is not None:
+                return best
+        if not p.lock_from_observation or len(raw) == 0:
+            return None
+        legs = merge_legs(raw, p.cv_pair_distance)
+        ok = self._in_front(legs, half)
+        static = self._on_static(legs, time)
+        # a merged observation stands for two legs when two raw legs are there
+        two = self._two_legs(legs, raw)
+        tiers = [ok & ~static & two] if wide else [ok & ~static & two, ok & ~static, ok & two]
+        best = self._closest(legs, tiers)
+        if best is None:
+            return None
+        self._new_track(legs[best], time, confirmed=True)
+        return len(self.tracks) - 1
 
     def guide(self) -> PersonEstimate | None:
         if self.last_result is None or self.guide_id is None:

@@ -1,0 +1,186 @@
+"""Guide lock ("I am in front of you") and re-acquisition of a hidden guide, on constructed
+scans (fifth pass: whole-program tours stalled on a wrong lock or an "I can't see you" loop,
+and the guide was lost turning through a door ahead of the chair)."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tourguide.plugins.tracking.tracker import PeopleTracker, TrackingParams
+from tourguide.robot.messages import EventKind, Pose2D
+
+# the constructed-scan helpers of test_tracking.py (ray-cast legs and walls)
+_spec = importlib.util.spec_from_file_location(
+    "_tracking_scans", Path(__file__).with_name("test_tracking.py")
+)
+_scans = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_scans)
+cast, person = _scans.cast, _scans.person
+
+#: the lock options of the shipped defaults, the rest thesis
+PERSON_LIKE = {"lock_person_like": True, "lock_wide_half_angle": math.radians(60.0)}
+
+
+def _stand_and_lock(params: TrackingParams, circles, seconds: float = 1.0):
+    tracker = PeopleTracker(params, np.random.default_rng(0))
+    n = int(seconds / 0.025)
+    for k in range(n):
+        t = k * 0.025
+        tracker.update(t, Pose2D(), (cast(circles, time=t),))
+    return tracker.lock_guide(n * 0.025)
+
+
+def test_lock_takes_the_standing_guide_not_a_closer_table_leg():
+    """A guide standing still (no filter: its legs never moved) 2 m ahead and a table leg
+    1.2 m ahead: the thesis lock starts the filter on the closest leg observation (the table
+    leg, as in the stalled care-home run); the person-like lock on the two-leg one."""
+    circles = person(2.0, 0.3) + [(1.2, -0.2, 0.03)]
+    thesis = _stand_and_lock(TrackingParams(), circles)
+    assert thesis is not None and abs(thesis.x - 1.2) < 0.15
+    g = _stand_and_lock(TrackingParams(**PERSON_LIKE), circles)
+    assert g is not None and math.hypot(g.x - 2.0, g.y - 0.3) < 0.2
+
+
+def test_lock_takes_a_two_leg_person_over_a_one_leg_thing():
+    """Two tracked movers in front: a one-leg thing (a wheelchair's castor) closer, a person
+    (two legs) farther; the person-like lock takes the person."""
+
+    def run(params):
+        tracker = PeopleTracker(params, np.random.default_rng(2))
+        for k in range(60):
+            t = k * 0.025
+            castor = (1.4, -1.6 + 1.4 * t, 0.05)  # fast enough to start a filter
+            circles = person(2.2, 0.5 - 0.4 * t, phase=9 * t) + [castor]
+            tracker.update(t, Pose2D(), (cast(circles, time=t),))
+        return tracker.lock_guide(1.5)
+
+    closest = run(TrackingParams(lock_recent_s=10.0))
+    assert closest is not None and closest.x < 1.6  # the castor
+    g = run(TrackingParams(lock_recent_s=10.0, **PERSON_LIKE))
+    assert g is not None and abs(g.x - 2.2) < 0.25
+
+
+def test_lock_finds_a_guide_standing_50_degrees_to_the_side():
+    """The simulated guide stands where the chair can see it, up to 57° to the side; the
+    thesis region (±35°) holds nobody and the chair says "I can't see you" for ever."""
+    circles = person(1.2, 1.4)  # bearing 49°, 1.84 m
+    assert _stand_and_lock(TrackingParams(), circles) is None
+    g = _stand_and_lock(TrackingParams(**PERSON_LIKE), circles)
+    assert g is not None and math.hypot(g.x - 1.2, g.y - 1.4) < 0.2
+    # the wide region takes only person-like things: a lone leg there is not locked
+    assert _stand_and_lock(TrackingParams(**PERSON_LIKE), [(1.2, 1.4, 0.05)]) is None
+
+
+def test_lock_still_takes_a_guide_whose_spot_became_static_evidence():
+    """A guide standing still (no filter) for 4 s in front of a still chair with odometry:
+    its returns become static evidence after 1.5 s; the person-like lock still takes the
+    two-leg observation (last tier) rather than nobody."""
+    params = TrackingParams(static_evidence=True, **PERSON_LIKE)
+    g = _stand_and_lock(params, person(1.8, 0.0), seconds=4.0)
+    assert g is not None and abs(g.x - 1.8) < 0.2
+
+
+def _turn_behind_a_door_frame(params: TrackingParams):
+    """The guide walks straight away from the still chair (+x, 1 m/s, locked at 1.6 m), turns
+    90° left at x = 3 m and walks on (+y); a 0.95 m door frame at x = 2.6 m (y 0.35-1.3) hides
+    it for about 0.9 s. The coast carries the estimate on along +x, so the guide reappears
+    1.3 m from the prediction, beyond the growing gate, and the filter coasts on until the
+    hidden guide's timeout (4 s). Returns the loss events and the last guide estimate with
+    the true position then."""
+    tracker = PeopleTracker(params, np.random.default_rng(4))
+    wall = [((2.6, 0.35), (2.6, 1.3))]
+    events, last = [], None
+    for k in range(int(7.0 / 0.025)):
+        t = k * 0.025
+        x, y = (1.0 + t, 0.0) if t < 2.0 else (3.0, t - 2.0)
+        r = tracker.update(t, Pose2D(), (cast(person(x, y, 11 * t), wall, time=t),))
+        if k == 24:
+            assert tracker.lock_guide(t) is not None
+        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if r.guide is not None:
+            last = (r.guide, (x, y))
+    return events, last
+
+
+def test_guide_turning_behind_a_door_frame_is_reacquired_within_reach():
+    base = dict(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    events, _ = _turn_behind_a_door_frame(TrackingParams(**base))
+    assert len(events) == 1  # the coast overshoots: lost (the fourth pass' door-turn loss)
+    events, last = _turn_behind_a_door_frame(TrackingParams(guide_reach_speed=1.5, **base))
+    assert events == []
+    g, (x, y) = last
+    assert math.hypot(g.x - x, g.y - y) < 0.3 and y > 4.0  # on the guide, long after the frame
+
+
+def test_reach_never_takes_another_persons_legs():
+    """While the guide is hidden, a passer-by with its own filter walks through the reach
+    disc: the guide's filter does not take its observations."""
+    params = TrackingParams(
+        guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0, guide_reach_speed=1.5
+    )
+    tracker = PeopleTracker(params, np.random.default_rng(5))
+    wall = [((1.5, 0.0), (1.5, 1.2))]
+    taken = False
+    for k in range(int(3.0 / 0.025)):
+        t = k * 0.025
+        guide = person(2.5, -1.0 + 1.0 * t, 11 * t) if t < 1.8 else []  # then gone
+        other = person(2.2 - 0.8 * t, -1.6, 9 * t + 1)  # walking across, 1.2-2 m away
+        r = tracker.update(t, Pose2D(), (cast(guide + other, wall, time=t),))
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        if t > 1.9 and r.guide is not None and abs(r.guide.y + 1.6) < 0.3:
+            taken = True
+    assert not taken
+
+
+def _turn_back_behind_a_wall(params: TrackingParams):
+    """The guide walks across the chair's view at x = 2.5 m (+y, 1 m/s), goes behind a 0.8 m
+    wall at x = 1.5 m, stands there 1.5 s, turns back and comes out where it went in (hidden
+    for about 3.3 s). The straight coast leaves the wall's shadow and sits in plain view.
+    Returns the loss events and the last guide estimate with the true position then."""
+    tracker = PeopleTracker(params, np.random.default_rng(6))
+    wall = [((1.5, 0.0), (1.5, 0.8))]
+    events, last = [], None
+    for k in range(int(5.5 / 0.025)):
+        t = k * 0.025
+        y = min(-1.0 + t, 1.0) if t < 3.5 else 1.0 - (t - 3.5)
+        r = tracker.update(t, Pose2D(), (cast(person(2.5, y, 11 * t), wall, time=t),))
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if r.guide is not None:
+            last = (r.guide, y)
+    return events, last
+
+
+def test_guide_turning_back_behind_a_wall_is_not_lost_while_it_could_be_there():
+    base = dict(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    events, _ = _turn_back_behind_a_wall(TrackingParams(**base))
+    assert len(events) == 1  # the coast ran on in plain view: lost after 1 s there
+    events, last = _turn_back_behind_a_wall(TrackingParams(guide_reach_speed=1.5, **base))
+    assert events == []
+    g, y = last
+    assert math.hypot(g.x - 2.5, g.y - y) < 0.3 and y < -0.2  # out again, tracked
+
+
+def test_guide_vanishing_in_plain_view_is_lost_with_reach_too():
+    params = TrackingParams(
+        guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0, guide_reach_speed=1.5
+    )
+    tracker = PeopleTracker(params, np.random.default_rng(0))
+    walls = [((4.5, -3.0), (4.5, 3.0))]  # a wall far behind: every reachable spot is in view
+    for k in range(40):
+        t = k * 0.025
+        tracker.update(t, Pose2D(), (cast(person(1.5, 0.5 - 0.5 * t, 11 * t), walls, time=t),))
+    assert tracker.lock_guide(1.0) is not None
+    lost = []
+    for k in range(60):
+        t = 1.0 + k * 0.025
+        r = tracker.update(t, Pose2D(), (cast(walls=walls, time=t),))
+        lost += [t for e in r.events if e.kind == EventKind.GUIDE_LOST]
+    assert len(lost) == 1 and lost[0] == pytest.approx(1.975, abs=0.06)
