@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from ..grammars.requests import relation_request
 from ..robot.messages import (
     Event,
     EventKind,
@@ -674,6 +675,9 @@ class DialogManager:
     def _execute_navigation(self, utt: Utterance) -> None:
         if utt.intent == "goto":
             label = utt.slots.get("label", "")
+            if not label and utt.slots.get("relation") and utt.slots.get("landmark"):
+                # "the room across from the nurse's station": the resolver grounds it
+                label = relation_request(utt.slots["relation"], utt.slots["landmark"])
             found = self.resolve(label)
             if not found:
                 self.say(replies.unknown_place(label))

@@ -20,6 +20,18 @@ lists:
         out: "4"
       - in: "fifth"
         out: "5"
+  relation:                  # "the room across from the kitchen": a region by its relation
+    values:                  # to a landmark (resolver.py; the grounding's relation models)
+      - in: "(across from|opposite|opposite to|opposite from|across the hall from|on the other side of the hall from|facing)"
+        out: across
+      - in: "(next to|beside|adjacent to|next door to|right next to|just next to)"
+        out: next_to
+      - in: "(near|close to|near to|by|not far from|nearest to|closest to)"
+        out: near
+      - in: "(past|after|beyond|just past|just after|right past)"
+        out: past
+      - in: "(behind|in back of|at the back of)"
+        out: behind
 
 expansion_rules:
   want: "(i want to|i'd like to|i would like to|i need to|i wanna|i have to|i'd love to|let me|can i|could i|i'm going to|i am going to)"
@@ -29,6 +41,9 @@ expansion_rules:
 intents:
   goto:
     data:
+      - sentences:   # a relation to a landmark: slots relation + landmark, no label
+          - "<kw> <polite> <go> [the] (room|place|one|area) {relation:relation} <the> ({place:landmark}|{object:landmark}) [now|please] <kw>"
+          - "<kw> <polite> (take|bring|drive|get) me (to|over to|into) [the] (room|place|one|area) {relation:relation} <the> ({place:landmark}|{object:landmark}) [now|please]"
       - sentences:
           - "<kw> <polite> <go> <dest> [now|please] <kw>"
           - "<kw> <polite> (take|bring|drive|get) me (to|over to|back to|into) <dest> [now|please]"

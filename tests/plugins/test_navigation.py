@@ -10,6 +10,8 @@ import math
 import numpy as np
 import pytest
 
+from tourguide.grammars.requests import relation_request
+from tourguide.plugins.navigation.bench import truth_semantic_map
 from tourguide.plugins.navigation.costmap import CostMap
 from tourguide.plugins.navigation.mcl import MCLParams, MonteCarloLocalizer
 from tourguide.plugins.navigation.planner import (
@@ -29,6 +31,7 @@ from tourguide.robot.body import Footprint
 from tourguide.robot.mapio import OccupancyGrid
 from tourguide.robot.messages import LaserScan, Pose2D, Tag
 from tourguide.robot.semantic_map import Region, SemanticMap
+from tourguide.sim.world import builtin_world_path, load_world
 
 RES = 0.05
 
@@ -204,6 +207,42 @@ def test_resolver_labels_synonyms_types_objects_activities_and_floors():
     assert ask("a bathroom") == [("restroom", "2")]  # type, only on floor 2
     assert ask("the kitchen") == [("kitchen", "1"), ("kitchen", "2")]  # ambiguous: floors
     assert ask("the swimming pool") == []
+
+
+def test_resolver_grounds_relations_to_a_landmark_on_the_care_home():
+    # the care home's rooms line one hallway (y 11-14): south rooms y < 11, north rooms y > 14
+    world = load_world(builtin_world_path("care_home"))
+    maps = [truth_semantic_map(world)]
+    res = DestinationResolver()
+    here = Pose2D(4.0, 12.5, 0.0)  # the elevator end of the hallway
+
+    def ask(text: str) -> list[str]:
+        return [r.label for r, _ in res.resolve(text, maps, here, "1")]
+
+    # across the hall from the kitchen (x 32-40, south): a north room facing it
+    assert ask("wheelchair, take me to the room across from the kitchen") in (
+        ["living room"],
+        ["chapel"],
+    )
+    assert ask(relation_request("across", "nurse's station")) in (["mary's room"], ["susan's room"])
+    # next to: the rooms either side of it along the hall, not across it
+    assert ask(relation_request("next_to", "kitchen")) in (["dining room"], ["activities room"])
+    assert ask(relation_request("next_to", "chapel")) in (["living room"], ["library"])
+    # the landmark may be an object (the desk stands in the nurse's station)
+    assert ask(relation_request("across", "desk")) in (["mary's room"], ["susan's room"])
+    # an unknown landmark resolves to nothing (the dialog says it does not know the place)
+    assert ask(relation_request("across", "swimming pool")) == []
+    with pytest.raises(ValueError, match="unknown relation 'under'"):
+        relation_request("under", "kitchen")
+
+
+def test_an_unnamed_region_found_by_relation_is_named_after_the_request():
+    maps = two_floor_maps()
+    maps[0].regions[1].label = ""  # the lounge was never named on this floor
+    res = DestinationResolver()
+    (region, smap), *_ = res.resolve(relation_request("next_to", "kitchen"), maps[:1], None, "1")
+    assert region.id == 2 and region.label == "room next to the kitchen"
+    assert maps[0].regions[1].label == ""  # the map itself is not changed
 
 
 def test_user_destinations_file_is_merged_and_checked(tmp_path):

@@ -36,3 +36,18 @@ tests:
       - "wheelchair go to the nurses station"
     intent: goto
     slots: {keyword: "yes", label: nurse's station}
+  - sentences:
+      - "wheelchair, take me to the room across from the nurse's station"
+      - "wheelchair take me to the room opposite the nurses station"
+      - "wheelchair, could you take me to the place across the hall from the nurse's station please"
+    intent: goto
+    slots: {keyword: "yes", relation: across, landmark: nurse's station}
+  - sentences:
+      - "wheelchair, go to the room next to the kitchen"
+      - "wheelchair, take me to the room beside the kitchen"
+    intent: goto
+    slots: {keyword: "yes", relation: next_to, landmark: kitchen}
+  - sentences:
+      - "wheelchair, take me to the room past the chapel"
+    intent: goto
+    slots: {keyword: "yes", relation: past, landmark: chapel}
