@@ -44,6 +44,7 @@ __all__ = [
     "run_tour",
     "grounding_bench",
     "scene_bench",
+    "fit_answer_calibration",
 ]
 
 
@@ -235,9 +236,10 @@ def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -
     return _score(plan, grounding, questions, fig_of)
 
 
-def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0):
+def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0, observer=None):
     """Drive ``plan``: (grounding plug-in, question plug-in, description id -> figure, log of
-    (time, question, answer) per question asked)."""
+    (time, question, answer) per question asked). ``observer(grounding, pose, time)``, if
+    given, is called at every question-selection step (``fit_answer_calibration``)."""
     from ..questions.plugin import QuestionsPlugin
 
     world = plan.world
@@ -291,6 +293,8 @@ def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0)
             did = grounding.describe(SpatialDescription(s.figure, s.relation, s.landmark, t, pose))
             fig_of[did] = s.figure
         if k % 4 == 0 and grounding.graph is not None:
+            if observer is not None:
+                observer(grounding, pose, t)
             q = questions.select(t, pose)
             if q is not None:
                 ans = truth_answer(
@@ -496,3 +500,78 @@ def fit_relations(seeds=range(300, 306), params=None) -> dict[str, float]:
         "examples_down": float(len(down)),
         "examples_near": float(len(near)),
     }
+
+
+#: The questions whose answers are calibrated: the situated relations to the chair and the
+#: non-situated "near" to a labelled region (the question templates, ``questions.plugin``).
+CALIBRATED = tuple(f"{r}|robot" for r in ("near", "away", "front", "behind", "left", "right")) + (
+    "near|region",
+)
+
+
+def _fit_logistic(x: np.ndarray, y: np.ndarray, c: float = 1.0) -> tuple[float, float]:
+    """(slope, intercept) of p(y) = σ(slope · x + intercept): scikit-learn's L2-penalized
+    logistic regression (``c`` its inverse strength; the penalty keeps the fit finite when
+    every y is 0, as for "near|region"). All-one or all-zero labels get a flat fit."""
+    from sklearn.linear_model import LogisticRegression
+
+    if y.min() == y.max():
+        eps = 1.0 / (len(y) + 2)
+        b = math.log((1 - eps) / eps) * (1 if y[0] > 0.5 else -1)
+        return 0.0, b
+    m = LogisticRegression(C=c).fit(x.reshape(-1, 1), y.astype(int))
+    return float(m.coef_[0, 0]), float(m.intercept_[0])
+
+
+def fit_answer_calibration(
+    seeds=range(300, 306), config: dict | None = None, every: int = 3
+) -> dict[str, tuple[float, float, float]]:
+    """Fit ``grounding.ANSWER_CALIBRATION`` on *training* floors (procedural seeds 300+,
+    disjoint from the benchmark's 100-129 and the dev floors 200-207): the tours are driven
+    as in the benchmark; at every ``every``-th question step, for every region of the best
+    particle whose true room is a named room (not the hallway), every calibrated question
+    (``CALIBRATED``; the landmarks of "near|region": the tagged labels) gives an example
+    (the relation model's r at the region, the simulated guide's crisp judgement
+    ``truth_relation`` about that room). Per question kind a logistic regression on
+    logit(r). Returns {key: (slope, intercept, base rate of yes)}."""
+    from ...config import default_config
+    from .grounding import CORRIDOR_WORDS, EGOCENTRIC, relation_to_landmark
+
+    cfg = config or default_config()
+    rows: dict[str, list[tuple[float, bool]]] = {k: [] for k in CALIBRATED}
+    for seed in seeds:
+        plan = procedural_tour(seed)
+        world = plan.world
+        step = [0]
+
+        def observe(grounding, pose, t, world=world, step=step):
+            step[0] += 1
+            if step[0] % every:
+                return
+            regions, _ = grounding.particle_groundings(grounding.graph.best())
+            truth = _truth_rooms(world, grounding.graph, regions)
+            labels = sorted(
+                {lab for ev in regions.labels for lab in ev if lab not in CORRIDOR_WORDS}
+            )
+            for key in CALIBRATED:
+                rel, kind = key.split("|")
+                for lm in ["robot"] if kind == "robot" else labels:
+                    if lm not in EGOCENTRIC and lm not in world.rooms:
+                        continue
+                    r, ok = relation_to_landmark(regions, rel, lm, pose, grounding.relation_params)
+                    if not ok:
+                        continue
+                    for k, name in enumerate(truth):
+                        if name in ("", "hallway") or name == lm:
+                            continue
+                        rows[key].append((float(r[k]), truth_relation(world, name, rel, lm, pose)))
+
+        drive_tour(plan, cfg, seed=seed % 100, observer=observe)
+    out = {}
+    for key, ex in rows.items():
+        if not ex:
+            continue
+        r = np.clip(np.array([e[0] for e in ex]), 1e-4, 1 - 1e-4)
+        y = np.array([e[1] for e in ex], dtype=float)
+        out[key] = (*_fit_logistic(np.log(r / (1 - r)), y), float(y.mean()))
+    return out

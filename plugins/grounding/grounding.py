@@ -32,6 +32,8 @@ __all__ = [
     "RegionSet",
     "Answer",
     "AnswerModel",
+    "ANSWER_CALIBRATION",
+    "calibrate",
     "landmark_distribution",
     "relation_to_landmark",
     "compatibility",
@@ -140,16 +142,66 @@ class Answer:
     answer: str
 
 
+#: Answer calibration (fitted by ``bench.fit_answer_calibration`` on the training floors
+#: 300-305): per "relation|robot" or "relation|region" the (slope, intercept) of
+#: p(the guide says the relation holds) = σ(slope · logit(r) + intercept), r the relation model
+#: at the region, and the base rate of "yes" over all rooms (the answer likelihood of a place
+#: not yet mapped, ``AnswerModel.unmapped_likelihood``). The guide judges from the rooms' true centroids, the model from the
+#: regions' (means of the chair's nodes): e.g. "Is the F near the L?" between two rooms was
+#: never true for the guide (0 of 2977 examples; adjacent rooms' centroids are 5-12 m apart)
+#: while the model gave up to 0.7, so such questions were asked and wasted.
+ANSWER_CALIBRATION: dict[str, tuple[float, float, float]] = {
+    "near|robot": (2.08, -5.205, 0.14),
+    "away|robot": (2.08, 5.205, 0.86),
+    "front|robot": (0.353, 0.003, 0.197),
+    "behind|robot": (0.449, -0.117, 0.408),
+    "left|robot": (1.042, 0.343, 0.197),
+    "right|robot": (0.884, 0.243, 0.198),
+    "near|region": (0.0, -7.999, 0.0),
+}
+
+
+def calibrate(
+    r: np.ndarray, relation: str, landmark: str, table: dict[str, tuple[float, ...]]
+) -> np.ndarray:
+    """The calibrated probability that the guide answers yes given the relation model's r
+    (``ANSWER_CALIBRATION``); r unchanged for relations without an entry ("in")."""
+    kind = "robot" if landmark in EGOCENTRIC else "region"
+    ab = table.get(f"{relation}|{kind}")
+    r = np.asarray(r, dtype=float)
+    if ab is None:
+        return r
+    q = np.clip(r, 1e-4, 1 - 1e-4)
+    return 0.5 * (1.0 + np.tanh(0.5 * (ab[0] * np.log(q / (1 - q)) + ab[1])))
+
+
 @dataclass
 class AnswerModel:
     """p(z | a, R) of Eq. 9: a guide answers "invalid" with probability ``invalid_rate`` and
     otherwise says the truth with probability 1 − ``error_rate``: p(yes | a, R) =
-    (1 − ι)(ε + (1 − 2ε) r(R)) with r the relation model."""
+    (1 − ι)(ε + (1 − 2ε) r(R)) with r the relation model, calibrated (``calibrate``) when
+    ``calibration`` has an entry for the question's relation and landmark kind."""
 
     error_rate: float = 0.1
     invalid_rate: float = 0.05
+    calibration: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
-    def likelihood(self, answer: str, r: np.ndarray) -> np.ndarray:
+    def likelihood(
+        self, answer: str, r: np.ndarray, relation: str | None = None, landmark: str = "robot"
+    ) -> np.ndarray:
+        if relation is not None and self.calibration:
+            r = calibrate(r, relation, landmark, self.calibration)
+        return self._likelihood(answer, r)
+
+    def unmapped_likelihood(self, answer: str, relation: str, landmark: str) -> float:
+        """p(z | a) for a place not yet mapped: the answer likelihood at the question's base
+        rate of "yes" (``ANSWER_CALIBRATION``; 0.5 without an entry, as for "in")."""
+        kind = "robot" if landmark in EGOCENTRIC else "region"
+        ab = self.calibration.get(f"{relation}|{kind}")
+        rate = 0.5 if ab is None or len(ab) < 3 else float(ab[2])
+        return float(self._likelihood(answer, np.array([rate]))[0])
+
+    def _likelihood(self, answer: str, r: np.ndarray) -> np.ndarray:
         e, inv = self.error_rate, self.invalid_rate
         if answer == "yes":
             return (1 - inv) * (e + (1 - 2 * e) * r)

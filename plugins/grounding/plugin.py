@@ -25,6 +25,7 @@ import numpy as np
 from ...robot.messages import Event, EventKind, LaserScan, Pose2D, SpatialDescription
 from ..manager import hookimpl
 from .grounding import (
+    ANSWER_CALIBRATION,
     Answer,
     AnswerModel,
     RegionSet,
@@ -97,6 +98,7 @@ class GroundingPlugin:
         self.answer_model = AnswerModel(
             float(section.get("answer_error_rate", 0.1)),
             float(section.get("answer_invalid_rate", 0.05)),
+            dict(ANSWER_CALIBRATION) if section.get("answer_calibration", False) else {},
         )
         self.max_range = float(section.get("max_range", 30.0))
         self.label_prior = float(section.get("label_prior", 0.1))
@@ -310,7 +312,7 @@ class GroundingPlugin:
             )
             if not ok:
                 continue
-            out.append((a, self.answer_model.likelihood(a.answer, r)))
+            out.append((a, self.answer_model.likelihood(a.answer, r, a.relation, a.landmark)))
         return out
 
     def _ground(self, regions: RegionSet, d: Description) -> np.ndarray | None:
@@ -343,10 +345,15 @@ class GroundingPlugin:
         ev = self._evidence.get(id(p), {}).get(description_id)
         if ev is None:
             return 0.0
-        n = len(self.descriptions[description_id].answers)
-        return mapped_probability(
-            ev, self.unmapped_evidence, n, 0.5 * (1 - self.answer_model.invalid_rate)
+        model = self.answer_model
+        answers = self.descriptions[description_id].answers
+        if not model.calibration:
+            return mapped_probability(ev, self.unmapped_evidence, len(answers),
+                                      0.5 * (1 - model.invalid_rate))  # fmt: skip
+        factor = float(
+            np.prod([model.unmapped_likelihood(a.answer, a.relation, a.landmark) for a in answers])
         )
+        return mapped_probability(ev, self.unmapped_evidence, 1, factor)
 
     def distribution(self, description_id: int) -> dict[int, float] | None:
         """The best particle's distribution of the description over region ids."""

@@ -137,7 +137,9 @@ class QuestionsPlugin:
                             g.answer_model, prm.question_range,
                         )  # fmt: skip
                         if m is not None and pm * float(p[m[1]].sum()) >= prm.min_mass:
-                            pa, lik = with_unmapped(p, m[0], pm, g.answer_model)
+                            pa, lik = with_unmapped(
+                                p, m[0], pm, g.answer_model, c.relation, c.landmark
+                            )
                             if coupled[pi]:
                                 value = joint_expected_value(pa, lik, coupled[pi], prm.info_weight)
                             else:

@@ -47,7 +47,13 @@ from typing import Any
 
 import numpy as np
 
-from ..grounding.grounding import AnswerModel, RegionSet, entropy, relation_to_landmark
+from ..grounding.grounding import (
+    AnswerModel,
+    RegionSet,
+    calibrate,
+    entropy,
+    relation_to_landmark,
+)
 from ..grounding.relations import SITUATED_RELATIONS, RelationParams
 
 __all__ = [
@@ -71,12 +77,12 @@ class QuestionParams:
     info_weight: float = 1.0
     follow_cost: float = 0.1
     base_cost: float = 0.12
-    recent_weight: float = 0.5
+    recent_weight: float = 0.2
     recent_tau: float = 15.0
     grounding_weight: float = 0.3
     grounding_tau: float = 30.0
-    count_weight: float = 0.12
-    max_per_description: int = 3
+    count_weight: float = 0.06
+    max_per_description: int = 2
     question_range: float = 20.0
     min_mass: float = 0.2
     landmark_confidence: float = 0.5
@@ -132,22 +138,35 @@ def answer_likelihood_matrix(
         j = int(np.argmax(p_l))
         dist = np.hypot(*(regions.centroids - regions.centroids[j]).T)
     in_range = dist <= question_range
+    if model.calibration:
+        r = calibrate(r, relation, landmark, model.calibration)
     r = np.where(in_range, r, 0.5)
     lik = np.vstack([model.likelihood(z, r) for z in ANSWERS])
     return lik, in_range
 
 
 def with_unmapped(
-    p: np.ndarray, lik: np.ndarray, mapped: float, model: AnswerModel
+    p: np.ndarray,
+    lik: np.ndarray,
+    mapped: float,
+    model: AnswerModel,
+    relation: str | None = None,
+    landmark: str = "robot",
 ) -> tuple[np.ndarray, np.ndarray]:
     """The grounding with the *not yet mapped* hypothesis appended (seed 000 keeps unvisited
     places in the graph): p' = (mapped · p, 1 − mapped), and its answer likelihood column,
-    uninformative ((1 − ι)/2 for yes and no, ι for invalid): an answer says nothing about
+    uninformative ((1 − ι)/2 for yes and no, ι for invalid; with a calibrated answer model
+    and the question's ``relation``/``landmark``, the answer likelihood at the question's base
+    rate of "yes": a question that is almost always answered "no", such as "near" between two
+    rooms, must not look informative about mapped vs not mapped): an answer says nothing about
     where in the unmapped part the place is. A question about a place most likely not
     mapped yet gains little, so the chair asks once the candidates are there."""
     pa = np.append(mapped * np.asarray(p, dtype=float), 1.0 - mapped)
     inv = model.invalid_rate
     col = np.array([0.5 * (1 - inv), 0.5 * (1 - inv), inv])[: lik.shape[0]]
+    if relation is not None and model.calibration:
+        col = np.array([model.unmapped_likelihood(z, relation, landmark) for z in ANSWERS])
+        col = col[: lik.shape[0]]
     return pa, np.column_stack([lik, col])
 
 
