@@ -174,9 +174,14 @@ def bucket_scores(
             near = (np.column_stack([kx, ky]) + 0.5) * cell
             expand = expand + cell * math.sqrt(0.5)
         if len(near):
+            # an obstacle already within the expansion of the axle (another wheelchair
+            # wedged beside the chair) blocks only the rays that come closer to it than it is
+            # now (less 2 cm), not every ray: its radius shrinks to that distance (the
+            # swept footprint check decides whether a motion is safe)
+            r = np.clip(np.hypot(near[:, 0], near[:, 1]) - 0.02, 0.0, expand)[None, :]
             along = u @ near.T  # B×N
             perp = u[:, 0:1] * near[None, :, 1] - u[:, 1:2] * near[None, :, 0]
-            inside = expand**2 - perp**2
+            inside = r**2 - perp**2
             hit = (inside > 0) & (along + np.sqrt(np.maximum(inside, 0)) > 0)
             enter = np.where(hit, along - np.sqrt(np.maximum(inside, 0)), np.inf)
             dcf = np.clip(enter.min(axis=1), 0.0, lookahead)

@@ -319,10 +319,33 @@ def test_wedged_chair_backs_out_when_the_rear_is_clear():
     back = fp.center_x - fp.length / 2
     boxed = np.concatenate([wedge, wall((back - 0.1, -1.0), (back - 0.1, 1.0))])
     stuck = step(Follower(params, fp), guide_at(3.0, -40), boxed)
-    assert stuck.command.is_stop and stuck.command.reason == "no path"
+    # (the rays toward the guide pass the wall beside the chair, so the swept check stops it)
+    assert stuck.command.is_stop and stuck.command.reason in ("no path", "collision stop")
+    assert stuck.events
     # off (the thesis): a plain stop
     plain = step(Follower(FollowingParams(goal="guide"), fp), guide_at(3.0, -40), wedge)
     assert plain.command.is_stop
+
+
+def test_something_wedged_beside_the_chair_does_not_block_every_ray():
+    """Another wheelchair's castor 8 cm beside the chair's right side (0.45 m from the axle,
+    inside the 0.4 m expansion + thinning), a wall diagonal ahead-left, the guide down the
+    hallway 22° to the right: every ray started inside the castor's expanded disc, so every
+    D_CF was 0, "no path" for 1000 s (whole-program office tour, seed 2, both chairs stuck).
+    Now the castor blocks only the rays that come closer to it."""
+    fp = Footprint()
+    castor = [
+        (-0.06 + 0.05 * math.cos(a), -0.48 + 0.05 * math.sin(a)) for a in np.linspace(0, 6.2, 40)
+    ]
+    pts = np.concatenate([wall((-1.2, 1.4), (3.0, -0.45)), np.array(castor)])
+    from tourguide.config import default_config
+
+    shipped = FollowingParams.from_config(default_config())
+    out = step(Follower(shipped, fp), guide_at(3.3, -22), pts)
+    assert out.command.v > 0 and out.command.reason.startswith("follow")
+    rays = np.radians([-5.0, -97.0])
+    dcf, _s, _a = bucket_scores(pts, np.array([2.0, 0.0]), rays, 0.4, 2.0, 0)
+    assert dcf[0] > 1.0 and dcf[1] < 0.05  # along the hallway free, into the castor not
 
 
 def test_swept_check_samples_a_slow_creep_with_a_fast_turn():
