@@ -137,3 +137,17 @@ def test_the_hallway_is_no_landmark_for_a_non_situated_question():
     ranked = q.candidates(10.0, Pose2D(0.0, 0.0, 0.0))
     assert ranked and all(c.landmark != "hallway" for c, _ in ranked)
     assert {c.relation for c, _ in ranked} >= {"front", "behind"}
+
+
+def test_are_we_in_waits_until_the_chair_has_settled_in_the_region():
+    """Right after entering a place the guide names it (if it is a tagged one) and the
+    region holding the chair is still in flux: "Are we in the F?" waits until the chair's
+    newest ``in_settle_nodes`` nodes lie in the region that holds it."""
+    g = _two_candidates()  # the newest nodes are in the room at x = 8..14
+    g.describe(SpatialDescription("lounge", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    for settle, where, asked in ((3, 12.0, True), (3, -10.0, False), (0, -10.0, True)):
+        q = QuestionsPlugin(
+            {"questions": {"in_settle_nodes": settle, "non_situated": False}}, grounding=g
+        )
+        ranked = q.candidates(10.0, Pose2D(where, 0.0, 0.0))
+        assert ("in" in {c.relation for c, _ in ranked}) is asked, (settle, where)
