@@ -405,7 +405,7 @@ class Guide(Agent):
         lidar; else the nearest such spot 1.2-2.2 m away within ±57° of straight ahead
         (least turned first): a real guide stands where the chair can see it and drive
         to it, not behind the wall in front of it. Only when none is clear, the clear
-        spot nearest the straight-ahead one."""
+        spot nearest the straight-ahead one. Spots in the guide's own room are preferred."""
         d0 = self.settings.front_distance + 0.3
         local = _FRONT_CANDIDATES * np.array([d0 / 1.9, 1.0])  # (distance, bearing) rows
         xy = np.column_stack([local[:, 0] * np.cos(local[:, 1]), local[:, 0] * np.sin(local[:, 1])])
@@ -419,7 +419,16 @@ class Guide(Agent):
             seen = (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
             good = np.flatnonzero(room & seen)
             if len(good):
-                p = pts[good[0]]  # candidates are in order of preference
+                # candidates are in order of preference; those in the room the guide stands
+                # in come first: a spot beyond a door the chair itself blocks (the chair at
+                # a doorway, the guide behind it) cannot be reached, and a guide aiming for
+                # it stood behind the chair announcing for good
+                ids = world.room_ids(np.vstack([[self.x, self.y], pts[good]]))
+                if ids[0] > 0:
+                    same = good[(ids[1:] == ids[0]) | (ids[1:] == 0)]
+                    if len(same):
+                        good = same
+                p = pts[good[0]]
                 return (float(p[0]), float(p[1]))
         spot = pts[0]
         if not room[0]:

@@ -293,8 +293,8 @@ class Agent:
         for (cx_, cy_), (wx, wy), ok in zip(corners, world_corners, walkable, strict=True):
             if not ok:
                 continue
-            if math.hypot(wx - px, wy - py) < 0.15:
-                continue  # standing at this corner already: on to the next one
+            if math.hypot(wx - px, wy - py) < 0.35:
+                continue  # at this corner already (the chair's push keeps one a little off)
             if _segment_hits_box(ax, ay, cx_, cy_, b - grow, f + grow, -h - grow, h + grow):
                 cost = 2.0 * (f - b + 2 * h)  # a corner behind the chair: go round another first
             else:
@@ -330,9 +330,21 @@ class Agent:
 
     def _repulsion(self, ctx: SimContext) -> tuple[float, float]:
         """Social-force repulsion (m/s) from the chair and the other agents: 0.8 e^(-gap/0.4)
-        away from each within 1.5 m (gap between body circles)."""
+        away from each within 1.5 m. The gap to another agent is between body circles; to
+        the chair, from the body to its footprint rectangle along the rectangle's outward
+        normal (its circumscribed circle, 0.87 m, pushed people passing beside it as hard as
+        ones at its corner, and held a guide walking round it off the corner it aimed for)."""
         fx = fy = 0.0
-        others = [(ctx.chair.x, ctx.chair.y, ctx.chair_radius)]
+        others: list[tuple[float, float, float]] = []
+        if ctx.chair_rect is None:
+            others.append((ctx.chair.x, ctx.chair.y, ctx.chair_radius))
+        else:
+            gap, nx, ny = ctx.chair_gap(self.x, self.y)
+            gap -= self.body_radius
+            if gap <= 1.5:
+                f = 0.8 * math.exp(-max(gap, 0.0) / 0.4)
+                fx += nx * f
+                fy += ny * f
         others += [(a.x, a.y, a.body_radius) for a in ctx.agents if a is not self]
         for ox, oy, r in others:
             dx, dy = self.x - ox, self.y - oy

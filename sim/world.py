@@ -158,6 +158,15 @@ class World:
                 return room
         raise KeyError(f"world {self.name!r} has no room {name!r} (rooms: {', '.join(self.rooms)})")
 
+    def room_ids(self, xy: np.ndarray) -> np.ndarray:
+        """The room label id (0: no room, or off the map) at each map-frame point (N×2)."""
+        rc = self.grid.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
+        ok = self.grid.in_bounds(rc)
+        out = np.zeros(len(rc), dtype=np.int64)
+        if self.labels is not None:
+            out[ok] = self.labels[rc[ok, 0], rc[ok, 1]]
+        return out
+
     def room_at(self, x: float, y: float) -> Room | None:
         """The room holding map-frame point (x, y), or None."""
         rc = self.grid.world_to_cell(np.array([[x, y]]))

@@ -234,3 +234,18 @@ def test_guide_goes_round_the_other_side_to_get_in_front():
     local = chair.inverse_transform_points(np.array([[guide.x, guide.y]]))[0]
     assert local[0] > 1.2 and abs(local[1]) < 0.6  # in front of the chair
     assert not body.people_contacts
+
+
+def test_guide_behind_a_chair_at_a_door_stands_on_its_own_side(two_rooms):
+    """The office tour's stall at david's office: the chair's nose is in a door, the guide
+    behind it. Straight ahead (through the door, in sight) cannot be reached past the chair;
+    the guide used to aim there and announce from behind the chair for ever. It picks a
+    spot in its own room within the front lidar's view instead."""
+    rng = np.random.default_rng(0)
+    guide = make_guide("g", Pose2D(8.3, 4.4, 0.0), [], GuideSettings(), rng)
+    chair = Pose2D(9.2, 4.6, 0.5)  # facing the 1.4 m door (x = 10, y 4.3-5.7) at an angle
+    ctx = SimContext(two_rooms, chair, 0.9, [guide], rng, (-0.3, 0.8, 0.35))
+    spot = guide._front_spot(ctx)
+    assert two_rooms.room_at(*spot).name == "kitchen"
+    local = chair.inverse_transform_points(np.array([spot]))[0]
+    assert local[0] > 0.5 and abs(math.atan2(local[1], local[0])) <= 1.0 + 1e-6  # ahead of it

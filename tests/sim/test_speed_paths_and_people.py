@@ -120,3 +120,16 @@ def test_a_walker_pressed_against_a_door_jamb_slides_through(two_rooms):
         body.read()
         assert two_rooms.clearance_at(walker.x, walker.y) >= 0.5 * walker.body_radius
     assert math.hypot(walker.x - 14.0, walker.y - 7.0) < 0.3  # through the door and there
+
+
+def test_a_walker_behind_the_chair_gets_round_to_its_front(box_world):
+    # regression (care-home tour stall): a guide behind the chair's right corner, heading for
+    # the spot in front of it, jittered for good ~0.2 m off the corner it aimed for, held
+    # there by the push of the chair's circumscribed circle
+    walker = Walker("p", 4.1, 2.2, 0.0, goals=[(6.9, 2.6)], walk_speed=1.0, loop=False)
+    body = SimBody(box_world, np.random.default_rng(0), quiet(), agents=[walker],
+                   pose=Pose2D(5.0, 3.0, -0.19))  # fmt: skip
+    for _ in range(40 * 6):
+        body.read()
+    assert math.hypot(walker.x - 6.9, walker.y - 2.6) < 0.3
+    assert body.people_contacts == []
