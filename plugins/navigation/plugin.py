@@ -66,6 +66,8 @@ class NavigationParams:
     """The ``[navigation]`` section (see defaults.toml for each key)."""
 
     arrive_tolerance_m: float = 0.4
+    arrive_near_m: float = 0.8
+    arrive_stall_s: float = 8.0
     goal_snap_m: float = 1.0
     path_clearance_margin: float = 0.12
     offpath_replan_m: float = 1.0
@@ -170,6 +172,8 @@ class NavigationPlugin:
         self._blocked_since: float | None = None
         self._progress_time = time
         self._progress_cost = math.inf
+        self._closest = math.inf
+        self._closest_time = time
         self._replans = 0
         self._active: set[EventKind] = set()
         self._elevator_for: str | None = None
@@ -499,7 +503,9 @@ class NavigationPlugin:
             self.state = "driving"
         assert self.goal is not None and self.path is not None
         dist_goal = math.hypot(self.goal[0] - pose.x, self.goal[1] - pose.y)
-        if dist_goal <= self.params.arrive_tolerance_m:
+        if dist_goal < self._closest - 0.05:
+            self._closest, self._closest_time = dist_goal, t
+        if dist_goal <= self.params.arrive_tolerance_m or self._near_enough(cur, pose, t):
             if self._elevator_for is not None:
                 return self._finish(
                     EventKind.NAVIGATION_FAILED,
@@ -591,6 +597,21 @@ class NavigationPlugin:
         if not cmd.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
         return ControlOutput(cmd, tuple(events))
+
+    def _near_enough(self, cur: _Floor, pose: Pose2D, t: float) -> bool:
+        """Inside the destination region, within ``arrive_near_m`` of its goal, and no closer
+        for ``arrive_stall_s``: the last few centimetres cannot be driven (a walker resting on
+        the goal, furniture the footprint cannot pass), and the chair is in the place it was
+        asked for."""
+        p = self.params
+        if self._closest > p.arrive_near_m or t - self._closest_time < p.arrive_stall_s:
+            return False
+        region = cur.smap.region_at(pose.x, pose.y)
+        return (
+            region is not None
+            and self.destination is not None
+            and (region.id == self.destination.id)
+        )
 
     def _at_start(self) -> bool:
         """The chair has not moved yet in this request."""

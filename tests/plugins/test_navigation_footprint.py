@@ -155,3 +155,31 @@ def test_marks_right_beside_the_chair_do_not_hold_its_start(door_map):
     rc = cm.world_to_cell(np.array([[8.0, 2.0], [3.6, 4.0]]))
     assert cm._dyn_cells[rc[0, 0], rc[0, 1]] == 0.5
     assert cm._dyn_cells[rc[1, 0], rc[1, 1]] == -np.inf
+
+
+def _held_still(nav, smap, scan_at, start: Pose2D, seconds: float) -> list:
+    """Navigation commands while the chair does not move at ``start`` (odometry constant)."""
+    nav.set_maps([smap])
+    nav.set_initial_pose(start, "1")
+    assert nav.tourguide_navigation_start(smap.regions[1], smap, 0.0) is True
+    scan = scan_at(smap.grid, start)
+    outs = []
+    for k in range(1, int(seconds / 0.125)):
+        t = k * 0.125
+        frame = SensorFrame(t, Odometry(t, Pose2D(0.0, 0.0, 0.0)), (scan,))
+        outs.append(nav.tourguide_navigation_command(frame, TrackingResult(t, ())))
+    return [e.kind for o in outs if o is not None for e in o.events]
+
+
+def test_arrives_when_the_last_centimetres_cannot_be_driven(door_map, scan_at):
+    """Office "cubicle" requests timed out 0.45 m from the goal, inside the cubicle (the
+    tolerance is 0.4 m): within arrive_near_m of the goal, in the region, and no closer for
+    arrive_stall_s, the chair has arrived; 1.2 m away it has not."""
+    cfg = default_config()
+    near = _held_still(make_plugin(cfg), door_map(), scan_at, Pose2D(8.4, 4.0, 0.0), 10.0)
+    assert EventKind.ARRIVED in near
+    far = _held_still(make_plugin(cfg), door_map(), scan_at, Pose2D(7.8, 4.0, 0.0), 10.0)
+    assert EventKind.ARRIVED not in far
+    cfg["navigation"]["arrive_near_m"] = 0.0  # the rule off: held 0.6 m short, no arrival
+    off = _held_still(make_plugin(cfg), door_map(), scan_at, Pose2D(8.4, 4.0, 0.0), 10.0)
+    assert EventKind.ARRIVED not in off
