@@ -397,11 +397,58 @@ class Walker(Agent):
     path: np.ndarray | None = None
     _goal_index: int = 0
     _wait_until: float = 0.0
+    #: (time, distance to the goal) at the last headway progress; the back-off point
+    _headway: tuple[float, float] | None = None
+    _backoff: tuple[float, float] | None = None
+
+    #: No 0.3 m closer to the goal for this long (s) within 3 m of the chair: step back.
+    STUCK_S = 4.0
+
+    def _check_headway(self, t: float, ctx: SimContext) -> None:
+        """People who cannot get past each other or past the chair step back: no 0.3 m
+        closer to the current goal in ``STUCK_S`` while within 3 m of the chair, the walker
+        walks to a point 1.2 m further from the chair with room to stand (straight away from
+        it, else up to 69° to either side), waits there 3 s and re-plans (deterministic: no
+        random draws). Without this a walker squeezing between the chair and a wall, the
+        other wheelchair beside it, and the chair waiting for the walker to clear its path
+        waited for each other for good (the office tour's hallway)."""
+        gx, gy = self.goals[self._goal_index % len(self.goals)]
+        d_goal = math.hypot(self.x - gx, self.y - gy)
+        if self._headway is None or d_goal < self._headway[1] - 0.3:
+            self._headway = (t, d_goal)
+            return
+        if t - self._headway[0] < self.STUCK_S:
+            return
+        self._headway = (t, d_goal)
+        dx, dy = self.x - ctx.chair.x, self.y - ctx.chair.y
+        dist = math.hypot(dx, dy)
+        if dist > 3.0 or dist < 1e-6:
+            return
+        ux, uy = dx / dist, dy / dist
+        for turn in (0.0, 0.6, -0.6, 1.2, -1.2):
+            c, s_ = math.cos(turn), math.sin(turn)
+            bx, by = c * ux - s_ * uy, s_ * ux + c * uy
+            px, py = self.x + 1.2 * bx, self.y + 1.2 * by
+            line = np.column_stack([np.linspace(self.x, px, 7)[1:], np.linspace(self.y, py, 7)[1:]])
+            if (ctx.world.clearance(line) >= self.body_radius).all():
+                self._backoff = (px, py)
+                self.path = None
+                return
 
     def step(self, t: float, dt: float, ctx: SimContext) -> None:
         if t < self.start_time or t < self._wait_until or not self.goals:
             self.speed = 0.0
+            self._headway = None
             return
+        if self._backoff is not None:
+            target = np.array(self._backoff)
+            self._move_towards(target, self.walk_speed, dt, ctx)
+            if math.hypot(self.x - target[0], self.y - target[1]) < 0.25 or self.speed < 0.05:
+                self._backoff = None
+                self._headway = None
+                self._wait_until = t + 3.0  # let the others pass, then re-plan
+            return
+        self._check_headway(t, ctx)
         if self.path is None or len(self.path) == 0:
             goal = self.goals[self._goal_index % len(self.goals)]
             try:

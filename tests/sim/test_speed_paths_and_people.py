@@ -133,3 +133,29 @@ def test_a_walker_behind_the_chair_gets_round_to_its_front(box_world):
         body.read()
     assert math.hypot(walker.x - 6.9, walker.y - 2.6) < 0.3
     assert body.people_contacts == []
+
+
+def test_a_walker_that_cannot_get_past_the_chair_steps_back():
+    # the office tour's deadlock: a 2.3 m hallway, the chair across it at an angle, the
+    # other wheelchair parked beside it; the walker squeezing past on the other side gets
+    # no closer to its goal. It steps back 1.2 m (so the chair, which waits for people in
+    # its path, can go on) instead of pressing on for good.
+    from tourguide.robot.mapio import OccupancyGrid
+    from tourguide.sim.people import OtherWheelchair
+    from tourguide.sim.world import World
+
+    res = 0.05
+    data = np.ones((int(4.3 / res), int(16 / res)))
+    data[int(1 / res) : int(3.3 / res), int(1 / res) : int(15 / res)] = 0.0  # y 0..2.3
+    hall = World("hall", OccupancyGrid(data, res, Pose2D(-1.0, -1.0, 0.0)), start=Pose2D(5, 1, 0))
+    parked = OtherWheelchair("wc", 6.7, 0.55, 0.0)
+    walker = Walker("p", 7.1, 2.0, math.pi, goals=[(0.5, 1.2)], walk_speed=1.0, loop=False)
+    chair = Pose2D(5.9, 1.3, 0.97)
+    body = SimBody(hall, np.random.default_rng(0), quiet(), agents=[walker, parked], pose=chair)
+    away = longest = 0.0
+    for _ in range(40 * 20):
+        body.read()
+        away = away + 0.025 if math.hypot(walker.x - chair.x, walker.y - chair.y) > 2.0 else 0.0
+        longest = max(longest, away)
+    assert longest >= 2.5  # it stood back, 2 m or more from the chair, letting it go first
+    assert body.people_contacts == [] and body.collisions == []
