@@ -123,8 +123,10 @@ def truth_answer(
     return "yes" if ok else "no"
 
 
-def seed000_office() -> TourPlan:
-    """Seed 000's three descriptions in the built-in office world."""
+def seed000_office(which: int | None = None) -> TourPlan:
+    """Seed 000's three descriptions in the built-in office world; ``which`` (0-2) keeps
+    only that one (Table I's rows are separate scenarios: two descriptions of the lounge in
+    one tour ground one place, and the second would settle the first without a question)."""
     from ...sim.world import builtin_world_path, load_world
 
     world = load_world(builtin_world_path("office"))
@@ -136,7 +138,10 @@ def seed000_office() -> TourPlan:
         Say(5, 0.6, "lounge", "behind", "robot"),
         Say(6, 0.1, "elevator lobby", "down", "hallway"),
     ]
-    return TourPlan("seed000_office", world, stops, tagged, says)
+    if which is not None:
+        says = [says[which]]
+    name = "seed000_office" if which is None else f"seed000_office_{which + 1}"
+    return TourPlan(name, world, stops, tagged, says)
 
 
 def _chair_in_hall(world, xy) -> bool:
@@ -400,7 +405,7 @@ def grounding_bench(
 ) -> dict[str, float]:
     """The issue-9 figures (``tourguide bench`` STANDALONE entry "grounding").
 
-    Seed 000's three descriptions in the office (entropies per description), then
+    Seed 000's three descriptions in the office, one tour each (entropies per description), then
     procedural tours (30; 6 with ``quick``) with truthful answers and with 10% wrong ones.
     """
     from ...config import default_config
@@ -408,14 +413,14 @@ def grounding_bench(
     cfg = config or default_config()
     out: dict[str, float] = {}
     t0 = _time.perf_counter()
-    office = run_tour(seed000_office(), cfg, seed=0)
-    for i, r in enumerate(office.rows):
+    offices = [run_tour(seed000_office(i), cfg, seed=0) for i in range(3)]
+    for i, office in enumerate(offices):
+        r = office.rows[0]
         out[f"seed000_{i + 1}_entropy_noq"] = r["H_noq"]
         out[f"seed000_{i + 1}_entropy_q"] = r["H_q"]
         out[f"seed000_{i + 1}_questions"] = float(r["questions"])
         out[f"seed000_{i + 1}_top1_q"] = r["top1_q"]
-    if verbose:
-        for r in office.rows:
+        if verbose:
             print(r)
     n = 6 if quick else 30
     truthful, noisy = [], []
@@ -429,7 +434,7 @@ def grounding_bench(
             print(truthful[-1].label_acc)
     out.update(_summary(truthful))
     out.update(_summary(noisy, prefix="noisy10_"))
-    out.update(_timing([office] + truthful))
+    out.update(_timing(offices + truthful))
     out["tours"] = float(n)
     out["wall_s"] = _time.perf_counter() - t0
     return out

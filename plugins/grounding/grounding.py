@@ -19,6 +19,7 @@ Entropies are in nats (seed 000 Table I prints −H).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -246,6 +247,13 @@ def relation_to_landmark(
         return np.zeros(n), False
     if params.region_width != params.distance_width and relation in ("near", "away", "next_to"):
         params = replace(params, distance_width=params.region_width)
+    if relation == "down" and landmark in CORRIDOR_WORDS:
+        whole = _whole_hallway(regions, p_l)
+        if whole is not None:
+            axis, members = whole
+            r = relation_likelihood(relation, fig, pose, params, axis=axis, viewer=pose)
+            r[members] = 0.0
+            return r, True
     out = np.zeros(n)
     for j in np.flatnonzero(p_l > 1e-3):
         cj = regions.centroids[j]
@@ -260,6 +268,32 @@ def relation_to_landmark(
             r[j] = 0.0
         out += p_l[j] * r
     return out, True
+
+
+#: Fragments of one hallway are joined for "down the hallway" when the union of their nodes
+#: lies within this lateral spread (m, standard deviation across the principal axis).
+HALLWAY_STRAIGHT = 1.5
+
+
+def _whole_hallway(regions: RegionSet, p_l: np.ndarray) -> tuple[Axis, np.ndarray] | None:
+    """ "Down the hallway" when the hallway is split into several regions (segmentation
+    splits a long hallway at lobbies and junctions): the regions that are likely the hallway
+    (p ≥ 0.5 of the normalized landmark distribution's maximum) as one straight hallway —
+    the principal axis and extent of all their nodes — when they are collinear (lateral
+    spread ≤ ``HALLWAY_STRAIGHT``); None otherwise (an L-shaped hallway keeps per-region
+    axes). Fifth pass: in the office the hallway was two regions ending 7 m before the
+    lounge, and "the lounge is down the hallway" excluded the lounge."""
+    members = np.flatnonzero(p_l >= 0.5 * float(p_l.max()))
+    if len(members) < 2:
+        return None
+    pts = np.vstack([regions.points[j] for j in members])
+    if len(pts) < 3:
+        return None
+    c = pts - pts.mean(axis=0)
+    w = np.linalg.eigvalsh(np.cov(c.T))
+    if math.sqrt(max(float(w[0]), 0.0)) > HALLWAY_STRAIGHT:
+        return None
+    return Axis.from_points(pts), members
 
 
 def compatibility(

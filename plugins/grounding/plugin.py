@@ -266,16 +266,29 @@ class GroundingPlugin:
             if lik is not None:
                 liks[d.id] = lik
                 evidence[d.id] = float(lik.sum())
-        # one region holds one named place: the joint over the descriptions (exact)
-        ids = list(liks)
-        marg = joint_exclusion(
-            [liks[i] for i in ids],
-            [self.descriptions[i].sdc.figure for i in ids],
-            self.exclusion,
-        )
+        # descriptions of one figure are observations of one place (fifth pass; they were
+        # grounded apart, so an answer about "the lounge is behind you" did not move "the
+        # lounge is down the hallway"): their normalized likelihoods multiply
+        figure_of = {i: self.descriptions[i].sdc.figure for i in liks}
+        members: dict[str, list[int]] = {}
+        for i in liks:
+            members.setdefault(figure_of[i], []).append(i)
+        for ids_f in members.values():
+            if len(ids_f) < 2:
+                continue
+            both = np.ones(len(regions))
+            for i in ids_f:
+                both = both * liks[i] / float(liks[i].sum())
+            if float(both.sum()) > 1e-300:
+                for i in ids_f:
+                    liks[i] = both
+        # one region holds one named place: the joint over the figures (exact)
+        reps = [ids_f[0] for ids_f in members.values()]
+        marg = joint_exclusion([liks[i] for i in reps], list(members), self.exclusion)
         out = {d.id: None for d in self.descriptions.values()}
-        for i, m in zip(ids, marg, strict=True):
-            out[i] = m
+        for (_fig, ids_f), m in zip(members.items(), marg, strict=True):
+            for i in ids_f:
+                out[i] = m
         # the final semantic layer (region_labels) from the joint marginals
         regions.described = [dict() for _ in range(len(regions))]
         for d in self.descriptions.values():
@@ -297,7 +310,9 @@ class GroundingPlugin:
     def particle_likelihoods(self, p: Particle) -> dict[int, np.ndarray]:
         """Per grounded description of particle ``p`` its unnormalized likelihood over the
         regions (Eq. 2 × compatibility × answers) before the joint "one place per region":
-        the input of ``grounding.joint_exclusion`` / ``joint_conditionals``."""
+        the input of ``grounding.joint_exclusion`` / ``joint_conditionals``. Descriptions of
+        one figure share one likelihood (the product of theirs, normalized each): pass one
+        of them per figure to the joint."""
         self.particle_groundings(p)
         return self._liks.get(id(p), {})
 

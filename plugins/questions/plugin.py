@@ -110,10 +110,16 @@ class QuestionsPlugin:
             # "one place per region"): (m_e, p(γ_e | γ_d), q_e) for joint_expected_value
             coupled: list[list] = [[] for _ in particles]
             for pi, liks in enumerate(liks_pp):
-                ids = list(liks)
+                # one variable per figure (descriptions of one figure share a likelihood);
+                # d stands for its own
+                rep: dict[str, int] = {}
+                for i in liks:
+                    rep.setdefault(g.descriptions[i].sdc.figure, i)
+                rep[d.sdc.figure] = d.id
+                ids = list(rep.values())
                 if d.id not in liks or len(ids) < 2:
                     continue
-                figs = [g.descriptions[i].sdc.figure for i in ids]
+                figs = list(rep)
                 _, cond = joint_conditionals(
                     [liks[i] for i in ids], figs, g.exclusion, ids.index(d.id)
                 )

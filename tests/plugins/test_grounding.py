@@ -179,3 +179,72 @@ def test_region_landmarks_get_the_softer_region_width():
     ego_soft, _ = relation_to_landmark(regions, "near", "robot", pose, soft)
     ego_sharp, _ = relation_to_landmark(regions, "near", "robot", pose, sharp)
     assert np.allclose(ego_soft, ego_sharp)  # the chair's own distances are not softened
+
+
+def test_down_a_hallway_split_into_fragments_reaches_past_the_first_fragment(monkeypatch):
+    """The hallway split into two collinear regions (x 0-20 tagged, x 24-40 untagged but a
+    corridor by type): a room at x = 41 beside the second fragment's end is "down the
+    hallway" from x = 2; with one axis per fragment the first fragment (the likelier
+    hallway: it is tagged) ends too early and only half the mass says so (the office's
+    lounge, excluded by "the lounge is down the hallway")."""
+    h1 = np.column_stack([np.linspace(0, 20, 21), np.zeros(21)])
+    h2 = np.column_stack([np.linspace(24, 40, 17), np.zeros(17)])
+    room = np.array([[41.0, 6.0], [42.0, 6.0], [41.0, 7.0]])
+    regs = RegionSet(
+        ids=np.array([1, 2, 3]),
+        centroids=np.array([p.mean(axis=0) for p in (h1, h2, room)]),
+        points=[h1, h2, room],
+        labels=[{"hallway": 1.0}, {}, {}],
+        types=np.array([[0.9, 0.1, 0.0], [0.9, 0.1, 0.0], [0.05, 0.9, 0.05]]),
+        type_names=TYPE_NAMES,
+    )
+    chair = Pose2D(2.0, 0.0, 0.0)
+    from tourguide.plugins.grounding import grounding as grounding_module
+    from tourguide.plugins.grounding.grounding import relation_to_landmark
+
+    r, ok = relation_to_landmark(regs, "down", "hallway", chair, P)
+    assert ok and r[2] > 0.75 and r[0] == 0.0 and r[1] == 0.0
+    monkeypatch.setattr(grounding_module, "HALLWAY_STRAIGHT", -1.0)  # one axis per fragment
+    apart, _ = relation_to_landmark(regs, "down", "hallway", chair, P)
+    assert apart[2] < 0.6
+    monkeypatch.undo()
+    # an L-shaped hallway (second fragment along y) keeps per-fragment axes
+    h2l = np.column_stack([np.full(17, 20.0), np.linspace(4, 20, 17)])
+    regs_l = RegionSet(
+        ids=regs.ids,
+        centroids=np.array([p.mean(axis=0) for p in (h1, h2l, room)]),
+        points=[h1, h2l, room],
+        labels=regs.labels,
+        types=regs.types,
+        type_names=TYPE_NAMES,
+    )
+    r2, _ = relation_to_landmark(regs_l, "down", "hallway", chair, P)
+    assert r2[2] < 0.2
+
+
+def test_two_descriptions_of_one_place_share_one_grounding():
+    """ "The lounge is down the hallway" and "the lounge is behind you" name one place: their
+    likelihoods multiply, and an answer about one moves the other."""
+    classify = lambda prof: np.tile([0.1, 0.85, 0.05], (len(prof), 1))  # noqa: E731
+    g = GroundingPlugin({"grounding": {"particles": 2, "min_region_nodes": 3}}, classify=classify)
+    i = 0
+    for x0, x1 in ((-14, -8), (-4, 4), (8, 14)):
+        for x in range(x0, x1 + 1):
+            a = -np.pi + (np.arange(PROFILE_BINS) + 0.5) * 2 * np.pi / PROFILE_BINS
+            c, s = np.cos(a), np.sin(a)
+            with np.errstate(divide="ignore"):
+                tx = np.where(
+                    c > 0, (x1 + 0.5 - x) / c, np.where(c < 0, (x0 - 0.5 - x) / c, np.inf)
+                )
+                ty = np.where(s != 0, 1.5 / np.abs(s), np.inf)
+            prof = np.minimum(np.minimum(tx, ty), 30.0)
+            g.observe_profile(float(i), Pose2D(float(x), 0.0, 0.0), prof)
+            i += 1
+    g.add_tag("hallway", 0.0, 0.0)
+    away = g.describe(SpatialDescription("lounge", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    alone = g.distribution(away)
+    assert alone is not None and max(alone.values()) < 0.7  # either room
+    ahead = g.describe(SpatialDescription("lounge", "front", "robot", 1.0, Pose2D(0.0, 0.0, 0.0)))
+    both = g.distribution(away)
+    assert both == pytest.approx(g.distribution(ahead))
+    assert max(both.values()) > 0.9  # "in front of me" decided it for both
