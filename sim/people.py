@@ -330,21 +330,10 @@ class Agent:
 
     def _repulsion(self, ctx: SimContext) -> tuple[float, float]:
         """Social-force repulsion (m/s) from the chair and the other agents: 0.8 e^(-gap/0.4)
-        away from each within 1.5 m. The gap to another agent is between body circles; to
-        the chair, from the body to its footprint rectangle along the rectangle's outward
-        normal (its circumscribed circle, 0.87 m, pushed people passing beside it as hard as
-        ones at its corner, and held a guide walking round it off the corner it aimed for)."""
+        away from each within 1.5 m (gap between body circles; the chair's is its footprint's
+        circumscribed circle, which keeps people passing it a step away from its sides)."""
         fx = fy = 0.0
-        others: list[tuple[float, float, float]] = []
-        if ctx.chair_rect is None:
-            others.append((ctx.chair.x, ctx.chair.y, ctx.chair_radius))
-        else:
-            gap, nx, ny = ctx.chair_gap(self.x, self.y)
-            gap -= self.body_radius
-            if gap <= 1.5:
-                f = 0.8 * math.exp(-max(gap, 0.0) / 0.4)
-                fx += nx * f
-                fy += ny * f
+        others = [(ctx.chair.x, ctx.chair.y, ctx.chair_radius)]
         others += [(a.x, a.y, a.body_radius) for a in ctx.agents if a is not self]
         for ox, oy, r in others:
             dx, dy = self.x - ox, self.y - oy

@@ -124,8 +124,8 @@ def test_a_walker_pressed_against_a_door_jamb_slides_through(two_rooms):
 
 def test_a_walker_behind_the_chair_gets_round_to_its_front(box_world):
     # regression (care-home tour stall): a guide behind the chair's right corner, heading for
-    # the spot in front of it, jittered for good ~0.2 m off the corner it aimed for, held
-    # there by the push of the chair's circumscribed circle
+    # the spot in front of it, jittered for good ~0.2 m off the corner it aimed for (the
+    # chair's push keeps people a little off its corners; 0.15 m counted as "there")
     walker = Walker("p", 4.1, 2.2, 0.0, goals=[(6.9, 2.6)], walk_speed=1.0, loop=False)
     body = SimBody(box_world, np.random.default_rng(0), quiet(), agents=[walker],
                    pose=Pose2D(5.0, 3.0, -0.19))  # fmt: skip
