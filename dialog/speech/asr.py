@@ -193,6 +193,25 @@ class PocketsphinxRecognizer(Recognizer):
         self.margin_scale = float(sc.get("margin_scale", 0.25))
         self.nbest_scale = float(sc.get("nbest_scale", 10.0))
         self.reject_below = float(sc.get("reject_below", 0.3))
+        #: the margin the logistic reads: "span" (default; grammar words vs. the phone loop
+        #: over the speech the words cover, first word's start to last word's end) or
+        #: "utterance" (over the whole segment, silence and SAD padding included).
+        self.margin_feature = str(sc.get("margin_feature", "utterance"))
+        if self.margin_feature not in ("span", "utterance"):
+            raise SpeechError(
+                f"speech.margin_feature: expected 'span' or 'utterance', got {self.margin_feature!r}"
+            )
+        #: per-word check: each content word of the best path is scored against the phone
+        #: loop over its own frames; the worst one's margin below ``min_word_margin`` rejects
+        #: the utterance. ``word_check`` off skips the work (a phone-loop decode per word).
+        self.min_word_margin = float(sc.get("min_word_margin", -99.0))
+        #: the decoder's best path is the answer when it is in the grammar (the n-best list
+        #: gives the alternatives); false: the n-best entry with the highest score.
+        self.best_path_first = bool(sc.get("best_path_first", False))
+        self.word_check = bool(sc.get("word_check", False))
+        self._worst_word = ""
+        #: (frames decoded, phone loop's best partial score) after each streamed chunk.
+        self._phone_track: list[tuple[int, float]] = []
         self.pronounce_voice = str(sc.get("pronounce_voice", "en-us"))
         model = Path(pocketsphinx.get_model_path()) / "en-us"
         hmm = str(sc.get("pocketsphinx_hmm", "") or model / "en-us")
@@ -225,6 +244,7 @@ class PocketsphinxRecognizer(Recognizer):
         self._active: str | None = None
         self._stream_key: str | None = None  # grammar of the utterance being streamed
         self._cold_buf = []
+        self._utt_pcm: list[bytes] = []
         #: False until the live CMN has seen a speaker (see ``WARM_AFTER_S``).
         self.warm = False
         self._stream_cpu = 0.0
@@ -281,6 +301,8 @@ class PocketsphinxRecognizer(Recognizer):
         self._phone.start_utt()
         self._stream_key = self._active
         self._cold_buf: list[bytes] = []
+        self._utt_pcm: list[bytes] = []
+        self._phone_track = []
         self._stream_cpu = 0.0
         self._stream_wall = 0.0
         self._stream_n = 0
@@ -296,6 +318,13 @@ class PocketsphinxRecognizer(Recognizer):
         self._phone.process_raw(pcm, False, full_utt)
         if not self.warm and not full_utt:
             self._cold_buf.append(pcm)
+        self._utt_pcm.append(pcm)
+        if not full_utt:
+            # The phone loop's best partial path score as the utterance goes: the phone-loop
+            # score of a stretch of frames is then a difference (``_span_margin``).
+            h = self._phone.hyp()
+            if h is not None:
+                self._phone_track.append((self._phone.n_frames(), _ln(h.score) * 1000.0))
         self._stream_n += len(samples)
         self._stream_cpu += time.thread_time() - c0
         self._stream_wall += time.perf_counter() - t0
@@ -339,6 +368,130 @@ class PocketsphinxRecognizer(Recognizer):
             outer_f = max(0, lead - 50) + max(0, tail - 50)
         return {"word_s": word_f / 100.0, "filler_s": inner_f / 100.0, "outside_s": outer_f / 100.0}
 
+    #: words shorter than this (10 ms frames) are not scored on their own (too few frames
+    #: for the phone loop to say anything).
+    WORD_MIN_FRAMES = 12
+    #: words whose own margin is not used for ``word_margin_content_min``: short function
+    #: words, whose few frames the phone loop fits loosely.
+    FUNCTION_WORDS = frozenset(
+        "a an the my our your i i'm am we we're are you you're is it it's to in at of me "
+        "on by near now this here".split()
+    )
+
+    @staticmethod
+    def _word_segs(d: Any) -> list[Any]:
+        return [
+            s
+            for s in (d.seg() or ())
+            if not (s.word.startswith("<") or s.word.startswith("[") or s.word.startswith("++"))
+        ]
+
+    def _phone_score(self, pcm: np.ndarray, a: int, b: int, cmn: str) -> float | None:
+        """The phone loop's score (natural log) of frames ``a..b`` of the utterance, decoded
+        alone from the utterance's cepstral mean ``cmn``; None if the decoder gives no path.
+        Frame f covers samples [160 f, 160 f + 400) (10 ms hop, 25 ms window)."""
+        ph = self._phone
+        ph.set_cmn(cmn)
+        ph.start_utt()
+        ph.process_raw(pcm[a * 160 : (b + 1) * 160 + 240].tobytes(), False, False)
+        ph.end_utt()
+        h = ph.hyp()
+        return None if h is None else _ln(h.score) * 1000.0
+
+    def _span_margin(self, d: Any, cold: bool) -> dict[str, float]:
+        """``span_margin``: the grammar path's acoustic score over the speech its words cover
+        (first word's start frame to last word's end frame, fillers between them included)
+        minus the free phone loop's over the same frames, per frame (about nats per 10 ms).
+        The whole-utterance ``margin`` also counts the silence and SAD padding around the
+        words, which the phone loop fits better than the grammar's silence model: a short
+        command ("stop", "no") is diluted by its silence and scores like chatter.
+
+        Streamed utterances read the phone loop's score over the span from its best partial
+        path scores recorded after each chunk (no extra decoding after the end of speech;
+        linear between chunks); whole-segment and cold-start decodes decode the span's samples
+        once more with the phone loop. ``span_frames`` is the span's length."""
+        segs = self._word_segs(d)
+        if not segs:
+            return {}
+        a, b = segs[0].start_frame, segs[-1].end_frame
+        n = b - a + 1
+        g = sum(_ln(s.ascore) for s in (d.seg() or ()) if a <= s.start_frame and s.end_frame <= b)
+        track = self._phone_track
+        if track and not cold and len(track) >= 2:
+            f = np.array([t[0] for t in track], dtype=float)
+            v = np.array([t[1] for t in track])
+            # partial path score up to frame k ~ the score after k + 1 frames
+            pa = float(np.interp(a, np.r_[0.0, f], np.r_[0.0, v]))
+            pb = float(np.interp(b + 1, np.r_[0.0, f], np.r_[0.0, v]))
+            p = pb - pa
+        else:
+            if not self._utt_pcm:
+                return {}
+            pcm = np.frombuffer(b"".join(self._utt_pcm), dtype="<i2")
+            cmn = self._phone.get_cmn(False)
+            p = self._phone_score(pcm, a, b, cmn)
+            self._phone.set_cmn(cmn)  # the live mean carried on is unchanged
+            if p is None:
+                return {}
+        return {"span_margin": (g - p) / n, "span_frames": float(n)}
+
+    #: words shorter than this (10 ms frames) are not scored on their own (too few frames
+    #: for the phone loop to say anything).
+    WORD_MIN_FRAMES = 12
+    #: words whose own margin is not measured: short function words, whose few frames the
+    #: phone loop fits loosely.
+    FUNCTION_WORDS = frozenset(
+        "a an the my our your i i'm am we we're are you you're is it it's to in at of me "
+        "on by near now this here".split()
+    )
+
+    def _word_margins(self, d: Any) -> dict[str, float]:
+        """Per-word confidence: each content word of the grammar's best path (not in
+        ``FUNCTION_WORDS``, at least ``WORD_MIN_FRAMES`` long) is scored against the free
+        phone loop over the word's own frames. The grammar side is the word's acoustic score
+        on the path (``seg().ascore``, natural log); the phone-loop side decodes the word's
+        samples alone with the phone decoder, starting from the utterance's cepstral mean.
+        ``(grammar - phone loop) / frames`` is the word's margin (about nats per 10 ms frame,
+        as ``margin``). Measured on the bench (docs/benchmarks.md, fourth pass): chatter
+        forced through a sentence often leaves a content word that fits badly, but so do
+        correct sentences' short or multi-word names; on held-out data it adds nothing to
+        ``span_margin``, so ``word_check`` is off by default.
+
+        Returns ``word_margin_content_min`` (the worst content word), ``word_margin_first``
+        (the first word when it is a content word: the keyword in navigation mode) and
+        ``word_margin_content_mean``; the worst word's text is kept in ``self._worst_word``.
+        Costs one phone-loop decode per content word (~0.01-0.02 s CPU each)."""
+        self._worst_word = ""
+        segs = self._word_segs(d)
+        if not segs or not self._utt_pcm:
+            return {}
+        pcm = np.frombuffer(b"".join(self._utt_pcm), dtype="<i2")
+        cmn = self._phone.get_cmn(False)
+        margins: list[tuple[str, float]] = []
+        first = 99.0
+        for i, s in enumerate(segs):
+            word = s.word.split("(")[0]
+            n = s.end_frame - s.start_frame + 1
+            if word in self.FUNCTION_WORDS or n < self.WORD_MIN_FRAMES:
+                continue
+            p = self._phone_score(pcm, s.start_frame, s.end_frame, cmn)
+            if p is None:
+                continue
+            m = (_ln(s.ascore) - p) / n
+            margins.append((word, m))
+            if i == 0:
+                first = m
+        self._phone.set_cmn(cmn)  # the live mean carried to the next utterance is unchanged
+        if not margins:
+            return {}
+        worst = min(margins, key=lambda wm: wm[1])
+        self._worst_word = worst[0]
+        return {
+            "word_margin_content_min": worst[1],
+            "word_margin_first": first,
+            "word_margin_content_mean": float(np.mean([m for _, m in margins])),
+        }
+
     def finish(self) -> Recognition:
         if self._stream_key is None:
             raise SpeechError("finish() before start_stream()")
@@ -362,21 +515,33 @@ class PocketsphinxRecognizer(Recognizer):
             feats_cold = 1.0
         else:
             feats_cold = 0.0
+        cold = feats_cold == 1.0
         self._cold_buf = []
         if audio_s >= self.WARM_AFTER_S:
             self.warm = True
         fsg = self._fsgs[key]
         hyp, n_frames = d.hyp(), d.n_frames()
         raw = hyp.hypstr.strip() if hyp is not None and hyp.hypstr else ""
-        cands: dict[str, float] = {}
-        if raw and fsg.accept(raw):
-            cands[raw] = _ln(hyp.score)
+        # n-best scores come from the lattice and are comparable among themselves, not with
+        # the Viterbi path's ``hyp().score`` (measured: the lattice's top entry outscored an
+        # in-grammar best path in 40 of 530 bench trials, and the best path was the better
+        # answer in clean speech: "the family room", not "a family room").
+        nbest: dict[str, float] = {}
         for i, nb in enumerate(d.nbest()):
             if i >= self.nbest or nb is None:
                 break
             text = (nb.hypstr or "").strip()
-            if text and text not in cands and fsg.accept(text):
-                cands[text] = _ln(nb.score)
+            if text and text not in nbest and fsg.accept(text):
+                nbest[text] = _ln(nb.score)
+        raw_ok = bool(raw) and bool(fsg.accept(raw))
+        if raw_ok and self.best_path_first:
+            # the best path first, with the lattice score of its own entry (else the top's)
+            top = nbest.get(raw, max(nbest.values(), default=0.0))
+            cands = {raw: top, **{t: v for t, v in nbest.items() if t != raw}}
+        else:
+            cands = ({raw: _ln(hyp.score)} if raw_ok else {}) | {
+                t: v for t, v in nbest.items() if t != raw
+            }
         posterior = float(d.get_prob()) if raw else 0.0
         feats: dict[str, float] = {"frames": float(n_frames), "posterior": posterior}
         feats.update(self._coverage(d), cold_start=feats_cold)
@@ -394,24 +559,38 @@ class PocketsphinxRecognizer(Recognizer):
             return done((), "partial path" if raw else "no hypothesis")
         phone_hyp = self._phone.hyp()
         phone_ln = _ln(phone_hyp.score) if phone_hyp is not None else -745.0
-        best_text = max(cands, key=cands.get)
-        best_ln = cands[best_text]
+        if raw_ok and self.best_path_first:
+            best_text, best_ln = raw, _ln(hyp.score)
+        else:
+            best_text = max(cands, key=cands.get)
+            best_ln = cands[best_text]
         # hyp scores come back as exp(score) with pocketsphinx's 10-bit acoustic score shift:
         # 1000 * ln(value) is close to natural-log likelihood units.
         margin = (best_ln - phone_ln) * 1000.0 / max(1, n_frames)
         feats.update(margin=margin, grammar_ln=best_ln, phone_ln=phone_ln)
+        if self.margin_feature == "span" or self.word_check or (self._phone_track and not cold):
+            # (free when streamed: read from the phone loop's partial scores)
+            feats.update(self._span_margin(d, cold))
+        used = margin
+        if self.margin_feature == "span" and "span_margin" in feats:
+            used = feats["span_margin"]
         # Length calibration: a long hypothesis must fit the audio better per frame than a
         # short one ("yes", "stop" score low per frame; chatter forced through a sentence of
         # the grammar scores like a short command), so the midpoint rises with the words' time.
         longer = min(feats["word_s"], 2.0) - self.SHORT_WORDS_S
         mid = self.margin_mid + self.margin_mid_per_s * max(0.0, longer)
-        accept = 1.0 / (1.0 + math.exp(-(margin - mid) / self.margin_scale))
+        z = max(-60.0, min(60.0, -(used - mid) / self.margin_scale))
+        accept = 1.0 / (1.0 + math.exp(z))
         feats["margin_mid"] = mid
         ordered = sorted(cands.items(), key=lambda kv: kv[1], reverse=True)
+        if raw_ok and self.best_path_first:
+            ordered = [(raw, cands[raw])] + [kv for kv in ordered if kv[0] != raw]
         lns = np.array([v for _, v in ordered]) * 1000.0 / self.nbest_scale
         post = np.exp(lns - lns.max())
         post /= post.sum()
         feats.update(accept=accept, nbest_posterior=float(post[0]), n_hyps=float(len(ordered)))
+        if self.word_check:
+            feats.update(self._word_margins(d))
         hyps = tuple(
             Hypothesis(text, float(score), float(accept * p))
             for (text, score), p in zip(ordered, post, strict=True)
@@ -419,6 +598,9 @@ class PocketsphinxRecognizer(Recognizer):
         unmatched = feats["filler_s"] + feats["outside_s"]
         if unmatched > self.max_unmatched_s:
             return done((), f"speech outside the grammar's words ({unmatched:.2f} s)")
+        if feats.get("word_margin_content_min", 99.0) < self.min_word_margin:
+            worst = self._worst_word or "?"
+            return done((), f"word {worst!r} fits the audio badly")
         if hyps[0].confidence < self.reject_below:
             return done((), "low confidence")
         return done(hyps, "")

@@ -30,6 +30,13 @@ import numpy as np
 __all__ = ["run_asr_bench", "sentence_accuracy", "false_accept", "latency"]
 
 RATES = (150, 170, 140, 180)
+#: the recognizer's per-word confidence features kept in every trial record.
+WORD_FEATURES = (
+    "span_margin",
+    "word_margin_content_min",
+    "word_margin_first",
+    "word_margin_content_mean",
+)
 
 #: ``[speech]`` overrides of the registered bench entries (``main --vocabulary`` sets them).
 _OVERRIDES: tuple[tuple[str, Any], ...] = ()
@@ -109,8 +116,10 @@ def run_asr_bench(
         ref = parsers[mode].parse(text)
         u = heard[0] if heard else None
         latency = latency_cpu = None
+        main = None
         if recs:
             r = recs[-1] if u is None else next(r for r in recs if r.utterance is u)
+            main = r
             # End of speech -> the chunk that closed the utterance has arrived (the SAD's
             # hangover, rounded up to a 30 ms chunk) -> the rest of the decode and the parse.
             latency = max(0.0, r.arrival_time - true_end) + r.tail_s
@@ -143,6 +152,11 @@ def run_asr_bench(
             **{
                 k: max((r.features.get(k, -1.0) for r in recs), default=-1.0)
                 for k in ("word_s", "filler_s", "outside_s", "frames")
+            },
+            # Per-word margins of the segment that gave the utterance (else the last one;
+            # 99 = not measured: no hypothesis, or no word long enough).
+            **{
+                k: (main.features.get(k, 99.0) if main is not None else 99.0) for k in WORD_FEATURES
             },
         }
 

@@ -6,12 +6,14 @@
 1. runs the speech benchmark (:func:`tourguide.dialog.speech.bench.run_asr_bench`) with the
    rejection tests switched off (``reject_below = 0``, ``max_unmatched_s`` = 99 s), so every
    in-grammar hypothesis is kept together with the features the tests use (``margin``,
-   ``word_s``, ``filler_s``, ``outside_s``, ``nbest_posterior``); ``--trials FILE`` reads the
+   ``word_s``, ``filler_s``, ``outside_s``, ``nbest_posterior``, ``word_margin_content_min``);
+   ``--trials FILE`` reads the
    trials of such a run (its ``--json`` output) instead of running it again;
 2. splits the corpus by sentence: even indices of ``IN_GRAMMAR``/``OUT_OF_GRAMMAR`` are the
    calibration half, odd indices the held-out half (each sentence is in one half only, under
    every noise condition and mode);
-3. grid-searches ``margin_mid``, ``margin_mid_per_s`` and ``max_unmatched_s`` (with
+3. grid-searches ``margin_mid``, ``margin_mid_per_s``, ``max_unmatched_s`` and
+   ``min_word_margin`` (the worst content word's margin; ``--no-word-check``: off) (with
    ``margin_scale`` and ``reject_below`` as configured) for the best mean intent+slots
    accuracy over the three conditions on the calibration half, subject to at most
    ``--max-false-accept`` out-of-grammar acceptances (clean and white noise) on that half;
@@ -30,7 +32,11 @@ import numpy as np
 
 __all__ = ["split_half", "apply_thresholds", "calibrate", "main"]
 
-NO_REJECTION: tuple[tuple[str, Any], ...] = (("reject_below", 0.0), ("max_unmatched_s", 99.0))
+NO_REJECTION: tuple[tuple[str, Any], ...] = (
+    ("reject_below", 0.0),
+    ("max_unmatched_s", 99.0),
+    ("min_word_margin", -99.0),
+)
 
 
 def split_half(trial: dict[str, Any]) -> str:
@@ -52,6 +58,8 @@ def apply_thresholds(
     margin_scale: float = 0.25,
     reject_below: float = 0.3,
     short_words_s: float = 0.75,
+    min_word_margin: float = -99.0,
+    margin_feature: str = "utterance",
 ) -> dict[str, float]:
     """The bench's summary figures had these thresholds been in force: per condition the
     exact and intent+slots accuracy of in-grammar trials, and the out-of-grammar acceptance.
@@ -62,9 +70,13 @@ def apply_thresholds(
         if ok:
             longer = min(t["word_s"], 2.0) - short_words_s
             mid = margin_mid + margin_mid_per_s * max(0.0, longer)
-            z = max(-60.0, min(60.0, -(t["margin"] - mid) / margin_scale))
+            m = t["margin"]
+            if margin_feature == "span" and t.get("span_margin", 99.0) < 90.0:
+                m = t["span_margin"]
+            z = max(-60.0, min(60.0, -(m - mid) / margin_scale))
             conf = t["nbest_posterior"] / (1.0 + math.exp(z))
             ok = conf >= reject_below and t["filler_s"] + t["outside_s"] <= max_unmatched_s
+            ok = ok and t.get("word_margin_content_min", 99.0) >= min_word_margin
         groups.setdefault((t["kind"], t["cond"]), []).append(
             (ok, ok and bool(t["semantic"]), ok and bool(t["exact"]))
         )
@@ -85,31 +97,48 @@ def _objective(r: dict[str, float]) -> float:
 
 
 def calibrate(
-    trials: list[dict[str, Any]], max_false_accept: float = 0.03, **fixed: float
+    trials: list[dict[str, Any]],
+    max_false_accept: float = 0.03,
+    word_check: bool = True,
+    **fixed: Any,
 ) -> dict[str, Any]:
     """Grid search on the calibration half (see the module docstring); returns the chosen
     thresholds and the figures on each half."""
     cal = [t for t in trials if split_half(t) == "cal"]
     test = [t for t in trials if split_half(t) == "test"]
-    best: tuple[float, float, float, float] | None = None
-    for mid in np.round(np.arange(-1.2, 0.61, 0.1), 2):
-        for per_s in np.round(np.arange(0.0, 1.21, 0.1), 2):
-            for unmatched in (0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 99.0):
-                r = apply_thresholds(cal, mid, per_s, unmatched, **fixed)
-                fa = max(v for k, v in r.items() if k.startswith("oog_"))
-                if fa > max_false_accept:
-                    continue
-                s = _objective(r)
-                if best is None or s > best[0] + 1e-9:
-                    best = (s, float(mid), float(per_s), float(unmatched))
+    best: tuple[float, float, float, float, float] | None = None
+    measured = any(t.get("word_margin_content_min", 99.0) < 90.0 for t in trials)
+    word_grid = [-99.0]
+    if word_check and measured:
+        word_grid += [float(v) for v in np.round(np.arange(-4.0, 1.01, 0.25), 2)]
+    for wm in word_grid:
+        for mid in np.round(np.arange(-1.6, 0.61, 0.1), 2):
+            for per_s in np.round(np.arange(0.0, 1.21, 0.1), 2):
+                for unmatched in (0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 99.0):
+                    r = apply_thresholds(
+                        cal, mid, per_s, unmatched, min_word_margin=float(wm), **fixed
+                    )
+                    fa = max(v for k, v in r.items() if k.startswith("oog_"))
+                    if fa > max_false_accept:
+                        continue
+                    s = _objective(r)
+                    if best is None or s > best[0] + 1e-9:
+                        best = (s, float(mid), float(per_s), float(unmatched), float(wm))
     if best is None:
         raise ValueError(f"no thresholds keep false accepts <= {max_false_accept}")
-    _, mid, per_s, unmatched = best
-    chosen = {"margin_mid": mid, "margin_mid_per_s": per_s, "max_unmatched_s": unmatched}
+    _, mid, per_s, unmatched, wm = best
+    chosen = {
+        "margin_mid": mid,
+        "margin_mid_per_s": per_s,
+        "max_unmatched_s": unmatched,
+        "min_word_margin": wm,
+    }
     return {
         "thresholds": chosen,
-        "calibration_half": apply_thresholds(cal, mid, per_s, unmatched, **fixed),
-        "held_out_half": apply_thresholds(test, mid, per_s, unmatched, **fixed),
+        "calibration_half": apply_thresholds(
+            cal, mid, per_s, unmatched, min_word_margin=wm, **fixed
+        ),
+        "held_out_half": apply_thresholds(test, mid, per_s, unmatched, min_word_margin=wm, **fixed),
         "no_rejection_all": apply_thresholds(trials, -1e9, 0.0, 1e9, reject_below=0.0),
     }
 
@@ -131,10 +160,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--set", metavar="KEY=VALUE", action="append", default=[], help="[speech] override"
     )
+    parser.add_argument(
+        "--margin-feature",
+        choices=("span", "utterance"),
+        help="the margin the thresholds act on (default: speech.margin_feature)",
+    )
+    parser.add_argument(
+        "--no-word-check",
+        action="store_true",
+        help="calibrate without the per-word margin (min_word_margin stays off)",
+    )
     args = parser.parse_args(argv)
     from .bench import parse_sets
 
     overrides = NO_REJECTION + parse_sets(parser, args.set)
+    if args.margin_feature:
+        # (the recognizer then measures the span margin in whole-segment decodes too)
+        overrides += (("margin_feature", args.margin_feature),)
     if args.streaming != "config":
         overrides += (("streaming", args.streaming == "on"),)
     if args.trials:
@@ -150,9 +192,14 @@ def main(argv: list[str] | None = None) -> int:
     from ...config import default_config
 
     sc = default_config()["speech"]
-    fixed = {"margin_scale": float(sc["margin_scale"]), "reject_below": float(sc["reject_below"])}
-    result = calibrate(trials, args.max_false_accept, **fixed)
-    current = {k: float(sc[k]) for k in ("margin_mid", "margin_mid_per_s", "max_unmatched_s")}
+    fixed = {
+        "margin_scale": float(sc["margin_scale"]),
+        "reject_below": float(sc["reject_below"]),
+        "margin_feature": args.margin_feature or str(sc["margin_feature"]),
+    }
+    result = calibrate(trials, args.max_false_accept, not args.no_word_check, **fixed)
+    keys = ("margin_mid", "margin_mid_per_s", "max_unmatched_s", "min_word_margin")
+    current = {k: float(sc[k]) for k in keys}
     result["current_defaults"] = {
         "thresholds": current,
         "held_out_half": apply_thresholds(
@@ -160,6 +207,7 @@ def main(argv: list[str] | None = None) -> int:
             current["margin_mid"],
             current["margin_mid_per_s"],
             current["max_unmatched_s"],
+            min_word_margin=current["min_word_margin"],
             **fixed,
         ),
     }

@@ -1,0 +1,111 @@
+"""Confidence features of the pocketsphinx recognizer: the span margin (grammar words vs. the
+phone loop over the speech they cover), its streamed estimate, and the per-word margins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pocketsphinx")
+
+from tourguide.config import default_config  # noqa: E402
+from tourguide.dialog.speech.audio import to_int16  # noqa: E402
+from tourguide.dialog.speech.calibrate import apply_thresholds  # noqa: E402
+from tourguide.dialog.speech.corpus import IN_GRAMMAR, OUT_OF_GRAMMAR  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def wide():
+    """A recognizer with the wider search measured in the fourth pass (pocketsphinx's beam
+    and pbeam, wbeam 1e-20, topn 8), the span margin, no rejection and the word check on."""
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+
+    config = default_config()
+    config["speech"].update(
+        ps_beam=1e-48,
+        ps_pbeam=1e-48,
+        ps_wbeam=1e-20,
+        ps_topn=8,
+        margin_feature="span",
+        reject_below=0.0,
+        max_unmatched_s=99.0,
+        word_check=True,
+    )
+    r = PocketsphinxRecognizer(config)
+    r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
+    return r
+
+
+def _padded(x, seed):
+    rng = np.random.default_rng(seed)
+    y = np.concatenate([np.zeros(4800), x, np.zeros(4800)])
+    return to_int16(y + rng.normal(0, 30, len(y)))
+
+
+def test_span_margin_is_not_diluted_by_silence(wide, synth):
+    # A short command in a long segment: the whole-utterance margin counts the silence, which
+    # the phone loop fits better than the grammar's silence model; the span margin does not.
+    x = np.concatenate([np.zeros(8000), synth("start listening", "en-us+f2", 160)])
+    rec = wide.recognize(_padded(x, 1))
+    assert rec.raw == "start listening"
+    f = rec.features
+    assert f["span_frames"] < 0.7 * f["frames"]
+    assert f["span_margin"] > f["margin"] + 0.3
+
+
+def test_streamed_span_margin_matches_the_whole_segment_one(wide, synth):
+    pcm = _padded(synth("we are now in the kitchen", "en-us", 160), 2)
+    whole = wide.recognize(pcm)  # also warms the live mean up (no cold-start re-decode)
+    wide.start_stream()
+    for i in range(0, len(pcm), 480):
+        wide.feed(pcm[i : i + 480])
+    streamed = wide.finish()
+    assert streamed.raw == whole.raw == "we are now in the kitchen"
+    assert streamed.features["cold_start"] == 0.0
+    # the streamed estimate reads the phone loop's partial scores instead of decoding again
+    assert streamed.features["span_margin"] == pytest.approx(whole.features["span_margin"], abs=0.3)
+
+
+def test_forced_chatter_leaves_a_badly_fitting_content_word(wide, synth):
+    good = wide.recognize(_padded(synth("this is the dining room", "en+m1", 160), 3))
+    assert good.raw == "this is the dining room"
+    # chatter forced through the grammar ("we are going into our toilet")
+    bad = wide.recognize(_padded(synth("we are going to lunch soon", "en+m1", 160), 3))
+    assert bad.raw.startswith("we are going into")
+    g = good.features["word_margin_content_min"]
+    b = bad.features["word_margin_content_min"]
+    assert b < g - 1.0, (good.raw, g, bad.raw, b)
+
+
+def test_thresholds_on_the_span_margin_and_the_worst_word():
+    ig = [t for _, t in IN_GRAMMAR]
+
+    def trial(kind, ref, margin, span, word):
+        return {
+            "kind": kind,
+            "ref": ref,
+            "cond": "clean",
+            "accepted": True,
+            "margin": margin,
+            "span_margin": span,
+            "word_margin_content_min": word,
+            "word_s": 0.5,
+            "filler_s": 0.0,
+            "outside_s": 0.0,
+            "nbest_posterior": 1.0,
+            "semantic": kind == "ig",
+            "exact": kind == "ig",
+        }
+
+    trials = [
+        trial("ig", ig[0], -1.0, 0.5, 0.2),  # a short command diluted by silence
+        trial("ig", ig[2], 0.5, 99.0, 99.0),  # no span measured: the margin is used
+        trial("oog", OUT_OF_GRAMMAR[0], 0.5, 0.5, -3.0),  # forced chatter, one bad word
+    ]
+    utt = apply_thresholds(trials, -0.4, 0.0, 0.4)
+    assert utt["clean_semantic"] == pytest.approx(0.5) and utt["oog_clean"] == 1.0
+    span = apply_thresholds(trials, -0.4, 0.0, 0.4, margin_feature="span")
+    assert span["clean_semantic"] == 1.0 and span["oog_clean"] == 1.0
+    both = apply_thresholds(trials, -0.4, 0.0, 0.4, min_word_margin=-1.0, margin_feature="span")
+    assert both["clean_semantic"] == 1.0 and both["oog_clean"] == 0.0
