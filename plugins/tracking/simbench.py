@@ -499,6 +499,10 @@ BASELINE: dict[str, dict[str, Any]] = {
         "guide_gate_growth": 0.0,
         "guide_max_gate": 1.2,
         "lock_recent_s": 0.0,
+        "lock_person_like": False,
+        "lock_wide_half_angle_deg": 0.0,
+        "lock_near_distance": 0.0,
+        "guide_reach_speed": 0.0,
         "static_evidence": False,
     },
     "following": {

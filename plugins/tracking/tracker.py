@@ -136,8 +136,10 @@ class TrackingParams:
     lock_person_like: bool = False
     lock_wide_half_angle: float = 0.0
     lock_pair_min: float = 0.1
+    lock_near_distance: float = 0.0
     guide_reach_speed: float = 0.0
     guide_reach_max: float = 2.5
+    guide_reach_min_s: float = 0.3
     removal_radius: float = 0.5
     static_evidence: bool = False
     static_cell: float = 0.1
@@ -344,6 +346,7 @@ class _Track:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     last_mean: np.ndarray = field(default_factory=lambda: np.zeros(2))
     occluded: float = 0.0  # s of the current unseen spell spent hidden (guide only)
+    replaced: bool = False  # the guide's filter handed over to a new track (ends quietly)
     anchor: np.ndarray | None = None  # odometry-frame position when it last moved 0.3 m
     last_moved: float = -math.inf  # time (s) it last moved 0.3 m (from its creation on)
 
@@ -627,6 +630,7 @@ class PeopleTracker:
         zs: np.ndarray,
         unused: np.ndarray,
         static_z: np.ndarray,
+        legs: np.ndarray,
         delta: Pose2D,
         time: float,
     ) -> int | None:
@@ -635,20 +639,25 @@ class PeopleTracker:
         unseen for u s it is within ``association_gate`` + speed·u (at most
         ``guide_reach_max``) of where it was last seen (odometry frame), whatever the coast
         predicted (a guide turning 90° through a door while the coast carries the estimate
-        straight on). Candidates: observations no filter took, not on static evidence, with
-        no static structure of the previous scan within ``init_structure_radius``, not
-        within ``association_gate`` of another estimate; the one nearest the coasted
-        prediction wins."""
+        straight on). Only after ``guide_reach_min_s`` unseen (short gaps are the gate's).
+        Candidates: observations no filter took, with two legs (``legs``: the frame's leg
+        observations, see :meth:`_two_legs`), not on static evidence, with no static
+        structure of the previous scan within ``init_structure_radius``, not within
+        ``association_gate`` of another estimate; the one nearest the last-seen position
+        wins (the coast may have gone the wrong way)."""
         p = self.p
         if not self.guide_hist:
             return None
         unseen = time - self.tracks[gi].last_seen
-        if unseen <= 0:
+        if unseen < p.guide_reach_min_s:
             return None
         reach = min(p.guide_reach_max, p.association_gate + p.guide_reach_speed * unseen)
         _, lx, ly = self.guide_hist[-1]
         last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
         ok = unused & ~static_z & (np.hypot(*(zs - last).T) <= reach)
+        if ok.any():
+            # a person, not clutter seen from a moving chair: two legs there
+            ok &= self._two_legs(zs, legs)
         if len(self.tracks) > 1:
             # true distances (dmat is inf where static evidence kept a filter off)
             others = _pairwise(np.delete(self.means(), gi, axis=0), zs)
@@ -657,8 +666,7 @@ class PeopleTracker:
         cand = [c for c in cand.tolist() if self._reacquire_ok(zs[c], delta)]
         if not cand:
             return None
-        pred = self.means()[gi]
-        d = np.hypot(*(zs[cand] - pred).T)
+        d = np.hypot(*(zs[cand] - last).T)
         return cand[int(np.argmin(d))]
 
     def _guide_hidden(
@@ -695,6 +703,39 @@ class PeopleTracker:
                 gap = np.hypot(*(rel - u[:, :, None] * d[:, None, :]).transpose(2, 0, 1))
                 ends = ends[(gap > 0.15).all(axis=1)]
         return any(line_of_sight(scans, q, p.guide_occlusion_margin) is False for q in ends)
+
+    def _reach_handover(self, gi: int, legs: np.ndarray, time: float, seen: set[int]) -> None:
+        """``guide_reach_speed``: a track started since the guide was last seen (on one leg
+        of the guide coming back into view, before both legs showed) that is seen now (its
+        index in ``seen``: it got an observation this frame), has
+        two legs (``legs``: this frame's leg observations) and lies within the guide's reach
+        of its last-seen position (odometry frame) becomes the guide; the old filter ends
+        without a loss. The closest to the last-seen position wins."""
+        p = self.p
+        g = self.tracks[gi]
+        unseen = time - g.last_seen
+        if unseen < p.guide_reach_min_s or not self.guide_hist:
+            return
+        reach = min(p.guide_reach_max, p.association_gate + p.guide_reach_speed * unseen)
+        _, lx, ly = self.guide_hist[-1]
+        last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
+        means = self.means()
+        young = [
+            i
+            for i, t in enumerate(self.tracks)
+            if i != gi and t.created > g.last_seen and i in seen
+        ]
+        if not young:
+            return
+        d = np.hypot(*(means[young] - last).T)
+        two = self._two_legs(means[young], legs)
+        ok = (d <= reach) & two
+        if not ok.any():
+            return
+        j = young[int(np.argmin(np.where(ok, d, np.inf)))]
+        g.replaced = True
+        self.guide_id = self.tracks[j].id
+        self.tracks[j].confirmed = True
 
     def _person_positions(self, time: float) -> np.ndarray:
         """Robot-frame means (K×2) of the guide's track and of tracks that moved within
@@ -799,8 +840,17 @@ class PeopleTracker:
             gi = self._guide_index() if p.guide_occlusion else None
             if gi is not None and gates[gi] > p.association_gate and len(zs):
                 far = dmat[gi] > p.association_gate
-                for c in np.flatnonzero(far & (dmat[gi] <= gates[gi])).tolist():
-                    if static_z[c] or not self._reacquire_ok(zs[c], delta):
+                cand = np.flatnonzero(far & (dmat[gi] <= gates[gi]))
+                # with re-acquisition within reach (fifth pass) an observation beyond the
+                # normal gate must also have two legs: the grown gate took a wall fragment
+                # 0.9 m away while the guide walked on, and followed it for 8 s
+                two = (
+                    self._two_legs(zs[cand], obs.legs)
+                    if p.guide_reach_speed > 0 and len(cand)
+                    else np.ones(len(cand), bool)
+                )
+                for c, ok2 in zip(cand.tolist(), two.tolist(), strict=True):
+                    if static_z[c] or not ok2 or not self._reacquire_ok(zs[c], delta):
                         dmat[gi, c] = np.inf
             pairs = _greedy_pairs(dmat, gates)
             meas = {r: zs[c] for r, c in pairs}
@@ -808,7 +858,7 @@ class PeopleTracker:
             for _, c in pairs:
                 unused[c] = False
             if gi is not None and gi not in meas and p.guide_reach_speed > 0:
-                c = self._reach_candidate(gi, zs, unused, static_z, delta, time)
+                c = self._reach_candidate(gi, zs, unused, static_z, obs.legs, delta, time)
                 if c is not None:
                     # the guide reappeared where it could have walked (round a door frame)
                     # but far from the coast: restart its cloud on the observation
@@ -816,6 +866,8 @@ class PeopleTracker:
                     unused[c] = False
                     noise = self.rng.normal(0.0, p.observation_sigma, (p.particles, 2))
                     self.particles[gi, :, :2] = zs[c] + noise
+                else:
+                    self._reach_handover(gi, obs.legs, time, set(meas))
             candidates = zs[unused & ~self._on_static(zs, time, reach=1)]
 
         # weight and resample only the filters with an observation
@@ -860,6 +912,9 @@ class PeopleTracker:
                 elif time - t.last_seen > p.cv_tentative_timeout_s:
                     keep[i] = False
                     continue
+            if t.replaced:
+                keep[i] = False
+                continue
             unseen = time - t.last_seen
             dist = float(np.hypot(*m))
             is_guide = t.id == self.guide_id
@@ -1045,10 +1100,12 @@ class PeopleTracker:
         who stood long enough to become evidence). "Two legs": two leg observations of the
         frame ``lock_pair_min``..``cv_pair_distance`` m apart around it (a person's stance; a
         wheelchair's wheels are 0.6 m apart, a table leg stands alone). Then, with
-        ``lock_wide_half_angle`` > ``lock_half_angle``, the same person-like tiers (moving
-        estimates, non-static observations, two legs only) in the wider region (a guide who
-        stands where the chair can see it but 40-60° to the side); last, anything in the
-        front region as the thesis does.
+        ``lock_wide_half_angle`` > ``lock_half_angle``, the person-like tiers with two legs
+        (moving estimates, then observations, non-static first) in the wider region (a guide who
+        stands where the chair can see it but 40-60° to the side); then, with
+        ``lock_near_distance`` > 0, the same within that distance at any bearing (a guide
+        who could not get round the chair and announces from beside or behind it); last,
+        anything in the front region as the thesis does.
         """
         p = self.p
         if not p.lock_person_like:
@@ -1057,6 +1114,8 @@ class PeopleTracker:
             best = self._lock_ranked(time, p.lock_half_angle, wide=False)
             if best is None and p.lock_wide_half_angle > p.lock_half_angle:
                 best = self._lock_ranked(time, p.lock_wide_half_angle, wide=True)
+            if best is None and p.lock_near_distance > 0:
+                best = self._lock_ranked(time, math.pi, wide=True, reach=p.lock_near_distance)
             if best is None:
                 best = self._lock_closest(time, p.lock_half_angle)
         if best is None:
@@ -1078,27 +1137,34 @@ class PeopleTracker:
             is_guide=True,
         )
 
-    def _in_front(self, xy: np.ndarray, half: float) -> np.ndarray:
-        """Mask of robot-frame points in the lock region of half-angle ``half`` (rad)."""
+    def _in_front(self, xy: np.ndarray, half: float, reach: float | None = None) -> np.ndarray:
+        """Mask of robot-frame points in the lock region of half-angle ``half`` (rad) and
+        distance ``reach`` (m; default ``lock_max_distance``)."""
         if len(xy) == 0:
             return np.zeros(0, bool)
         dist = np.hypot(xy[:, 0], xy[:, 1])
         bearing = np.abs(np.arctan2(xy[:, 1], xy[:, 0]))
-        return (bearing <= half) & (dist <= self.p.lock_max_distance)
+        limit = self.p.lock_max_distance if reach is None else reach
+        return (bearing <= half) & (dist <= limit)
 
     def _two_legs(self, xy: np.ndarray, legs: np.ndarray) -> np.ndarray:
-        """Mask of robot-frame points (a person's centre) with two of the leg observations
-        ``legs`` within ``cv_pair_distance``/2 + 0.1 m of them, ``lock_pair_min`` to
-        ``cv_pair_distance`` m apart."""
+        """Mask of robot-frame points (a person's centre, or a filter that follows one of
+        its legs) with two of the leg observations ``legs`` there: one within
+        ``cv_pair_distance``/2 + 0.1 m of the point and another ``lock_pair_min`` to
+        ``cv_pair_distance`` m from that one and within ``cv_pair_distance`` + 0.1 m of the
+        point (a person's stance; a wheelchair's wheels are 0.6 m apart, a table leg stands
+        alone)."""
         out = np.zeros(len(xy), bool)
         if len(legs) < 2 or len(xy) == 0:
             return out
-        near = _pairwise(xy, legs) <= self.p.cv_pair_distance / 2 + 0.1
+        q = self.p.cv_pair_distance
+        d = _pairwise(xy, legs)
         dl = _pairwise(legs, legs)
-        pair = (dl >= self.p.lock_pair_min) & (dl <= self.p.cv_pair_distance)
-        for i in np.flatnonzero(near.sum(axis=1) >= 2).tolist():
-            idx = np.flatnonzero(near[i])
-            out[i] = bool(pair[np.ix_(idx, idx)].any())
+        pair = (dl >= self.p.lock_pair_min) & (dl <= q)
+        for i in np.flatnonzero((d <= q / 2 + 0.1).any(axis=1)).tolist():
+            first = d[i] <= q / 2 + 0.1
+            second = d[i] <= q + 0.1
+            out[i] = bool(pair[np.ix_(first, second)].any())
         return out
 
     def _closest(self, xy: np.ndarray, tiers: list[np.ndarray]) -> int | None:
@@ -1134,15 +1200,18 @@ class PeopleTracker:
                 return len(self.tracks) - 1
         return None
 
-    def _lock_ranked(self, time: float, half: float, wide: bool) -> int | None:
+    def _lock_ranked(
+        self, time: float, half: float, wide: bool, reach: float | None = None
+    ) -> int | None:
         """``lock_person_like``: the candidate of the first non-empty tier (see
-        :meth:`lock_guide`) in the region of half-angle ``half``; ``wide``: only moving
-        estimates and non-static observations, two legs only."""
+        :meth:`lock_guide`) in the region of half-angle ``half`` (and distance ``reach``,
+        default ``lock_max_distance``); ``wide``: only moving estimates and two-leg
+        observations (non-static first)."""
         p = self.p
         raw = self.last_obs.legs if self.last_obs is not None else np.zeros((0, 2))
         means = self.means()
         if len(means):
-            ok = self._in_front(means, half)
+            ok = self._in_front(means, half, reach)
             horizon = p.lock_recent_s if p.lock_recent_s > 0 else 10.0
             recent = np.array([time - t.last_moved <= horizon for t in self.tracks])
             seen = np.array([time - t.last_seen <= 0.2 for t in self.tracks])
@@ -1158,11 +1227,13 @@ class PeopleTracker:
         if not p.lock_from_observation or len(raw) == 0:
             return None
         legs = merge_legs(raw, p.cv_pair_distance)
-        ok = self._in_front(legs, half)
+        ok = self._in_front(legs, half, reach)
         static = self._on_static(legs, time)
         # a merged observation stands for two legs when two raw legs are there
         two = self._two_legs(legs, raw)
-        tiers = [ok & ~static & two] if wide else [ok & ~static & two, ok & ~static, ok & two]
+        tiers = [ok & ~static & two, ok & two]
+        if not wide:
+            tiers.insert(1, ok & ~static)
         best = self._closest(legs, tiers)
         if best is None:
             return None

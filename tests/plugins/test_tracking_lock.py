@@ -76,6 +76,22 @@ def test_lock_finds_a_guide_standing_50_degrees_to_the_side():
     assert _stand_and_lock(TrackingParams(**PERSON_LIKE), [(1.2, 1.4, 0.05)]) is None
 
 
+def test_lock_takes_a_guide_standing_long_to_the_side_on_static_evidence():
+    """A guide who has stood (jittering 2 cm) for 6 s at 1.3 m, 46° to the side (it could
+    not get to the front spot; whole-program care-home run, default seed, t = 678 s): its
+    filter ended as static and its legs are static evidence; the wide tier still takes the
+    two-leg observation."""
+    params = TrackingParams(static_evidence=True, **PERSON_LIKE)
+    tracker = PeopleTracker(params, np.random.default_rng(0))
+    jit = np.random.default_rng(2)
+    for k in range(240):
+        t = k * 0.025
+        c = person(0.9 + jit.normal(0, 0.02), 0.94 + jit.normal(0, 0.02))
+        tracker.update(t, Pose2D(), (cast(c, time=t),))
+    g = tracker.lock_guide(6.0)
+    assert g is not None and math.hypot(g.x - 0.9, g.y - 0.94) < 0.2
+
+
 def test_lock_still_takes_a_guide_whose_spot_became_static_evidence():
     """A guide standing still (no filter) for 4 s in front of a still chair with odometry:
     its returns become static evidence after 1.5 s; the person-like lock still takes the
@@ -184,3 +200,48 @@ def test_guide_vanishing_in_plain_view_is_lost_with_reach_too():
         r = tracker.update(t, Pose2D(), (cast(walls=walls, time=t),))
         lost += [t for e in r.events if e.kind == EventKind.GUIDE_LOST]
     assert len(lost) == 1 and lost[0] == pytest.approx(1.975, abs=0.06)
+
+
+def test_reach_does_not_jump_to_a_lone_leg_sized_thing():
+    """The guide walking across the view is hidden for about 0.5 s by a pillar; a
+    leg-sized post (no filter: it never moved; no static evidence: the chair has no odometry
+    here) stands near the coasted prediction. The guide's filter must not jump onto it (in
+    a whole-program care-home run the first reach version took clutter 1 m away and
+    followed it for 10 s)."""
+    params = TrackingParams(
+        guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0, guide_reach_speed=1.5
+    )
+    tracker = PeopleTracker(params, np.random.default_rng(7))
+    pillar = [((1.6, 0.1), (1.6, 0.7))]
+    on_post = 0
+    for k in range(int(3.0 / 0.025)):
+        t = k * 0.025
+        y = -1.0 + 0.8 * t
+        post = (3.2, 0.7, 0.04)
+        r = tracker.update(t, None, (cast(person(2.5, y, 11 * t) + [post], pillar, time=t),))
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        if r.guide is not None and math.hypot(r.guide.x - 3.2, r.guide.y - 0.7) < 0.25:
+            on_post += 1
+    assert on_post == 0
+    assert r.guide is not None and math.hypot(r.guide.x - 2.5, r.guide.y - y) < 0.3
+
+
+def test_lock_near_takes_a_guide_announcing_from_beside_the_chair():
+    """The guide could not get round to the front and announces from behind the chair's
+    left (1.1 m, bearing 129°; the whole-program care-home run said "I can't see you" for
+    1000 s). Seen by the rear lidar."""
+    rear_mount = Pose2D(-0.3, 0.0, math.pi)
+
+    def run(params):
+        tracker = PeopleTracker(params, np.random.default_rng(0))
+        for k in range(20):
+            t = k * 0.025
+            c = person(-0.7, 0.9)
+            scans = (cast(c, time=t), cast(c, mount=rear_mount, time=t, frame="rear"))
+            tracker.update(t, Pose2D(), scans)
+        return tracker.lock_guide(0.5)
+
+    assert run(TrackingParams(**PERSON_LIKE)) is None
+    g = run(TrackingParams(lock_near_distance=1.5, **PERSON_LIKE))
+    assert g is not None and math.hypot(g.x + 0.7, g.y - 0.9) < 0.2
