@@ -193,11 +193,16 @@ class NavRun:
         wall0 = _time.perf_counter()
         steps = 0
         result = "timeout"
+        waits: dict[str, int] = {}  # why the chair stood still before its first motion
         while s.now - confirm < timeout:
             mh, sh = self.step()
             moving_hits += mh
             standing_hits += sh
             steps += 1
+            run0 = self.nav.runs[-1] if self.nav.runs else {}
+            if run0.get("first_motion") is None and s.last_command.is_stop:
+                why = s.last_command.reason or "stop"
+                waits[why] = waits.get(why, 0) + 1
             if s.dialog.control_state == "navigate":
                 est = self.nav.pose()
                 if est is not None:
@@ -248,6 +253,8 @@ class NavRun:
             "sim_time": s.now - confirm,
             "wall_time": _time.perf_counter() - wall0,
             "replans": run.get("replans", 0),
+            # the reasons of the stop commands before the first motion, most frequent first
+            "start_waits": sorted(waits, key=lambda k: -waits[k]),
         }
 
 
@@ -292,7 +299,8 @@ def run_requests(
                 f"driven={r['driven']:.1f} short={r['shortest']:.1f} fm={r['first_motion']:.2f} "
                 f"coll={r['collisions']}/{r['bumped_standing']} replans={r['replans']} "
                 f"fp={r['footprint_path']} sim={r['sim_time']:.0f}s wall={r['wall_time']:.1f}s "
-                f"loc_rmse_so_far={math.sqrt(np.mean(nr.loc_err2)) if nr.loc_err2 else math.nan:.3f}"
+                + (f"waited={','.join(r['start_waits'])} " if r["first_motion"] > 0.5 else "")
+                + f"loc_rmse_so_far={math.sqrt(np.mean(nr.loc_err2)) if nr.loc_err2 else math.nan:.3f}"
             )
     return out, nr
 
