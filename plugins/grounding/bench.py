@@ -45,6 +45,8 @@ __all__ = [
     "grounding_bench",
     "scene_bench",
     "fit_answer_calibration",
+    "dev_bench",
+    "wrong_answer_breakdown",
 ]
 
 
@@ -579,4 +581,80 @@ def fit_answer_calibration(
         r = np.clip(np.array([e[0] for e in ex]), 1e-4, 1 - 1e-4)
         y = np.array([e[1] for e in ex], dtype=float)
         out[key] = (*_fit_logistic(np.log(r / (1 - r)), y), float(y.mean()))
+    return out
+
+
+#: The tuning floors of the fifth pass: dev floors 200-207 and training floors 300-305.
+DEV_SEEDS = tuple(range(200, 208)) + tuple(range(300, 306))
+
+
+def dev_bench(
+    overrides: dict[str, object] | None = None,
+    seeds=DEV_SEEDS,
+    wrong_rate: float = 0.0,
+) -> dict[str, float]:
+    """The figures of the dev table (docs/grounding.md, "Fifth pass"): the benchmark's
+    driving and scoring on the tuning floors (never the benchmark's 100-129), with
+    configuration ``overrides`` as {"section.key": value}. Tour ``s`` uses seed ``s % 100``."""
+    from ...config import default_config
+
+    cfg = default_config()
+    for key, value in (overrides or {}).items():
+        section, name = key.split(".", 1)
+        if name not in cfg.get(section, {}):
+            raise ValueError(f"dev_bench: unknown configuration key {key!r}")
+        cfg[section][name] = value
+    rows = []
+    for s in seeds:
+        rows += run_tour(procedural_tour(s), cfg, seed=s % 100, wrong_rate=wrong_rate).rows
+    return {
+        "descriptions": float(len(rows)),
+        "ground_top1_q": float(np.mean([r["top1_q"] for r in rows])),
+        "ground_top1_noq": float(np.mean([r["top1_noq"] for r in rows])),
+        "questions_per_description": float(np.mean([r["questions"] for r in rows])),
+    }
+
+
+def wrong_answer_breakdown(
+    seeds=range(100, 130), wrong_rate: float = 0.1, config: dict | None = None
+) -> dict[str, float]:
+    """Why descriptions fail with wrong answers: per failed description (top-1 with
+    questions wrong, in the ``wrong_rate`` variant), whether a question about it got a wrong
+    answer (``own_wrong``), only questions about other descriptions did (``other_wrong``:
+    the joint "one place per region" may have carried it over), or none did
+    (``no_wrong``); and how many of them were right with truthful answers. Tour ``s`` uses
+    seed ``s - seeds[0]`` as in ``grounding_bench``."""
+    from ...config import default_config
+
+    cfg = config or default_config()
+    seeds = list(seeds)
+    out = dict.fromkeys(
+        ("descriptions", "failed", "own_wrong", "other_wrong", "no_wrong", "right_truthful"), 0.0
+    )
+    for s in seeds:
+        plan = procedural_tour(s)
+        seed = s - seeds[0]
+        truthful = run_tour(plan, cfg, seed=seed)
+        grounding, questions, fig_of, log = drive_tour(plan, cfg, seed, wrong_rate)
+        noisy = _score(plan, grounding, questions, fig_of)
+        wrong: dict[int, int] = {}
+        for _t, q, ans in log:
+            pose = questions._poses[q.key]
+            if (ans == "yes") != truth_relation(plan.world, q.figure, q.relation, q.landmark, pose):
+                wrong[q.description_id] = wrong.get(q.description_id, 0) + 1
+        did_of = {f: d for d, f in fig_of.items()}
+        right = {r["figure"]: r["top1_q"] for r in truthful.rows}
+        for r in noisy.rows:
+            out["descriptions"] += 1
+            if r["top1_q"]:
+                continue
+            out["failed"] += 1
+            d = did_of[r["figure"]]
+            if wrong.get(d):
+                out["own_wrong"] += 1
+            elif any(v for k, v in wrong.items() if k != d):
+                out["other_wrong"] += 1
+            else:
+                out["no_wrong"] += 1
+            out["right_truthful"] += float(right.get(r["figure"], 0.0))
     return out

@@ -37,3 +37,10 @@ def test_calibration_applies_per_question_kind_and_gives_the_unmapped_base_rate(
     assert model.likelihood("yes", r, "near", "kitchen") == pytest.approx(
         np.full(3, 0.95 * (0.1 + 0.8 / (1 + np.e**8)))
     )
+
+
+def test_dev_bench_names_an_unknown_configuration_key():
+    from tourguide.plugins.grounding.bench import dev_bench
+
+    with pytest.raises(ValueError, match="questions.nope"):
+        dev_bench({"questions.nope": 1.0}, seeds=())
