@@ -47,6 +47,15 @@ Pipeline per frame (all in the **robot frame**: x forward, y left, origin at the
    observation beyond the normal gate is taken only when no static structure of the
    previous scan lies within ``init_structure_radius`` of it.
 
+10. *Person-like lock and re-acquisition within reach* (fifth pass, options; off = the
+   thesis): ``lock_person_like`` ranks the lock candidates (moving two-leg estimates first)
+   and ``lock_wide_half_angle``/``lock_near_distance`` widen the region when the front holds
+   nobody (:meth:`PeopleTracker.lock_guide`); ``guide_reach_speed`` re-acquires an unseen
+   guide on a two-leg observation (or hands its id to a track born on it) within the
+   distance it could have walked from where it was last seen, and counts it as hidden while
+   a place it could have reached is hidden (:meth:`PeopleTracker._reach_candidate`,
+   :meth:`PeopleTracker._reach_handover`, :meth:`PeopleTracker._guide_hidden`).
+
 Methods (``[tracking] method``):
 
 - ``thesis``: the baseline above, exactly as the thesis describes it.
