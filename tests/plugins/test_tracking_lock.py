@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tourguide.config import default_config
 from tourguide.plugins.tracking.tracker import PeopleTracker, TrackingParams
 from tourguide.robot.messages import EventKind, Pose2D
 
@@ -245,3 +246,15 @@ def test_lock_near_takes_a_guide_announcing_from_beside_the_chair():
     assert run(TrackingParams(**PERSON_LIKE)) is None
     g = run(TrackingParams(lock_near_distance=1.5, **PERSON_LIKE))
     assert g is not None and math.hypot(g.x + 0.7, g.y - 0.9) < 0.2
+
+
+def test_defaults_enable_the_person_like_lock_and_the_baseline_does_not():
+    p = TrackingParams.from_config(default_config())
+    assert p.lock_person_like and p.lock_wide_half_angle == pytest.approx(math.radians(60))
+    assert p.lock_near_distance > 0
+    assert p.guide_reach_speed == 0.0  # measured worse (docs/tracking.md, fifth pass)
+    from tourguide.plugins.tracking.simbench import BASELINE, config_with
+
+    b = TrackingParams.from_config(config_with(BASELINE))
+    assert not b.lock_person_like and b.lock_wide_half_angle == 0.0
+    assert b.lock_near_distance == 0.0 and b.guide_reach_speed == 0.0
