@@ -131,6 +131,13 @@ class Agent:
     body_radius: float = 0.25
     gait: Gait = field(default_factory=Gait)
 
+    #: Whether a step blocked by a wall slides along it (``_wall_slide``). On for pedestrians
+    #: (they froze against door jambs); off for the guide, whose approach and make-way logic
+    #: handles walls itself: with the guide sliding too, the whole-program care-home tour
+    #: stalled at t = 120 s (the chair wedged at a door it followed the guide through), and
+    #: without it the same code completes (mechanism not traced further).
+    slides_along_walls = False
+
     @property
     def position(self) -> np.ndarray:
         return np.array([self.x, self.y])
@@ -189,9 +196,12 @@ class Agent:
         wall = self.body_radius * 0.8
         if ctx.world.clearance_at(nx, ny) < wall:
             nx, ny = px + tox * plain * dt, py + toy * plain * dt  # plain path step
+            mx, my = nx - px, ny - py
             if not self._step_ok(px, py, nx, ny, ctx):
-                # against a wall or a door jamb: slide along it, a little away from it
-                nx, ny = self._wall_slide(px, py, nx - px, ny - py, ctx)
+                nx, ny = px, py  # never a step into a wall (the target lies beyond one)
+                if self.slides_along_walls:
+                    # against a wall or a door jamb: slide along it, a little away from it
+                    nx, ny = self._wall_slide(px, py, mx, my, ctx)
             sp = math.hypot(nx - px, ny - py) / dt
         if avoid:
             nx, ny = self._keep_off_chair(px, py, nx, ny, ctx)
@@ -378,6 +388,7 @@ class Walker(Agent):
     """
 
     kind: str = "pedestrian"
+    slides_along_walls = True
     goals: list[tuple[float, float]] = field(default_factory=list)
     walk_speed: float = 1.0
     loop: bool = True
