@@ -412,6 +412,28 @@ def mapped_probability(
     return float(evidence) / total if total > 0 else 0.0
 
 
+def _exact_joint(
+    norm: list[np.ndarray], live: list[int], figures: list[str], exclusion: float, k: int
+) -> np.ndarray:
+    """The joint over the groundings of the ``live`` descriptions (indices, ascending) as a
+    K×…×K array, unnormalized: the product of their normalized likelihoods ``norm`` and
+    (1 − ``exclusion``) wherever two descriptions of different figures take the same region."""
+    n = len(live)
+    joint = np.ones((k,) * n)
+    for axis, d in enumerate(live):
+        shape = [1] * n
+        shape[axis] = k
+        joint = joint * norm[d].reshape(shape)
+    factor = 1.0 - exclusion * np.eye(k)
+    for a in range(n):
+        for b in range(a + 1, n):
+            if figures[live[a]] != figures[live[b]]:
+                shape = [1] * n
+                shape[a], shape[b] = k, k
+                joint = joint * factor.reshape(shape)
+    return joint
+
+
 def joint_exclusion(
     liks: list[np.ndarray], figures: list[str], exclusion: float, max_states: int = 200_000
 ) -> list[np.ndarray]:
@@ -441,17 +463,7 @@ def joint_exclusion(
     if len(live) < 2:
         return norm
     if float(k) ** len(live) <= max_states:
-        # the joint over the live descriptions as an n-dimensional array
-        joint = np.ones((k,) * len(live))
-        for axis, d in enumerate(live):
-            shape = [1] * len(live)
-            shape[axis] = k
-            joint = joint * norm[d].reshape(shape)
-        eye = np.eye(k)
-        for a, b in ((live.index(d), live.index(e)) for d, e in couple if d in live and e in live):
-            shape = [1] * len(live)
-            shape[a], shape[b] = k, k
-            joint = joint * (1.0 - exclusion * eye).reshape(shape)
+        joint = _exact_joint(norm, live, figures, exclusion, k)
         total = float(joint.sum())
         out = list(norm)
         if total <= 0:
@@ -502,21 +514,7 @@ def joint_conditionals(
         return marg[d], {}
     cond: dict[int, np.ndarray] = {}
     if float(k) ** len(live) <= max_states:
-        joint = np.ones((k,) * len(live))
-        for axis, e in enumerate(live):
-            shape = [1] * len(live)
-            shape[axis] = k
-            joint = joint * norm[e].reshape(shape)
-        eye = np.eye(k)
-        for a_, b_ in (
-            (live.index(a), live.index(b))
-            for a in live
-            for b in live
-            if a < b and figures[a] != figures[b]
-        ):
-            shape = [1] * len(live)
-            shape[a_], shape[b_] = k, k
-            joint = joint * (1.0 - exclusion * eye).reshape(shape)
+        joint = _exact_joint(norm, live, figures, exclusion, k)
         ad = live.index(d)
         for e in others:
             ae = live.index(e)
