@@ -64,3 +64,22 @@ def continuous_recording(pieces, rng, gap_s=1.0, noise=30.0):
 def recording():
     """The :func:`continuous_recording` helper as a fixture (tests cannot import conftest)."""
     return continuous_recording
+
+
+def speech_bursts(rng, spans, total_s=6.0, level=30.0, amp=3000.0, rate=16000) -> np.ndarray:
+    """int16 audio of ``total_s`` s of Gaussian noise (std ``level``) with a speech-like burst
+    (a 150 Hz buzz with harmonics, amplitude-modulated at 4 Hz, ``amp`` peak) in each
+    (start, end) span (s), at ``rate`` Hz."""
+    y = rng.normal(0, level, int(total_s * rate))
+    for a, b in spans:
+        i, j = int(a * rate), int(b * rate)
+        t = np.arange(j - i) / rate
+        buzz = sum(np.sin(2 * np.pi * 150 * k * t) / k for k in range(1, 6))
+        y[i:j] += amp * buzz * (0.6 + 0.4 * np.sin(2 * np.pi * 4 * t))
+    return np.clip(y, -32768, 32767).astype(np.int16)
+
+
+@pytest.fixture(scope="session")
+def bursts():
+    """The :func:`speech_bursts` helper as a fixture."""
+    return speech_bursts

@@ -68,22 +68,11 @@ def test_add_noise_hits_the_requested_snr():
         add_noise(speech, 10.0, rng, kind="babble")
 
 
-def _bursts(rng, spans, total_s=6.0, level=30.0, amp=3000.0):
-    y = rng.normal(0, level, int(total_s * SAMPLE_RATE))
-    for a, b in spans:
-        i, j = int(a * SAMPLE_RATE), int(b * SAMPLE_RATE)
-        t = np.arange(j - i) / SAMPLE_RATE
-        # speech-like: a 150 Hz buzz with harmonics, amplitude-modulated at 4 Hz
-        buzz = sum(np.sin(2 * np.pi * 150 * k * t) / k for k in range(1, 6))
-        y[i:j] += amp * buzz * (0.6 + 0.4 * np.sin(2 * np.pi * 4 * t))
-    return np.clip(y, -32768, 32767).astype(np.int16)
-
-
 @pytest.mark.parametrize("classifier", ["energy", "webrtc"])
-def test_detector_finds_utterance_times(classifier):
+def test_detector_finds_utterance_times(classifier, bursts):
     rng = np.random.default_rng(2)
     spans = [(1.0, 2.2), (3.5, 4.4)]
-    x = _bursts(rng, spans)
+    x = bursts(rng, spans)
     sad = SpeechDetector(classifier=classifier, t0=10.0)
     segs = []
     for i in range(0, len(x), 1234):  # odd chunk sizes: framing must not care
@@ -108,7 +97,7 @@ def test_noise_silence_and_clicks_give_no_segments():
     assert sad.process(click.astype(np.int16)) + sad.flush() == []
 
 
-def test_detector_learns_a_new_noise_level():
+def test_detector_learns_a_new_noise_level(bursts):
     rng = np.random.default_rng(5)
     sad = SpeechDetector()
     quiet = rng.normal(0, 30, 2 * SAMPLE_RATE)
@@ -118,14 +107,14 @@ def test_detector_learns_a_new_noise_level():
     assert len(segs) <= 1 and all(s.duration < 2.5 for s in segs)
     assert not sad.in_speech
     # ... after which speech over the louder noise is found again.
-    x = _bursts(rng, [(1.0, 2.0)], total_s=3.0, level=300.0, amp=6000.0)
+    x = bursts(rng, [(1.0, 2.0)], total_s=3.0, level=300.0, amp=6000.0)
     segs = sad.process(x) + sad.flush()
     assert len(segs) == 1 and segs[0].duration == pytest.approx(1.0, abs=0.1)
 
 
-def test_clipping_is_measured():
+def test_clipping_is_measured(bursts):
     rng = np.random.default_rng(4)
-    x = _bursts(rng, [(1.0, 2.0)], total_s=3.0, amp=40000.0)
+    x = bursts(rng, [(1.0, 2.0)], total_s=3.0, amp=40000.0)
     sad = SpeechDetector()
     segs = sad.process(x) + sad.flush()
     assert len(segs) == 1 and segs[0].clipped > 0.05

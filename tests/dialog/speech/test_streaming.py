@@ -11,16 +11,6 @@ from tourguide.dialog.speech.calibrate import apply_thresholds, calibrate, split
 from tourguide.dialog.speech.sad import SpeechDetector
 
 
-def _bursts(rng, spans, total_s=6.0, level=30.0, amp=3000.0):
-    y = rng.normal(0, level, int(total_s * SAMPLE_RATE))
-    for a, b in spans:
-        i, j = int(a * SAMPLE_RATE), int(b * SAMPLE_RATE)
-        t = np.arange(j - i) / SAMPLE_RATE
-        buzz = sum(np.sin(2 * np.pi * 150 * k * t) / k for k in range(1, 6))
-        y[i:j] += amp * buzz * (0.6 + 0.4 * np.sin(2 * np.pi * 4 * t))
-    return np.clip(y, -32768, 32767).astype(np.int16)
-
-
 class _Recorder:
     def __init__(self):
         self.events = []
@@ -35,9 +25,9 @@ class _Recorder:
         self.events.append(("end", segment))
 
 
-def test_listener_sees_each_utterance_as_it_is_spoken():
+def test_listener_sees_each_utterance_as_it_is_spoken(bursts):
     rng = np.random.default_rng(3)
-    x = _bursts(rng, [(1.0, 2.2), (3.0, 3.1), (4.0, 4.8)])  # the middle burst is too short
+    x = bursts(rng, [(1.0, 2.2), (3.0, 3.1), (4.0, 4.8)])  # the middle burst is too short
     sad = SpeechDetector(t0=0.0)
     rec = _Recorder()
     sad.listener = rec
@@ -56,9 +46,9 @@ def test_listener_sees_each_utterance_as_it_is_spoken():
         assert fed == len(seg.samples)
 
 
-def test_reset_drops_the_utterance_in_progress():
+def test_reset_drops_the_utterance_in_progress(bursts):
     rng = np.random.default_rng(4)
-    x = _bursts(rng, [(1.0, 3.0)], total_s=4.0)
+    x = bursts(rng, [(1.0, 3.0)], total_s=4.0)
     sad = SpeechDetector(t0=0.0)
     rec = _Recorder()
     sad.listener = rec
