@@ -5,7 +5,8 @@ CARMEN log (FLASER/ROBOTLASER1 lines) and writes one ``t,id,x,y`` row per track 
 ``t`` the scan's recorded time stamp (s), ``id`` the track id, ``x``/``y`` (m) in the laser's
 frame as the recording gives it (the scans are used with an identity mount: no tf is applied).
 When the log carries ground truth (``leg_tracker/msg/Person`` messages, as the annotated
-leg-tracking bag does) the CLEAR-MOT scores are printed too.
+leg-tracking bag does) the CLEAR-MOT scores are printed too. ``--guide`` writes only the
+guide; when the lock is requested models the dialog (``plugins/tracking/offline.py``).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ...plugins.tracking.logs import LogError
-from ...plugins.tracking.offline import track_log
+from ...plugins.tracking.offline import DialogModel, track_log
 from ...plugins.tracking.tracker import METHODS, TrackingParams
 from ..cli import UserError
 
@@ -34,7 +35,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--guide",
         action="store_true",
-        help="write only the guide (locked on the closest person in front, relocked after loss)",
+        help="write only the guide, locked when the guide would say 'I am in front of you' "
+        "(first annotated scan; after a loss once the annotated guide is back in front)",
+    )
+    parser.add_argument(
+        "--reply-s",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="--guide: seconds from the chair's prompt (after a loss) to the guide's answer "
+        "(default 2.0)",
     )
     parser.add_argument("--max-scans", type=int, help="stop after this many scans")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -48,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.log)
     if not path.exists():
         raise UserError(f"{path}: no such file")
+    if args.reply_s < 0:
+        raise UserError(f"--reply-s must be >= 0, got {args.reply_s}")
     try:
         result = track_log(
             path,
@@ -56,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
             mode="guide" if args.guide else "all",
             seed=int(args.config.get("loop", {}).get("seed", 0)),
             max_scans=args.max_scans,
+            dialog=DialogModel(reply_s=args.reply_s),
         )
     except LogError as exc:
         raise UserError(str(exc)) from exc
@@ -83,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if args.guide:
         summary["guide_losses"] = result.guide_losses
         summary["relocks"] = result.relocks
+        summary["lock_requests"] = result.lock_requests
     if result.score is not None:
         summary.update(result.score.as_dict())
     if args.json:

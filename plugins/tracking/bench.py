@@ -36,7 +36,9 @@ __all__ = ["bag_clear_mot", "corridor_follow", "CorridorWorld", "cast_scan"]
 
 def bag_clear_mot(quick: bool = False) -> dict[str, float]:
     """MOTA/MOTP on the annotated bag for ``thesis``, ``cv`` and ``best`` (defaults.toml);
-    {} when the data is absent.
+    {} when the data is absent. Guide mode locks when the guide would say "I am in front of
+    you" (``offline.DialogModel``: the first annotated scan, and after each loss once the
+    annotated guide is back in the front region, 2 s after the prompt).
     ``quick`` scores the first 1500 scans only."""
     bag = default_bag_path()
     if bag is None:
@@ -66,6 +68,7 @@ def bag_clear_mot(quick: bool = False) -> dict[str, float]:
             out[f"motp_m_{suffix}"] = run.score.motp
             out[f"id_switches_{suffix}"] = float(run.score.id_switches)
             if mode == "guide":
+                out[f"guide_losses_{method}"] = float(run.guide_losses)
                 ms = np.asarray(run.scan_ms)
                 out[f"scan_ms_p50_{method}"] = float(np.median(ms))
     out["mota"] = max(out[f"mota_{m}"] for m in methods)

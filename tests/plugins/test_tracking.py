@@ -375,6 +375,12 @@ def test_annotated_bag_first_minute():
     assert run.score is not None and run.score.objects > 400
     assert run.score.mota > 0.9
     assert run.score.motp < 0.2
+    # the shipped (person-like, wide/near) lock: the dialog model relocks only once the
+    # followed person is back in front, not on a bystander beside the chair
+    shipped = TrackingParams.from_config(default_config())
+    run = track_log(bag, "/scan_base2", shipped, mode="guide", max_scans=600)
+    assert run.score is not None and run.score.mota > 0.9
+    assert run.score.false_positives <= 5
 
 
 # --------------------------------------------------------------------------- occlusion
