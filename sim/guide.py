@@ -187,6 +187,72 @@ _REL = re.compile(
 )
 
 
+def _box(room) -> np.ndarray | None:
+    """(x_min, y_min, x_max, y_max) of a room's outline (m), None without a polygon."""
+    if room is None or room.polygon is None or len(room.polygon) < 3:
+        return None
+    pts = np.asarray(room.polygon, dtype=float)
+    return np.concatenate([pts.min(axis=0), pts.max(axis=0)])
+
+
+#: Two rooms share a wall when their outlines are at most this far apart (m: a wall is 0.15
+#: m thick, outlines are drawn inside it) along that wall for at least ``SHARED_WALL`` (m).
+WALL_GAP = 0.5
+SHARED_WALL = 1.0
+
+
+def rooms_next_to(world, a: str, b: str) -> bool:
+    """How a person judges "the A is next to the B" (sixth pass, geometric): the two rooms
+    share a wall (outlines within ``WALL_GAP`` across it, overlapping by ``SHARED_WALL``
+    along it), so a room and its neighbour along the hallway are next to each other and
+    rooms facing across the hallway are not. Rooms without an outline: centroids within 6 m.
+    """
+    ra, rb = world.rooms.get(a), world.rooms.get(b)
+    if ra is None or rb is None or a == b:
+        return False
+    ba, bb = _box(ra), _box(rb)
+    if ba is None or bb is None:
+        return float(np.hypot(*(np.subtract(ra.centroid, rb.centroid)))) <= 6.0
+    gap = np.maximum(ba[:2] - bb[2:], bb[:2] - ba[2:])  # per axis: > 0 apart, < 0 overlap
+    return bool(
+        (gap[0] <= WALL_GAP and -gap[1] >= SHARED_WALL)
+        or (gap[1] <= WALL_GAP and -gap[0] >= SHARED_WALL)
+    )
+
+
+def rooms_across(world, a: str, b: str) -> bool:
+    """How a person judges "the A is across (the hallway) from the B" (sixth pass): both
+    rooms border one corridor (outlines within ``WALL_GAP`` of its outline), lie on its two
+    sides, and face each other: their extents along the corridor overlap by at least
+    ``SHARED_WALL``. Rooms without an outline: farther than 6 m apart (the old rule)."""
+    ra, rb = world.rooms.get(a), world.rooms.get(b)
+    if ra is None or rb is None or a == b:
+        return False
+    ba, bb = _box(ra), _box(rb)
+    if ba is None or bb is None:
+        return float(np.hypot(*(np.subtract(ra.centroid, rb.centroid)))) > 6.0
+    for hall in world.rooms.values():
+        bh = _box(hall) if hall.type == "corridor" else None
+        if bh is None:
+            continue
+        ax = 0 if bh[2] - bh[0] >= bh[3] - bh[1] else 1  # the corridor's long axis
+        lat = 1 - ax
+
+        def borders(bx, bh=bh, ax=ax, lat=lat):
+            g_lat = max(bx[lat] - bh[2 + lat], bh[lat] - bx[2 + lat])
+            g_ax = max(bx[ax] - bh[2 + ax], bh[ax] - bx[2 + ax])
+            return g_lat <= WALL_GAP and g_ax < 0
+
+        if not (borders(ba) and borders(bb)):
+            continue
+        mid = 0.5 * (bh[lat] + bh[2 + lat])
+        ca, cb = 0.5 * (ba[lat] + ba[2 + lat]), 0.5 * (bb[lat] + bb[2 + lat])
+        overlap = min(ba[2 + ax], bb[2 + ax]) - max(ba[ax], bb[ax])
+        if (ca - mid) * (cb - mid) < 0 and overlap >= SHARED_WALL:
+            return True
+    return False
+
+
 class TruthfulAnswers:
     """Answers from ground truth.
 
@@ -198,7 +264,9 @@ class TruthfulAnswers:
       | the L?" (the last sentence of the question): from the true positions (room centroid
       or object) in the frame of the chair ("me", "us": the chair is asking), the guide
       ("you") or landmark L (its direction from the guide); "near"
-      means within 6 m, "down the hall"/"away" beyond 6 m;
+      means within 6 m, "down the hall"/"away" beyond 6 m; "next to" / "across from" a
+      room L are judged from the rooms' outlines (``rooms_next_to``: a shared wall;
+      ``rooms_across``: facing each other across a corridor), from the chair by distance;
     - "are we in the F / is this the F?": the room the guide stands in.
     """
 
@@ -239,6 +307,14 @@ class TruthfulAnswers:
                 return obj.position
         return None
 
+    @staticmethod
+    def _room_name(name: str, ctx: SimContext) -> str | None:
+        name = name.strip()
+        for room in ctx.world.rooms.values():
+            if room.name.lower() == name:
+                return room.name
+        return None
+
     def _relation(self, fig: str, rel: str, lm: str, guide: Guide, ctx: SimContext) -> str | None:
         p = self._where(fig, ctx)
         if p is None:
@@ -253,6 +329,12 @@ class TruthfulAnswers:
             if q is None:
                 return "no"
             frame = Pose2D(q[0], q[1], math.atan2(q[1] - guide.y, q[0] - guide.x))
+        if lm not in ("me", "us", "you") and rel in ("next to", "across from"):
+            a, b = self._room_name(fig, ctx), self._room_name(lm[4:], ctx)
+            if a is not None and b is not None:
+                ok = rooms_next_to(ctx.world, a, b) if rel == "next to" else rooms_across(
+                    ctx.world, a, b)  # fmt: skip
+                return "yes" if ok else "no"
         local = frame.inverse_transform_points(np.array([p]))[0]
         dist = float(np.hypot(*local))
         ang = math.atan2(local[1], local[0])

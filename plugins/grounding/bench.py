@@ -76,11 +76,18 @@ class TourPlan:
 
 
 def truth_relation(world, figure: str, relation: str, landmark: str, chair: Pose2D) -> bool:
-    """Whether "F is REL L" is true in ``world`` seen from ``chair`` (crisp ground truth)."""
+    """Whether "F is REL L" is true in ``world`` seen from ``chair`` (crisp ground truth);
+    "next to" / "across from" a room from the rooms' outlines (``sim.guide.rooms_next_to``,
+    ``rooms_across``), as the simulated guide of Session runs judges them."""
     f = np.array(world.rooms[figure].centroid)
     if relation == "in":
         room = world.room_at(chair.x, chair.y)
         return room is not None and room.name == figure
+    if relation in ("next_to", "across") and landmark in world.rooms:
+        from ...sim.guide import rooms_across, rooms_next_to
+
+        judge = rooms_next_to if relation == "next_to" else rooms_across
+        return judge(world, figure, landmark)
     if landmark in ("robot", "me", "you"):
         ref = chair
     else:
@@ -128,16 +135,37 @@ def truth_answer(
 def seed000_office(which: int | None = None) -> TourPlan:
     """Seed 000's three descriptions in the built-in office world; ``which`` (0-2) keeps
     only that one (Table I's rows are separate scenarios: two descriptions of the lounge in
-    one tour ground one place, and the second would settle the first without a question)."""
+    one tour ground one place, and the second would settle the first without a question).
+
+    The script (sixth pass; seed 000 §VI and Figs. 3-5: the descriptions are injected into a
+    tour that goes on, and the chair asks while it travels). The chair starts in the hallway
+    at its west end (x 4), beside the elevator lobby, and the guide leads it east along the
+    south side (lab, cubicle, kitchen, and through the kitchen's side door into the lounge,
+    which is never named), across the hallway into the reading room, back west along the
+    hallway to the copy room and the conference room and finally into the elevator lobby,
+    where the tour goes on to the lobby's far end (the elevators) and back out into the
+    hallway (Fig. 4's path continues past the lobby). Named on entry: lab, cubicle, kitchen,
+    reading room, copy room, conference room.
+
+    1. "The lounge is down the hallway": said 20% of the way to the lab (x ≈ 6, looking east
+       down a 56 m hallway; Fig. 3: candidates on both sides of the hallway).
+    2. "The lounge is behind you": said as the chair, coming out of the lounge, crosses the
+       hallway into the reading room (the lounge's door some 4 m behind it; Fig. 5's Q1 "Is
+       the lounge near me?" was answered yes, so the chair was close to it).
+    3. "The elevator lobby is down the hallway": said leaving the west end of the tour's
+       middle part, 10% of the way to the copy room (x ≈ 30, the lobby 26 m west, the lounge
+       20 m east: Fig. 4's competing candidate down the other way).
+    """
     from ...sim.world import builtin_world_path, load_world
 
     world = load_world(builtin_world_path("office"))
     stops = ["lab", "cubicle", "kitchen", "lounge", "reading room", (30.0, 13.25),
-             "copy room", "conference room", "elevator lobby"]  # fmt: skip
+             "copy room", "conference room", "elevator lobby", (4.0, 2.0),
+             (14.0, 13.25)]  # fmt: skip
     tagged = {"lab", "cubicle", "kitchen", "reading room", "copy room", "conference room"}
     says = [
         Say(0, 0.2, "lounge", "down", "hallway"),
-        Say(5, 0.6, "lounge", "behind", "robot"),
+        Say(4, 0.6, "lounge", "behind", "robot"),
         Say(6, 0.1, "elevator lobby", "down", "hallway"),
     ]
     if which is not None:
@@ -657,4 +685,80 @@ def wrong_answer_breakdown(
             else:
                 out["no_wrong"] += 1
             out["right_truthful"] += float(right.get(r["figure"], 0.0))
+    return out
+
+
+def fit_adjacency(
+    seeds=range(300, 306), config: dict | None = None, every: int = 3
+) -> dict[str, float]:
+    """Fit ``next_to_gap``, ``across_gap`` and ``adjacency_width`` (``relations.
+    adjacency_likelihood``) on *training* floors (procedural seeds 300+, disjoint from the
+    benchmark's 100-129 and the dev floors 200-207): the tours are driven as in the
+    benchmark; at every ``every``-th question step, in the best particle, for every region
+    tagged L (its true room L) and every other region whose true room is a named room, one
+    example per relation: the model's terms (same-side probability, gap between the
+    extents along the hallway axis) and the simulated guide's geometric judgement
+    (``sim.guide.rooms_next_to`` / ``rooms_across``). Maximum likelihood over a grid.
+    Returns the fitted values, the examples and the rates of "yes"."""
+    from ...config import default_config
+    from ...sim.guide import rooms_across, rooms_next_to
+    from .grounding import CORRIDOR_WORDS, hallway_axis
+    from .relations import sigmoid
+
+    cfg = config or default_config()
+    rows: dict[str, list[tuple[float, float, bool]]] = {"next_to": [], "across": []}
+    for seed in seeds:
+        plan = procedural_tour(seed)
+        world = plan.world
+        step = [0]
+
+        def observe(grounding, pose, t, world=world, step=step):
+            step[0] += 1
+            if step[0] % every:
+                return
+            regions, _ = grounding.particle_groundings(grounding.graph.best())
+            axis = hallway_axis(regions)
+            if axis is None:
+                return
+            truth = _truth_rooms(world, grounding.graph, regions)
+            u = np.asarray(axis.direction)
+            nrm = np.array([-u[1], u[0]])
+            o = np.asarray(axis.origin)
+            ext = []
+            for pts in regions.points:
+                q = np.asarray(pts, dtype=float).reshape(-1, 2) - o
+                s = q @ u
+                ext.append((s.min(), s.max(), float(np.mean(q @ nrm))))
+            for j, ev in enumerate(regions.labels):
+                lm = next((lab for lab in ev if lab not in CORRIDOR_WORDS), None)
+                if lm is None or truth[j] != lm:
+                    continue
+                for k, name in enumerate(truth):
+                    if k == j or name in ("", "hallway", lm):
+                        continue
+                    gap = max(ext[k][0] - ext[j][1], ext[j][0] - ext[k][1])
+                    pf, pl = float(sigmoid(ext[k][2])), float(sigmoid(ext[j][2]))
+                    same = pf * pl + (1 - pf) * (1 - pl)
+                    rows["next_to"].append((same, gap, rooms_next_to(world, name, lm)))
+                    rows["across"].append((1 - same, gap, rooms_across(world, name, lm)))
+
+        drive_tour(plan, cfg, seed=seed % 100, observer=observe)
+    out: dict[str, float] = {}
+    widths = (0.5, 0.75, 1.0, 1.5, 2.0)
+    for rel, key in (("next_to", "next_to_gap"), ("across", "across_gap")):
+        ex = np.array([(a, b, c) for a, b, c in rows[rel]], dtype=float)
+        if len(ex) == 0:
+            continue
+        side, gap, y = ex[:, 0], ex[:, 1], ex[:, 2] > 0.5
+        best = (-np.inf, 0.0, 1.0)
+        for thr in np.arange(-6.0, 16.01, 0.25):
+            for w in widths:
+                pr = np.clip(side * sigmoid((thr - gap) / w), 1e-6, 1 - 1e-6)
+                ll = float(np.sum(np.where(y, np.log(pr), np.log1p(-pr))))
+                if ll > best[0]:
+                    best = (ll, float(thr), float(w))
+        out[key] = best[1]
+        out[f"{rel}_width"] = best[2]
+        out[f"{rel}_examples"] = float(len(y))
+        out[f"{rel}_yes_rate"] = float(y.mean())
     return out

@@ -25,7 +25,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ...robot.messages import Pose2D
-from .relations import Axis, RelationParams, landmark_frame, relation_likelihood
+from .relations import (
+    Axis,
+    RelationParams,
+    adjacency_likelihood,
+    landmark_frame,
+    relation_likelihood,
+)
 
 __all__ = [
     "EGOCENTRIC",
@@ -196,7 +202,12 @@ class AnswerModel:
 
     def unmapped_likelihood(self, answer: str, relation: str, landmark: str) -> float:
         """p(z | a) for a place not yet mapped: the answer likelihood at the question's base
-        rate of "yes" (``ANSWER_CALIBRATION``; 0.5 without an entry, as for "in")."""
+        rate of "yes" (``ANSWER_CALIBRATION``; 0.5 without an entry). "Are we in the F?" is
+        answered from the region holding the chair, which is mapped: a place not yet mapped
+        is not here, so its rate of "yes" is 0 (sixth pass; it was 0.5, and a "yes" in the
+        described room left half the mass on "not yet mapped")."""
+        if relation == "in":
+            return float(self._likelihood(answer, np.array([0.0]))[0])
         kind = "robot" if landmark in EGOCENTRIC else "region"
         ab = self.calibration.get(f"{relation}|{kind}")
         rate = 0.5 if ab is None or len(ab) < 3 else float(ab[2])
@@ -245,6 +256,16 @@ def relation_to_landmark(
     p_l = landmark_distribution(regions, landmark)
     if p_l.sum() <= 0:
         return np.zeros(n), False
+    if relation in ("next_to", "across"):
+        hall = hallway_axis(regions)
+        if hall is not None:
+            out = np.zeros(n)
+            for j in np.flatnonzero(p_l > 1e-3):
+                r = adjacency_likelihood(relation, regions.points, int(j), hall, params)
+                if exclude_self:
+                    r[j] = 0.0
+                out += p_l[j] * r
+            return out, True
     if params.region_width != params.distance_width and relation in ("near", "away", "next_to"):
         params = replace(params, distance_width=params.region_width)
     if relation == "down" and landmark in CORRIDOR_WORDS:
@@ -294,6 +315,19 @@ def _whole_hallway(regions: RegionSet, p_l: np.ndarray) -> tuple[Axis, np.ndarra
     if math.sqrt(max(float(w[0]), 0.0)) > HALLWAY_STRAIGHT:
         return None
     return Axis.from_points(pts), members
+
+
+def hallway_axis(regions: RegionSet) -> Axis | None:
+    """The hallway's axis for "next to" / "across from" between regions: the whole straight
+    hallway (``_whole_hallway`` over the hallway label's landmark distribution) or the most
+    likely hallway region's own axis; None when no region is likely a hallway."""
+    p_h = landmark_distribution(regions, "hallway")
+    if len(p_h) == 0 or float(p_h.sum()) <= 0:
+        return None
+    whole = _whole_hallway(regions, p_h)
+    if whole is not None:
+        return whole[0]
+    return regions.axis(int(np.argmax(p_h)))
 
 
 def compatibility(

@@ -362,9 +362,6 @@ class GroundingPlugin:
             return 0.0
         model = self.answer_model
         answers = self.descriptions[description_id].answers
-        if not model.calibration:
-            return mapped_probability(ev, self.unmapped_evidence, len(answers),
-                                      0.5 * (1 - model.invalid_rate))  # fmt: skip
         factor = float(
             np.prod([model.unmapped_likelihood(a.answer, a.relation, a.landmark) for a in answers])
         )

@@ -40,6 +40,7 @@ __all__ = [
     "landmark_frame",
     "sigmoid",
     "fit_params",
+    "adjacency_likelihood",
 ]
 
 #: Canonical relation names (the grammar's ``relation`` slot values).
@@ -92,6 +93,10 @@ class RelationParams:
     across_max: float = 14.0
     past_margin: float = 1.0
     region_width: float = 2.0
+    down_beyond: float = 3.0
+    next_to_gap: float = 12.25
+    across_gap: float = 6.0
+    adjacency_width: float = 0.5
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> RelationParams:
@@ -208,7 +213,8 @@ def relation_likelihood(
         s_f, lat = ax.project(pts)
         s_v, _ = ax.project(np.array([[view.x, view.y]]))
         along = sigmoid((np.abs(s_f - s_v[0]) - p.down_min) / p.distance_width)
-        inside = sigmoid((s_f - (ax.s_min - 3.0)) / 1.0) * sigmoid(((ax.s_max + 3.0) - s_f) / 1.0)
+        m = p.down_beyond
+        inside = sigmoid((s_f - (ax.s_min - m)) / 1.0) * sigmoid(((ax.s_max + m) - s_f) / 1.0)
         lateral = sigmoid((p.down_lateral - lat) / p.distance_width)
         return along * inside * lateral
     if rel == "across":
@@ -228,6 +234,50 @@ def relation_likelihood(
             b, -math.pi / 3, math.pi / 3, w
         )
     raise ValueError(f"unknown spatial relation {relation!r} (known: {', '.join(RELATIONS)})")
+
+
+def adjacency_likelihood(
+    relation: str,
+    points: list[np.ndarray],
+    landmark: int,
+    axis: Axis,
+    params: RelationParams | None = None,
+) -> np.ndarray:
+    """ "F is next to L" / "F is across (the hallway) from L" between regions (sixth pass),
+    judged along the hallway ``axis`` from the regions' nodes ``points`` (one N_k×2 array
+    per region, m, map frame; ``landmark`` is L's index). Per region: its extent
+    [s_min, s_max] along the axis and its mean signed offset ``lat`` from the axis; the gap
+    g = max(s_min,f − s_max,L, s_min,L − s_max,f) between the two extents (< 0: they overlap).
+
+    - next_to: same side of the hallway, σ(lat_f)σ(lat_L) + σ(−lat_f)σ(−lat_L) (offsets in m,
+      unit softness), times σ((``next_to_gap`` − g) / ``adjacency_width``): neighbours along
+      one wall (the nodes cover part of a room, so neighbours' extents leave a gap);
+    - across: opposite sides, times σ((``across_gap`` − g) / ``adjacency_width``): facing.
+
+    The guide's judgement is geometric (``sim.guide.rooms_next_to`` / ``rooms_across``:
+    shared wall; facing across a corridor); ``next_to_gap`` and ``across_gap`` are fitted on
+    the training floors (``bench.fit_adjacency``)."""
+    p = params or RelationParams()
+    u = np.asarray(axis.direction, dtype=float)
+    n = np.array([-u[1], u[0]])
+    o = np.asarray(axis.origin, dtype=float)
+    k = len(points)
+    s_lo, s_hi, lat = np.zeros(k), np.zeros(k), np.zeros(k)
+    for i, pts in enumerate(points):
+        q = np.asarray(pts, dtype=float).reshape(-1, 2) - o
+        if len(q) == 0:
+            continue
+        s = q @ u
+        s_lo[i], s_hi[i], lat[i] = s.min(), s.max(), float(np.mean(q @ n))
+    gap = np.maximum(s_lo - s_hi[landmark], s_lo[landmark] - s_hi)
+    pos_f, pos_l = sigmoid(lat), sigmoid(lat[landmark])
+    same = pos_f * pos_l + (1 - pos_f) * (1 - pos_l)
+    w = p.adjacency_width
+    if relation == "next_to":
+        return same * sigmoid((p.next_to_gap - gap) / w)
+    if relation == "across":
+        return (1 - same) * sigmoid((p.across_gap - gap) / w)
+    raise ValueError(f"adjacency_likelihood: {relation!r} is not next_to or across")
 
 
 def fit_params(

@@ -92,6 +92,7 @@ class GraphParams:
     door_evidence: float = 4.0
     type_floor: float = 0.2
     door_radius: float = 0.0
+    door_reach: float = 2.0
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> GraphParams:
@@ -122,7 +123,8 @@ class Node:
 class Particle:
     """One semantic-graph sample: node → region, region → nodes, the open region, edges,
     its log-likelihood and weight, ``version`` (bumped when its regions change) and
-    ``door_from``: the region behind the doorway that opened the open region (-1: none)."""
+    ``door_from``: the region behind the doorway that opened the open region (-1: none);
+    ``door_node``: the node behind that doorway (the first node of the open region)."""
 
     region_of: list[int] = field(default_factory=list)
     regions: dict[int, list[int]] = field(default_factory=dict)
@@ -133,6 +135,7 @@ class Particle:
     weight: float = 1.0
     version: int = 0
     door_from: int = -1
+    door_node: int = -1
 
 
 class SemanticGraph:
@@ -155,6 +158,8 @@ class SemanticGraph:
             p.weight = 1.0 / len(self.particles)
         self._last_xy: tuple[float, float] | None = None
         self._door_ids: list[int] = []
+        #: node id -> the narrowest point (x, y, m) of the doorway passed just before it
+        self._door_of: dict[int, tuple[float, float]] = {}
         #: the narrowest points of the doorways passed (D×2, m, map frame)
         self._door_xy = np.zeros((0, 2))
         #: the chair's heading through each doorway (rad; nan: unknown)
@@ -220,6 +225,7 @@ class SemanticGraph:
         if node.door and node.id > 0:
             self._door_ids.append(node.id)
         if node.door and door_xy is not None:
+            self._door_of[node.id] = (float(door_xy[0]), float(door_xy[1]))
             self._door_xy = np.vstack([self._door_xy, [float(door_xy[0]), float(door_xy[1])]])
             theta = float(door_xy[2]) if len(door_xy) > 2 else math.nan
             self._door_dir = np.append(self._door_dir, theta)
@@ -306,6 +312,7 @@ class SemanticGraph:
             p.regions[p.open_region] = []
             p.edges.add((old, p.open_region))
             p.door_from = old
+            p.door_node = nid
             changed = True
         p.regions[p.open_region].append(nid)
         p.region_of.append(p.open_region)
@@ -373,10 +380,13 @@ class SemanticGraph:
         if len(recent) < prm.min_region_nodes:
             return False
         best, best_score = None, 0.0
+        door = self._door_of.get(p.door_node) if p.door_from >= 0 else None
         for rid, nodes in p.regions.items():
             if rid == p.open_region or rid == p.door_from or not nodes:
                 continue  # never back through the doorway just passed
             ids = np.array(nodes)
+            if prm.door_reach > 0 and not self._door_reachable(p, members, nodes, door):
+                continue
             d = np.hypot(
                 self._xy[ids][:, None, 0] - self._xy[recent][None, :, 0],
                 self._xy[ids][:, None, 1] - self._xy[recent][None, :, 1],
@@ -406,6 +416,32 @@ class SemanticGraph:
         p.edges = {(min(a, b), max(a, b)) for a, b in p.edges if a != b}
         p.open_region = best
         p.door_from = -1
+        p.door_node = -1
+        return True
+
+    def _door_reachable(
+        self, p: Particle, young: list[int], nodes: list[int], door: tuple[float, float] | None
+    ) -> bool:
+        """Whether the young open region (``young``, entered through ``door`` or None) may
+        join the region of ``nodes`` (sixth pass, ``door_reach``): a region entered through
+        a doorway joins only a region with a node within ``door_reach`` of that doorway (the
+        hallway it opens on, the same room entered again), and a room that was itself
+        entered through a doorway (its first node is behind one) is joined only by a region
+        with a node at that doorway. Rooms facing each other across the hallway see each
+        other through both doors (and a lobby sees the room across from its wide opening),
+        but neither has a node at the other's door, so they stay apart."""
+        reach = self.params.door_reach
+
+        def near(ids: list[int], xy: tuple[float, float]) -> bool:
+            pts = self._xy[np.asarray(ids)]
+            return float(np.hypot(pts[:, 0] - xy[0], pts[:, 1] - xy[1]).min()) <= reach
+
+        if door is not None and not near(nodes, door):
+            return False
+        first = min(nodes)
+        own = self._door_of.get(first)
+        if own is not None and first > 0 and p.region_of[first - 1] != p.region_of[first]:
+            return near(young, own)
         return True
 
     def _not_through_door(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:

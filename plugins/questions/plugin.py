@@ -89,6 +89,7 @@ class QuestionsPlugin:
         mapped_pp = [{i: g.mapped(p, i) for i in g.descriptions} for p in particles]
         settled = [self._settled(p, regions, pose) for p, (regions, _) in zip(
             particles, per_particle, strict=True)]  # fmt: skip
+        here_tags = [self._here_tags(regions, pose) for regions, _ in per_particle]
         for d in g.descriptions.values():
             if d.asked >= prm.max_per_description:
                 continue
@@ -104,7 +105,11 @@ class QuestionsPlugin:
                                 continue  # every room is "near the hallway": no landmark
                             if tl(lab)[k] >= prm.landmark_confidence:
                                 labels.add(lab)
-                cands += [Candidate(d.id, "near", lab) for lab in sorted(labels)]
+                cands += [
+                    Candidate(d.id, rel, lab)
+                    for lab in sorted(labels)
+                    for rel in prm.region_relations
+                ]
             mapped = [mp[d.id] for mp in mapped_pp]
             # per particle, how an answer about d moves the other descriptions (the joint
             # "one place per region"): (m_e, p(γ_e | γ_d), q_e) for joint_expected_value
@@ -137,6 +142,8 @@ class QuestionsPlugin:
                     value = 0.0
                     if c.relation == "in" and not settled[pi]:
                         p = None  # just entered: the guide may name the place first
+                    if c.relation == "in" and here_tags[pi] - {d.sdc.figure}:
+                        p = None  # the guide has named this place: it is another one
                     if p is not None and entropy(p) > 1e-6:
                         m = answer_likelihood_matrix(
                             regions, c.relation, c.landmark, pose, g.relation_params,
@@ -171,6 +178,18 @@ class QuestionsPlugin:
             return False
         rid = int(regions.ids[int(np.argmax(inside))])
         return all(r == rid for r in p.region_of[-n:])
+
+    @staticmethod
+    def _here_tags(regions, pose: Pose2D) -> set[str]:
+        """The place names (not hallway words) tagged in the region holding the chair. "Are we
+        in the F?" is not asked there about another F: the guide has just said where we are
+        (sixth pass: "Are we in the lounge?" was asked in the cubicle the guide had named,
+        whose region held most of the grounding only because nothing else was mapped yet)."""
+        inside = regions.containing(pose.x, pose.y)
+        if not inside.any():
+            return set()
+        ev = regions.labels[int(np.argmax(inside))]
+        return {lab for lab, n in ev.items() if n > 0 and lab not in CORRIDOR_WORDS}
 
     def select(self, time: float, pose: Pose2D | None) -> Question | None:
         """The best question if it beats following the guide (Q̄(A_F) = −follow_cost)."""

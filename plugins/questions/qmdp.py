@@ -6,7 +6,8 @@ questions about each recorded description's figure:
 
 - situated: "Is the F <near | away from | in front of | behind | to the left of | to the
   right of> me?" (landmark: the chair's pose now);
-- non-situated: "Is the F near the L?" for a label L some region confidently carries.
+- non-situated: "Is the F near | next to | across from the L?" (``region_relations``) for
+  a label L some region confidently carries.
 
 For one particle (a semantic-graph sample) with grounding p(R_i) of the description:
 
@@ -90,6 +91,7 @@ class QuestionParams:
     non_situated: bool = True
     joint_value: bool = True
     in_settle_nodes: int = 3
+    region_relations: tuple[str, ...] = ("next_to", "across")
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> QuestionParams:
@@ -98,6 +100,14 @@ class QuestionParams:
             if f.name not in section:
                 continue
             v = section[f.name]
+            if f.name == "region_relations":
+                bad = [r for r in v if r not in ("near", "next_to", "across")]
+                if isinstance(v, str) or bad:
+                    raise ValueError(
+                        f"[questions] region_relations: a list of near, next_to, across (got {v!r})"
+                    )
+                out[f.name] = tuple(v)
+                continue
             out[f.name] = (
                 bool(v)
                 if f.type in ("bool", bool)
@@ -155,7 +165,11 @@ def with_unmapped(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The grounding with the *not yet mapped* hypothesis appended (seed 000 keeps unvisited
     places in the graph): p' = (mapped · p, 1 − mapped), and its answer likelihood column,
-    uninformative ((1 − ι)/2 for yes and no, ι for invalid; with a calibrated answer model
+    uninformative ((1 − ι)/2 for yes and no, ι for invalid; also for "Are we in the F?",
+    although a place not mapped is not here (``AnswerModel.unmapped_likelihood``, used for
+    the belief in ``GroundingPlugin.mapped``): valued with that exact column, "Are we in"
+    questions were asked in the wrong rooms while the figure was most likely not mapped
+    yet (sixth pass, dev floors: top-1 with questions 0.86 -> 0.79); with a calibrated answer model
     and the question's ``relation``/``landmark``, the answer likelihood at the question's base
     rate of "yes": a question that is almost always answered "no", such as "near" between two
     rooms, must not look informative about mapped vs not mapped): an answer says nothing about
@@ -164,7 +178,7 @@ def with_unmapped(
     pa = np.append(mapped * np.asarray(p, dtype=float), 1.0 - mapped)
     inv = model.invalid_rate
     col = np.array([0.5 * (1 - inv), 0.5 * (1 - inv), inv])[: lik.shape[0]]
-    if relation is not None and model.calibration:
+    if relation is not None and relation != "in" and model.calibration:
         col = np.array([model.unmapped_likelihood(z, relation, landmark) for z in ANSWERS])
         col = col[: lik.shape[0]]
     return pa, np.column_stack([lik, col])

@@ -31,7 +31,9 @@ def test_calibration_applies_per_question_kind_and_gives_the_unmapped_base_rate(
     # p(yes | a place not mapped yet) at the base rate: 0.95 (0.1 + 0.8 * 0.2)
     assert model.unmapped_likelihood("yes", "front", "robot") == pytest.approx(0.95 * 0.26)
     assert model.unmapped_likelihood("no", "near", "kitchen") == pytest.approx(0.95 * 0.9)
-    assert model.unmapped_likelihood("yes", "in", "robot") == pytest.approx(0.95 * 0.5)
+    # "Are we in the F?": a place not mapped is not here, so "yes" only by mistake (sixth pass)
+    assert model.unmapped_likelihood("yes", "in", "robot") == pytest.approx(0.95 * 0.1)
+    assert model.unmapped_likelihood("no", "in", "robot") == pytest.approx(0.95 * 0.9)
     plain = AnswerModel(0.1, 0.05)
     assert plain.likelihood("yes", r, "near", "kitchen") == pytest.approx(0.95 * (0.1 + 0.8 * r))
     assert model.likelihood("yes", r, "near", "kitchen") == pytest.approx(

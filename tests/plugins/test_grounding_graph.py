@@ -144,11 +144,13 @@ def test_passage_width_sees_a_door_crossed_at_an_angle_and_not_a_hallway():
     assert 2.4 < passage_width(hall) <= 2.65
 
 
-@pytest.mark.parametrize("radius", [0.8, 0.0])
-def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius):
-    """Two rooms facing each other through aligned doors see each other; what is seen
-    through a doorway passed does not count for merging (door_radius), so the young region
-    of the second room does not join the first."""
+@pytest.mark.parametrize("radius, reach", [(0.8, 0.0), (0.0, 2.0), (0.0, 0.0)])
+def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius, reach):
+    """Two rooms facing each other through aligned doors see each other. Either rule keeps
+    the young region of the second room out of the first: what is seen through a doorway
+    passed does not count for merging (door_radius), or a region entered through a doorway
+    joins only a region with a node at that doorway (door_reach, sixth pass: the default;
+    the first room's nodes are all beyond its own door, across the hallway)."""
     p = FloorPlan(30.0, 20.0, name="facing")
     p.corridor("hallway", (0, 8, 30, 11))
     p.room("kitchen", (10, 0, 18, 8))
@@ -157,7 +159,8 @@ def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius):
     p.door((14, 11), vertical=False, width=1.4)
     world = p.to_world((1.0, 9.5, 0.0))
     path = _drive(world, ["kitchen", "lounge", (28.0, 9.5)])
-    cfg = {"grounding": {"particles": 4, "door_radius": radius}, "loop": {"seed": 0}}
+    cfg = {"grounding": {"particles": 4, "door_radius": radius, "door_reach": reach},
+           "loop": {"seed": 0}}  # fmt: skip
     g = GroundingPlugin(cfg, classify=_classify)
     from tourguide.plugins.grounding.scene import world_passage_width
 
@@ -179,8 +182,8 @@ def test_a_room_across_the_hallway_is_not_merged_into_the_room_it_sees(radius):
         kitchen = of["kitchen"].most_common(1)[0][0]
         lounge = of["lounge"].most_common(1)[0][0]
         merged.append(kitchen == lounge)
-    # with door_radius 0 (lines of sight through doors count) the rooms merge: the rule matters
-    assert not any(merged) if radius > 0 else any(merged)
+    # with both rules off (lines of sight through doors count) the rooms merge: they matter
+    assert not any(merged) if radius > 0 or reach > 0 else any(merged)
 
 
 @pytest.mark.parametrize("type_floor", [0.2, 1.0])
