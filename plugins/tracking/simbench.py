@@ -503,6 +503,8 @@ BASELINE: dict[str, dict[str, Any]] = {
         "lock_wide_half_angle_deg": 0.0,
         "lock_near_distance": 0.0,
         "guide_reach_speed": 0.0,
+        "guide_coast_tau_s": 0.0,
+        "guide_reacquire_new": False,
         "static_evidence": False,
     },
     "following": {

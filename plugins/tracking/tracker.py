@@ -56,6 +56,15 @@ Pipeline per frame (all in the **robot frame**: x forward, y left, origin at the
    a place it could have reached is hidden (:meth:`PeopleTracker._reach_candidate`,
    :meth:`PeopleTracker._reach_handover`, :meth:`PeopleTracker._guide_hidden`).
 
+11. *Decaying coast and new-only re-acquisition* (sixth pass, options; off = the thesis):
+   with ``guide_coast_tau_s`` > 0 the coast velocity decays with exp(-unseen / tau), so the
+   estimate of a guide who stopped while hidden runs at most speed x tau on (not 2 m into
+   the furniture beyond); with ``guide_reacquire_new`` the unseen guide's filter takes no
+   observation (normal gate, grown gate or reach) within 0.2 m of a leg observation that was
+   already there, elsewhere than the guide, in the last frame the guide was seen
+   (:meth:`PeopleTracker._was_there`): the guide coming out of hiding is new where it
+   appears, a post, table leg or bystander seen all along is not.
+
 Methods (``[tracking] method``):
 
 - ``thesis``: the baseline above, exactly as the thesis describes it.
@@ -133,6 +142,8 @@ class TrackingParams:
     guide_occlusion: bool = False
     guide_occluded_timeout_s: float = 4.0
     guide_coast_s: float = 2.0
+    guide_coast_tau_s: float = 0.0
+    guide_reacquire_new: bool = False
     guide_velocity_window_s: float = 1.0
     guide_max_speed: float = 1.8
     guide_occlusion_margin: float = 0.35
@@ -506,6 +517,9 @@ class PeopleTracker:
         self.guide_hist: list[tuple[float, float, float]] = []
         self.guide_occluded = False
         self._static_ok = False
+        # guide_reacquire_new: the other leg observations (odometry frame) of the last frame
+        # in which the guide was seen
+        self._seen_without_guide = np.zeros((0, 2))
         self.static = (
             StaticEvidence(params.static_cell, params.static_tau_s, radius=params.static_range)
             if params.static_evidence
@@ -602,7 +616,8 @@ class PeopleTracker:
         """guide_occlusion: while the guide's filter is unseen (since the previous frame),
         move its particles with the guide's last velocity (constant-velocity coast, at most
         ``guide_coast_s`` after the last observation). The ``cv`` particles coast by
-        themselves."""
+        themselves. With ``guide_coast_tau_s`` > 0 the coast velocity decays with
+        exp(-unseen / tau) (sixth pass)."""
         gi = self._guide_index()
         if gi is None or dt <= 0 or self.dim == 4:
             return  # cv particles carry their own velocity
@@ -612,6 +627,11 @@ class PeopleTracker:
         if time - t.last_seen > self.p.guide_coast_s:
             return
         v_odo = self.guide_velocity()
+        if self.p.guide_coast_tau_s > 0:
+            # a person's velocity decorrelates: the coast slows with exp(-unseen / tau), so
+            # it runs at most speed x tau past the last observation (a guide who stopped
+            # behind a passer-by no longer has its estimate carried 2 m on into clutter)
+            v_odo = v_odo * math.exp(-(time - t.last_seen) / self.p.guide_coast_tau_s)
         c, s = math.cos(self.odo.theta), math.sin(self.odo.theta)
         v = np.array([c * v_odo[0] + s * v_odo[1], -s * v_odo[0] + c * v_odo[1]])
         self.particles[gi, :, :2] += v * dt
@@ -632,6 +652,15 @@ class PeopleTracker:
             return True
         st = delta.inverse_transform_points(self.prev_structure)
         return bool(np.hypot(*(st - z).T).min() > self.p.init_structure_radius)
+
+    def _was_there(self, z: np.ndarray) -> bool:
+        """``guide_reacquire_new``: whether a leg observation was already within 0.2 m of
+        the robot-frame point ``z`` when the guide was last seen (elsewhere): a post, a
+        table leg or a person standing there then is not the guide coming out of hiding."""
+        if not self.p.guide_reacquire_new or len(self._seen_without_guide) == 0:
+            return False
+        w = self.odo.transform_points(np.asarray(z, float)[None, :])[0]
+        return bool(np.hypot(*(self._seen_without_guide - w).T).min() <= 0.2)
 
     def _reach_candidate(
         self,
@@ -672,7 +701,11 @@ class PeopleTracker:
             others = _pairwise(np.delete(self.means(), gi, axis=0), zs)
             ok &= others.min(axis=0) > p.association_gate
         cand = np.flatnonzero(ok)
-        cand = [c for c in cand.tolist() if self._reacquire_ok(zs[c], delta)]
+        cand = [
+            c
+            for c in cand.tolist()
+            if self._reacquire_ok(zs[c], delta) and not self._was_there(zs[c])
+        ]
         if not cand:
             return None
         d = np.hypot(*(zs[cand] - last).T)
@@ -859,7 +892,23 @@ class PeopleTracker:
                     else np.ones(len(cand), bool)
                 )
                 for c, ok2 in zip(cand.tolist(), two.tolist(), strict=True):
-                    if static_z[c] or not ok2 or not self._reacquire_ok(zs[c], delta):
+                    if (
+                        static_z[c]
+                        or not ok2
+                        or not self._reacquire_ok(zs[c], delta)
+                        or self._was_there(zs[c])
+                    ):
+                        dmat[gi, c] = np.inf
+            if (
+                gi is not None
+                and p.guide_reacquire_new
+                and len(zs)
+                and time - self.tracks[gi].last_seen > 0.05
+            ):
+                # the unseen guide (coasting) takes nothing that stood there while it was in
+                # view elsewhere, whatever the gate
+                for c in np.flatnonzero(dmat[gi] <= gates[gi]).tolist():
+                    if self._was_there(zs[c]):
                         dmat[gi, c] = np.inf
             pairs = _greedy_pairs(dmat, gates)
             meas = {r: zs[c] for r, c in pairs}
@@ -893,6 +942,11 @@ class PeopleTracker:
                 t = self.tracks[r]
                 t.last_seen = time
                 t.hits += 1
+                if p.guide_reacquire_new and t.id == self.guide_id and len(obs.legs):
+                    # what else was there while the guide was in view (its own legs
+                    # excluded): none of it may later re-acquire the hidden guide
+                    others = obs.legs[np.hypot(*(obs.legs - meas[r]).T) > 0.5]
+                    self._seen_without_guide = self.odo.transform_points(others)
 
         # summarize, velocities, termination
         means = self.means()

@@ -258,3 +258,54 @@ def test_defaults_enable_the_person_like_lock_and_the_baseline_does_not():
     b = TrackingParams.from_config(config_with(BASELINE))
     assert not b.lock_person_like and b.lock_wide_half_angle == 0.0
     assert b.lock_near_distance == 0.0 and b.guide_reach_speed == 0.0
+
+
+def _stop_behind_a_pillar(params: TrackingParams):
+    """The guide walks across the chair's view at x = 2.5 m (+y, 1 m/s), stops behind a
+    pillar (x = 1.6 m, y -0.3..0.4: hidden for y -0.47..0.62 at x = 2.5) at y = 0.2, stands
+    there 1.5 s and walks back out (-y). Two posts 0.24 m apart (a person-like pair that
+    never moves, so no filter of its own) stand at y = 1.7 on the guide's line. Returns the
+    loss events and the last guide estimate with the true position then."""
+    tracker = PeopleTracker(params, np.random.default_rng(6))
+    pillar = [((1.6, -0.3), (1.6, 0.4))]  # 0.7 m: static structure, not a leg
+    posts = [(2.5, 1.58, 0.04), (2.5, 1.82, 0.04)]
+    events, last = [], None
+    for k in range(int(5.0 / 0.025)):
+        t = k * 0.025
+        y = -1.5 + t if t < 1.7 else (0.2 if t < 3.2 else 0.2 - (t - 3.2))
+        walking = t < 1.7 or t >= 3.2
+        r = tracker.update(
+            t, Pose2D(), (cast(person(2.5, y, 11 * t if walking else 0.0) + posts, pillar, time=t),)
+        )
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if r.guide is not None:
+            last = (r.guide, (2.5, y))
+    return events, last
+
+
+def test_a_decaying_coast_does_not_carry_a_stopped_guide_into_clutter():
+    base = dict(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    # constant-velocity coast: the estimate runs on 2 m past the pillar and the grown gate
+    # takes the posts (the guide paused behind a passer-by; the chair followed clutter)
+    events, last = _stop_behind_a_pillar(TrackingParams(**base))
+    assert events or math.hypot(last[0].x - 2.5, last[0].y - 1.7) < 0.3
+    events, last = _stop_behind_a_pillar(TrackingParams(guide_coast_tau_s=0.5, **base))
+    assert events == []
+    g, (x, y) = last
+    assert y < -1.0 and math.hypot(g.x - x, g.y - y) < 0.3  # back out, on the guide
+
+
+def test_reacquisition_takes_nothing_that_stood_there_while_the_guide_was_in_view():
+    base = dict(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    # re-acquisition within reach takes the posts (two legs, not static evidence: no
+    # odometry motion here), as it took furniture and coasted phantoms in the simulator
+    _, last = _stop_behind_a_pillar(TrackingParams(guide_reach_speed=1.5, **base))
+    assert math.hypot(last[0].x - 2.5, last[0].y - 1.7) < 0.3
+    # the posts were in view while the guide was: not the guide coming out of hiding
+    params = TrackingParams(guide_reach_speed=1.5, guide_reacquire_new=True, **base)
+    events, last = _stop_behind_a_pillar(params)
+    assert events == []
+    g, (x, y) = last
+    assert y < -1.0 and math.hypot(g.x - x, g.y - y) < 0.3
