@@ -47,6 +47,7 @@ __all__ = [
     "fit_answer_calibration",
     "dev_bench",
     "wrong_answer_breakdown",
+    "fit_adjacency",
 ]
 
 

@@ -43,6 +43,7 @@ __all__ = [
     "calibrate",
     "landmark_distribution",
     "relation_to_landmark",
+    "hallway_axis",
     "compatibility",
     "figure_likelihood",
     "ground",
