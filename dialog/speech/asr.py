@@ -20,8 +20,10 @@ Confidence (pocketsphinx; docs/speech.md has the measurements):
    softmax of its path score (scaled by ``nbest_scale``); the best hypothesis's confidence is
    the logistic times its posterior, so a near tie halves the confidence and the dialog asks;
 4. the logistic's midpoint grows with the time the hypothesis's words cover
-   (``margin_mid + margin_mid_per_s * max(0, min(word_s, 2) - 0.75)``): chatter forced through a long
-   sentence of the grammar scores per frame like a short command does;
+   (:func:`margin_midpoint`): chatter forced through a long sentence of the grammar scores per
+   frame like a short command does; below 0.75 s it falls (``margin_mid_short_per_s``): a
+   one-word command ("stop", "no") scores low per frame against the phone loop, and chatter
+   forced into one leaves speech unmatched (5.), which rejects it;
 5. a best path that leaves more than ``max_unmatched_s`` of speech to silence and fillers
    (between words, or beyond 0.5 s before the first word or after the last) is rejected:
    "let me think about it" forced to "yes" leaves most of the speech unmatched.
@@ -52,7 +54,23 @@ __all__ = [
     "VoskRecognizer",
     "make_recognizer",
     "jsgf_words",
+    "margin_midpoint",
 ]
+
+#: hypotheses whose words last this long (s) keep the plain ``margin_mid``.
+SHORT_WORDS_S = 0.75
+
+
+def margin_midpoint(
+    word_s: float, margin_mid: float, per_s: float, short_per_s: float = 0.0
+) -> float:
+    """The logistic's midpoint (nats per 10 ms frame) for a hypothesis whose words cover
+    ``word_s`` seconds: ``margin_mid + per_s * (min(word_s, 2) - 0.75)`` above 0.75 s (a long
+    sentence must fit better), ``margin_mid - short_per_s * (0.75 - word_s)`` below (a short
+    command may fit worse). One formula for the recognizer and the calibration."""
+    if word_s >= SHORT_WORDS_S:
+        return margin_mid + per_s * (min(word_s, 2.0) - SHORT_WORDS_S)
+    return margin_mid - short_per_s * (SHORT_WORDS_S - max(0.0, word_s))
 
 
 class GrammarLike(Protocol):
@@ -172,11 +190,13 @@ class PocketsphinxRecognizer(Recognizer):
 
     name = "pocketsphinx"
     PHONE_SEARCH = "_phone_loop"
-    #: hypotheses whose words last up to this long (s) keep the plain ``margin_mid``.
-    SHORT_WORDS_S = 0.75
+    SHORT_WORDS_S = SHORT_WORDS_S
     #: streamed utterances are decoded again whole until one this long (s) has been heard:
     #: the live cepstral mean is then the speaker's, not pocketsphinx's generic start value.
     WARM_AFTER_S = 1.0
+    #: streamed results also decoded again whole whatever their margin (``stream_rescue_within``
+    #: > 0): the search found no complete grammar path with the carried live mean.
+    RESCUE_ALWAYS: frozenset[str] = frozenset(("no hypothesis", "partial path"))
 
     def __init__(self, config: dict[str, Any] | None = None) -> None:
         try:
@@ -189,6 +209,7 @@ class PocketsphinxRecognizer(Recognizer):
         self.nbest = int(sc.get("nbest", 10))
         self.margin_mid = float(sc.get("margin_mid", -0.4))
         self.margin_mid_per_s = float(sc.get("margin_mid_per_s", 0.6))
+        self.margin_mid_short_per_s = float(sc.get("margin_mid_short_per_s", 0.0))
         self.max_unmatched_s = float(sc.get("max_unmatched_s", 0.4))
         self.margin_scale = float(sc.get("margin_scale", 0.25))
         self.nbest_scale = float(sc.get("nbest_scale", 10.0))
@@ -209,6 +230,20 @@ class PocketsphinxRecognizer(Recognizer):
         #: gives the alternatives); false: the n-best entry with the highest score.
         self.best_path_first = bool(sc.get("best_path_first", False))
         self.word_check = bool(sc.get("word_check", False))
+        #: streamed utterances rejected for low confidence whose margin is at most this far
+        #: (nats per 10 ms frame) below the midpoint are decoded again whole (batch CMN) and
+        #: accepted if that passes; 0: never.
+        self.stream_rescue_within = float(sc.get("stream_rescue_within", 0.0))
+        #: seconds of each streamed utterance (from the SAD's pre-roll on) whose own cepstral
+        #: mean starts the live CMN, instead of the mean carried from the previous utterance
+        #: (0: carry it). The first utterance is decoded whole anyway (cold start).
+        self.cmn_prime_s = float(sc.get("cmn_prime_s", 0.0))
+        self._estimator: Any = None
+        #: whole-utterance decodes (streaming off, cold start, rescue) of utterances whose
+        #: SNR estimate is below this (dB) are denoised first (:mod:`.denoise`); 0: never.
+        self.denoise_below_db = float(sc.get("denoise_below_db", 0.0))
+        self._snr_db = 99.0
+        self._prime_buf = None
         self._worst_word = ""
         #: (frames decoded, phone loop's best partial score) after each streamed chunk.
         self._phone_track: list[tuple[int, float]] = []
@@ -227,6 +262,8 @@ class PocketsphinxRecognizer(Recognizer):
         }
         if search["topn"] < 1:
             raise SpeechError(f"speech.ps_topn must be >= 1, got {search['topn']}")
+        self._hmm, self._dict = hmm, dic
+        self._allphone = str(model / "en-us-phone.lm.bin")
         self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL", **search)
         # The confidence's phone loop runs in a decoder of its own, fed the same audio at the
         # same time (pocketsphinx decodes one search per decoder and utterance), with the same
@@ -240,6 +277,12 @@ class PocketsphinxRecognizer(Recognizer):
             **search,
         )
         self._searches: dict[str, str] = {}
+        self._jsgf: dict[str, str] = {}
+        self._search = search
+        #: the rescue's grammar decoder with beams ``WIDE_BEAM_FACTOR`` times wider (lazy)
+        self._wide: Any = None
+        self._wide_searches: set[str] = set()
+        self._wide_words: set[str] = set()
         self._fsgs: dict[str, Any] = {}
         self._active: str | None = None
         self._stream_key: str | None = None  # grammar of the utterance being streamed
@@ -279,6 +322,7 @@ class PocketsphinxRecognizer(Recognizer):
             except (ValueError, RuntimeError) as exc:
                 raise SpeechError(f"pocketsphinx rejected grammar {key!r}: {exc}") from exc
             self._searches[key] = name
+            self._jsgf[key] = jsgf
             self._fsgs[key] = self._decoder.get_fsg(name)
         self._active = key
         if self._stream_key is None:
@@ -306,6 +350,53 @@ class PocketsphinxRecognizer(Recognizer):
         self._stream_cpu = 0.0
         self._stream_wall = 0.0
         self._stream_n = 0
+        self._prime_buf: list[bytes] | None = [] if self.cmn_prime_s > 0 and self.warm else None
+        self._live = False  # fed in chunks (not one whole utterance)
+
+    def _cmn_estimate(self, pcm: bytes) -> str:
+        """The cepstral mean (pocketsphinx's comma-separated form) of ``pcm`` alone, from a
+        third decoder with pocketsphinx's own front end and a cheap phone-loop search (batch
+        CMN over the samples)."""
+        if self._estimator is None:
+            import pocketsphinx
+
+            self._estimator = pocketsphinx.Decoder(
+                hmm=self._hmm,
+                dict=self._dict,
+                lm=None,
+                allphone=self._allphone,
+                loglevel="FATAL",
+                beam=1e-10,
+                pbeam=1e-10,
+                topn=1,
+            )
+        est = self._estimator
+        est.reinit_feat()
+        est.start_utt()
+        est.process_raw(pcm, False, True)
+        est.end_utt()
+        return est.get_cmn(False)
+
+    def _decode_chunk(self, pcm: bytes, full_utt: bool) -> None:
+        self._decoder.process_raw(pcm, False, full_utt)
+        self._phone.process_raw(pcm, False, full_utt)
+        if not full_utt:
+            # The phone loop's best partial path score as the utterance goes: the phone-loop
+            # score of a stretch of frames is then a difference (``_span_margin``).
+            h = self._phone.hyp()
+            if h is not None:
+                self._phone_track.append((self._phone.n_frames(), _ln(h.score) * 1000.0))
+
+    def _flush_prime(self) -> None:
+        """Set both decoders' live mean to that of the audio buffered so far (the start of
+        this utterance) and decode it."""
+        buf, self._prime_buf = self._prime_buf, None
+        if buf:
+            pcm = b"".join(buf)
+            mean = self._cmn_estimate(pcm)
+            self._decoder.set_cmn(mean)
+            self._phone.set_cmn(mean)
+            self._decode_chunk(pcm, False)
 
     def feed(self, samples: np.ndarray, full_utt: bool = False) -> None:
         """Decode ``samples`` with the grammar and the phone loop as they arrive (live
@@ -314,22 +405,24 @@ class PocketsphinxRecognizer(Recognizer):
             raise SpeechError("feed() before start_stream()")
         t0, c0 = time.perf_counter(), time.thread_time()
         pcm = np.asarray(samples, dtype=np.int16).astype("<i2").tobytes()
-        self._decoder.process_raw(pcm, False, full_utt)
-        self._phone.process_raw(pcm, False, full_utt)
         if not self.warm and not full_utt:
             self._cold_buf.append(pcm)
         self._utt_pcm.append(pcm)
-        if not full_utt:
-            # The phone loop's best partial path score as the utterance goes: the phone-loop
-            # score of a stretch of frames is then a difference (``_span_margin``).
-            h = self._phone.hyp()
-            if h is not None:
-                self._phone_track.append((self._phone.n_frames(), _ln(h.score) * 1000.0))
         self._stream_n += len(samples)
+        self._live = self._live or not full_utt
+        if self._prime_buf is not None and not full_utt:
+            # CMN priming: hold the first cmn_prime_s of the utterance back, estimate its
+            # cepstral mean, start both decoders' live CMN from it, then decode the lot.
+            self._prime_buf.append(pcm)
+            if self._stream_n >= self.cmn_prime_s * 16000:
+                self._flush_prime()
+        else:
+            self._decode_chunk(pcm, full_utt)
         self._stream_cpu += time.thread_time() - c0
         self._stream_wall += time.perf_counter() - t0
 
     def abort(self) -> None:
+        self._prime_buf = None
         if self._stream_key is not None:
             self._decoder.end_utt()
             self._phone.end_utt()
@@ -338,7 +431,7 @@ class PocketsphinxRecognizer(Recognizer):
     def recognize(self, samples: np.ndarray) -> Recognition:
         """The whole utterance at once (batch CMN): ``start_stream``, ``feed``, ``finish``."""
         self.start_stream()
-        self.feed(samples, full_utt=True)
+        self.feed(self._denoise(samples), full_utt=True)
         return self.finish()
 
     @staticmethod
@@ -492,12 +585,41 @@ class PocketsphinxRecognizer(Recognizer):
             "word_margin_content_mean": float(np.mean([m for _, m in margins])),
         }
 
+    def _denoise(self, samples: np.ndarray) -> np.ndarray:
+        """Spectral subtraction of a whole utterance (``denoise_below_db``; see
+        :mod:`.denoise`); the SNR estimate goes to ``self._snr_db``."""
+        if self.denoise_below_db <= 0:
+            return samples
+        from .denoise import spectral_subtract
+
+        out, self._snr_db = spectral_subtract(samples, self.denoise_below_db)
+        return out
+
+    def _redecode_whole(self, pcm: bytes, grammar_decoder: Any = None) -> None:
+        """Decode ``pcm`` again with both decoders as one whole utterance with batch CMN (its
+        own cepstral mean), which then becomes the live mean the next streamed utterance
+        starts from. ``reinit_feat`` first: pocketsphinx switches a decoder configured for
+        batch CMN to live CMN at the first chunk fed without ``full_utt`` and stays live.
+        With ``denoise_below_db`` the samples are denoised first (and scored so)."""
+        if self.denoise_below_db > 0:
+            x = self._denoise(np.frombuffer(pcm, dtype="<i2"))
+            pcm = x.astype("<i2").tobytes()
+            self._utt_pcm = [pcm]
+        for dec in (grammar_decoder or self._decoder, self._phone):
+            dec.reinit_feat()
+            dec.start_utt()
+            dec.process_raw(pcm, False, True)
+            dec.end_utt()
+            dec.set_cmn(dec.get_cmn(True))
+
     def finish(self) -> Recognition:
         if self._stream_key is None:
             raise SpeechError("finish() before start_stream()")
         t0 = time.perf_counter()
         c0 = time.thread_time()
         d = self._decoder
+        if self._prime_buf is not None:
+            self._flush_prime()  # an utterance shorter than cmn_prime_s
         key, self._stream_key = self._stream_key, None
         d.end_utt()
         self._phone.end_utt()
@@ -506,12 +628,12 @@ class PocketsphinxRecognizer(Recognizer):
             # Cold start: live CMN began from pocketsphinx's generic initial mean, which can
             # lose the first utterance; decode it again whole (batch CMN), which also gives
             # both decoders this speaker's mean for the streamed utterances that follow.
-            pcm = b"".join(self._cold_buf)
-            for dec in (d, self._phone):
-                dec.start_utt()
-                dec.process_raw(pcm, False, True)
-                dec.end_utt()
-                dec.set_cmn(dec.get_cmn(True))
+            # pocketsphinx switches a decoder configured for batch CMN to live CMN at the
+            # first chunk fed without ``full_utt`` and stays live: without ``reinit_feat``
+            # this "batch" re-decode was a live one starting from the half-adapted mean the
+            # streamed pass left (measured: the CI recording's first line "i am in front of
+            # you" scored -0.79 instead of -0.65 nats/frame and was rejected).
+            self._redecode_whole(b"".join(self._cold_buf))
             feats_cold = 1.0
         else:
             feats_cold = 0.0
@@ -519,6 +641,78 @@ class PocketsphinxRecognizer(Recognizer):
         self._cold_buf = []
         if audio_s >= self.WARM_AFTER_S:
             self.warm = True
+        hyps, why, raw, feats = self._score(key, cold)
+        near = feats.get("margin_used", -99.0) >= feats.get("margin_mid", 0.0) - (
+            self.stream_rescue_within
+        )
+        lost = (why == "low confidence" and near) or why in self.RESCUE_ALWAYS
+        if self._live and not cold and self.stream_rescue_within > 0 and lost:
+            # Second chance: the live mean carried from the previous utterance (another
+            # speaker, another room) can sink a correct streamed hypothesis; decode the
+            # utterance again whole with its own mean (batch CMN) and keep that result if it
+            # passes. Costs a whole decode after the end of speech, only for rejected ones
+            # near the threshold (measured on the bench: docs/benchmarks.md, fifth pass).
+            # (no complete path: the search lost it, decode with wider beams)
+            wide = self._wide_decoder(key) if why in self.RESCUE_ALWAYS else None
+            self._redecode_whole(b"".join(self._utt_pcm), wide)
+            r_hyps, r_why, r_raw, r_feats = self._score(key, True, wide)
+            r_feats["rescue_wide"] = 1.0 if wide is not None else 0.0
+            if not r_why and r_hyps[0].confidence < self.RESCUE_MIN_CONFIDENCE:
+                r_why = "low confidence"
+            r_feats["rescued"] = 1.0 if not r_why else 0.0
+            if not r_why:
+                hyps, why, raw, feats = r_hyps, r_why, r_raw, r_feats
+            else:
+                feats["rescue_tried"] = 1.0
+        if self._active != key:
+            d.activate_search(self._searches[self._active])  # a grammar set mid-utterance
+        tail_s, tail_cpu = time.perf_counter() - t0, time.thread_time() - c0
+        feats.update(tail_s=tail_s, tail_cpu_s=tail_cpu, decode_cpu_s=self._stream_cpu + tail_cpu)
+        if self.denoise_below_db > 0:
+            feats["snr_db"], self._snr_db = self._snr_db, 99.0
+        return Recognition(hyps, why, raw, self._stream_wall + tail_s, audio_s, feats)
+
+    #: beam and pbeam of the rescue's decoder for "no hypothesis"/"partial path" results:
+    #: this much wider than ``ps_beam``/``ps_pbeam`` (1e-48 -> 1e-60). Measured: the CI voice
+    #: tour's "we are now in the elevator lobby" finds no complete path at 1e-48 and the right
+    #: one at 1e-60 (the wider beams as the default search cost clean accuracy, third pass).
+    WIDE_BEAM_FACTOR = 1e-12
+    #: a rescued result (a second decode: a second chance for chatter too) must reach this
+    #: confidence. Measured on the bench's rescued trials (all of them, not a held-out half):
+    #: below 0.4 were 6 right, 3 wrong and 3 out-of-grammar; above, 15 right, 4 wrong, none.
+    RESCUE_MIN_CONFIDENCE = 0.4
+
+    def _wide_decoder(self, key: str) -> Any:
+        """The rescue's grammar decoder with ``key``'s grammar active (created, and given the
+        words and grammars it lacks, on first use)."""
+        import pocketsphinx
+
+        if self._wide is None:
+            search = dict(self._search)
+            search["beam"] *= self.WIDE_BEAM_FACTOR
+            search["pbeam"] *= self.WIDE_BEAM_FACTOR
+            self._wide = pocketsphinx.Decoder(
+                hmm=self._hmm, dict=self._dict, lm=None, loglevel="FATAL", **search
+            )
+        for w, phones in self.added_words.items():
+            if w not in self._wide_words:
+                self._wide.add_word(w, " ".join(phones), True)
+                self._wide_words.add(w)
+        name = self._searches[key]
+        if name not in self._wide_searches:
+            self._wide.add_jsgf_string(name, self._jsgf[key])
+            self._wide_searches.add(name)
+        self._wide.activate_search(name)
+        return self._wide
+
+    def _score(
+        self, key: str, cold: bool, d: Any = None
+    ) -> tuple[tuple[Hypothesis, ...], str, str, dict[str, float]]:
+        """The hypotheses, rejection reason, raw best path and features of the utterance the
+        decoders have just ended (``cold``: decoded whole with batch CMN, not streamed; ``d``:
+        the grammar decoder that decoded it, default the main one)."""
+        d = self._decoder if d is None else d
+        feats_cold = 1.0 if cold else 0.0
         fsg = self._fsgs[key]
         hyp, n_frames = d.hyp(), d.n_frames()
         raw = hyp.hypstr.strip() if hyp is not None and hyp.hypstr else ""
@@ -545,18 +739,8 @@ class PocketsphinxRecognizer(Recognizer):
         posterior = float(d.get_prob()) if raw else 0.0
         feats: dict[str, float] = {"frames": float(n_frames), "posterior": posterior}
         feats.update(self._coverage(d), cold_start=feats_cold)
-        if self._active != key:
-            d.activate_search(self._searches[self._active])  # a grammar set mid-utterance
-
-        def done(hyps: tuple[Hypothesis, ...], why: str) -> Recognition:
-            tail_s, tail_cpu = time.perf_counter() - t0, time.thread_time() - c0
-            feats.update(
-                tail_s=tail_s, tail_cpu_s=tail_cpu, decode_cpu_s=self._stream_cpu + tail_cpu
-            )
-            return Recognition(hyps, why, raw, self._stream_wall + tail_s, audio_s, feats)
-
         if not cands:
-            return done((), "partial path" if raw else "no hypothesis")
+            return (), "partial path" if raw else "no hypothesis", raw, feats
         phone_hyp = self._phone.hyp()
         phone_ln = _ln(phone_hyp.score) if phone_hyp is not None else -745.0
         if raw_ok and self.best_path_first:
@@ -577,11 +761,12 @@ class PocketsphinxRecognizer(Recognizer):
         # Length calibration: a long hypothesis must fit the audio better per frame than a
         # short one ("yes", "stop" score low per frame; chatter forced through a sentence of
         # the grammar scores like a short command), so the midpoint rises with the words' time.
-        longer = min(feats["word_s"], 2.0) - self.SHORT_WORDS_S
-        mid = self.margin_mid + self.margin_mid_per_s * max(0.0, longer)
+        mid = margin_midpoint(
+            feats["word_s"], self.margin_mid, self.margin_mid_per_s, self.margin_mid_short_per_s
+        )
         z = max(-60.0, min(60.0, -(used - mid) / self.margin_scale))
         accept = 1.0 / (1.0 + math.exp(z))
-        feats["margin_mid"] = mid
+        feats.update(margin_mid=mid, margin_used=used)
         ordered = sorted(cands.items(), key=lambda kv: kv[1], reverse=True)
         if raw_ok and self.best_path_first:
             ordered = [(raw, cands[raw])] + [kv for kv in ordered if kv[0] != raw]
@@ -597,13 +782,13 @@ class PocketsphinxRecognizer(Recognizer):
         )
         unmatched = feats["filler_s"] + feats["outside_s"]
         if unmatched > self.max_unmatched_s:
-            return done((), f"speech outside the grammar's words ({unmatched:.2f} s)")
+            return (), f"speech outside the grammar's words ({unmatched:.2f} s)", raw, feats
         if feats.get("word_margin_content_min", 99.0) < self.min_word_margin:
             worst = self._worst_word or "?"
-            return done((), f"word {worst!r} fits the audio badly")
+            return (), f"word {worst!r} fits the audio badly", raw, feats
         if hyps[0].confidence < self.reject_below:
-            return done((), "low confidence")
-        return done(hyps, "")
+            return (), "low confidence", raw, feats
+        return hyps, "", raw, feats
 
 
 class VoskRecognizer(Recognizer):

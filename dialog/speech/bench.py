@@ -40,6 +40,8 @@ WORD_FEATURES = (
 
 #: ``[speech]`` overrides of the registered bench entries (``main --vocabulary`` sets them).
 _OVERRIDES: tuple[tuple[str, Any], ...] = ()
+#: where the noise of the noisy conditions goes (``main --noise-span``; see run_asr_bench).
+_NOISE_SPAN = "speech"
 
 
 def _pctl(values: list[float], q: float) -> float:
@@ -48,10 +50,18 @@ def _pctl(values: list[float], q: float) -> float:
 
 @functools.lru_cache(maxsize=2)
 def run_asr_bench(
-    quick: bool = False, seed: int = 0, speech_overrides: tuple[tuple[str, Any], ...] = ()
+    quick: bool = False,
+    seed: int = 0,
+    speech_overrides: tuple[tuple[str, Any], ...] = (),
+    noise_span: str = "speech",
 ) -> dict[str, Any]:
     """Run the corpus through the audio pipeline; return per-trial records and summaries.
-    ``speech_overrides`` are (key, value) pairs replacing ``[speech]`` settings."""
+    ``speech_overrides`` are (key, value) pairs replacing ``[speech]`` settings.
+    ``noise_span``: the 10 dB noise covers the synthesized speech only ("speech", the
+    benchmark's figures since the first pass: the noise starts and stops with the talker) or
+    the whole recording ("recording": a noisy room, noise before and after the speech)."""
+    if noise_span not in ("speech", "recording"):
+        raise ValueError(f"noise_span: expected 'speech' or 'recording', got {noise_span!r}")
     from ...config import default_config
     from ...grammars import load_grammar
     from .asr import PocketsphinxRecognizer
@@ -97,16 +107,25 @@ def run_asr_bench(
         src.set_mode(mode)
     parsers = {m: load_grammar(m) for m in ("tour", "navigation")}
 
+    def noisy(x: np.ndarray, cond: str) -> np.ndarray:
+        if cond == "white10":
+            return add_noise(x, 10.0, rng, "white")
+        if cond == "babble10":
+            return add_noise(x, 10.0, rng, "babble", babble)
+        return x
+
     def trial(mode: str, text: str, k: int, cond: str) -> dict[str, Any]:
         x = synth(text, k)
-        if cond == "white10":
-            x = add_noise(x, 10.0, rng, "white")
-        elif cond == "babble10":
-            x = add_noise(x, 10.0, rng, "babble", babble)
+        if noise_span == "speech":
+            x = noisy(x, cond)
         lead, tail = 0.6, 1.2
         y = np.concatenate(
             [np.zeros(int(lead * SAMPLE_RATE)), x, np.zeros(int(tail * SAMPLE_RATE))]
         )
+        if noise_span == "recording":
+            # a noisy room: the noise is there before and after the speech too (the same SNR:
+            # add_noise measures the signal over the speech's samples only)
+            y = noisy(y, cond)
         y = y + rng.normal(0.0, 30.0, len(y))
         src = sources[mode]
         n_log = len(src.log)
@@ -226,7 +245,7 @@ def corpus_vocabulary() -> tuple[list[str], list[str]]:
 
 def sentence_accuracy(quick: bool) -> dict[str, float]:
     """``asr_sentence_acc``: exact and semantic sentence accuracy per condition."""
-    s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
+    s = run_asr_bench(quick, 0, _OVERRIDES, _NOISE_SPAN)["summary"]
     keys = [f"{c}_{m}" for c in ("clean", "white10", "babble10") for m in ("exact", "semantic")]
     return {k: round(s[k], 4) for k in keys} | {
         "n_sentences": s["n_in_grammar"],
@@ -237,7 +256,7 @@ def sentence_accuracy(quick: bool) -> dict[str, float]:
 
 def false_accept(quick: bool) -> dict[str, float]:
     """``asr_false_accept``: out-of-grammar sentences accepted as an intent."""
-    s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
+    s = run_asr_bench(quick, 0, _OVERRIDES, _NOISE_SPAN)["summary"]
     return {
         "clean": round(s["oog_clean"], 4),
         "white10": round(s["oog_white10"], 4),
@@ -247,7 +266,7 @@ def false_accept(quick: bool) -> dict[str, float]:
 
 def latency(quick: bool) -> dict[str, float]:
     """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
-    s = run_asr_bench(quick, 0, _OVERRIDES)["summary"]
+    s = run_asr_bench(quick, 0, _OVERRIDES, _NOISE_SPAN)["summary"]
     keys = ("latency_p50", "latency_p95", "latency_max", "latency_cpu_p50", "latency_cpu_p95")
     extra = ("tail_cpu_p50", "tail_cpu_p95", "rtf_median", "rtf_cpu_median")
     return {k: round(s[k], 4) for k in (*keys, *extra)}
@@ -305,9 +324,17 @@ def main(argv: list[str] | None = None) -> int:
         help="override a [speech] setting for this run (TOML value, e.g. ps_topn=4, "
         "reject_below=0.0); repeatable",
     )
+    parser.add_argument(
+        "--noise-span",
+        choices=("speech", "recording"),
+        default="speech",
+        help="the 10 dB noise covers the speech only (default, the figures since the first "
+        "pass) or the whole recording (a noisy room)",
+    )
     args = parser.parse_args(argv)
-    global _OVERRIDES
+    global _OVERRIDES, _NOISE_SPAN
     _OVERRIDES += parse_sets(parser, args.set)
+    _NOISE_SPAN = args.noise_span
     if args.vocabulary == "corpus":
         _OVERRIDES += (("vocabulary", "corpus"),)
     if args.streaming != "config":
@@ -321,7 +348,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump(
-                {**out, "trials": run_asr_bench(args.quick, 0, _OVERRIDES)["trials"]}, fh, indent=1
+                {**out, "trials": run_asr_bench(args.quick, 0, _OVERRIDES, _NOISE_SPAN)["trials"]},
+                fh,
+                indent=1,
             )
     return 0
 

@@ -12,8 +12,8 @@
 2. splits the corpus by sentence: even indices of ``IN_GRAMMAR``/``OUT_OF_GRAMMAR`` are the
    calibration half, odd indices the held-out half (each sentence is in one half only, under
    every noise condition and mode);
-3. grid-searches ``margin_mid``, ``margin_mid_per_s``, ``max_unmatched_s`` and
-   ``min_word_margin`` (the worst content word's margin; ``--no-word-check``: off) (with
+3. grid-searches ``margin_mid``, ``margin_mid_per_s``, ``margin_mid_short_per_s``,
+   ``max_unmatched_s`` and ``min_word_margin`` (the worst content word's margin; ``--no-word-check``: off) (with
    ``margin_scale`` and ``reject_below`` as configured) for the best mean intent+slots
    accuracy over the three conditions on the calibration half, subject to at most
    ``--max-false-accept`` out-of-grammar acceptances (clean and white noise) on that half;
@@ -29,6 +29,8 @@ import math
 from typing import Any
 
 import numpy as np
+
+from .asr import margin_midpoint
 
 __all__ = ["split_half", "apply_thresholds", "calibrate", "main"]
 
@@ -57,9 +59,9 @@ def apply_thresholds(
     max_unmatched_s: float,
     margin_scale: float = 0.25,
     reject_below: float = 0.3,
-    short_words_s: float = 0.75,
     min_word_margin: float = -99.0,
     margin_feature: str = "utterance",
+    margin_mid_short_per_s: float = 0.0,
 ) -> dict[str, float]:
     """The bench's summary figures had these thresholds been in force: per condition the
     exact and intent+slots accuracy of in-grammar trials, and the out-of-grammar acceptance.
@@ -68,8 +70,7 @@ def apply_thresholds(
     for t in trials:
         ok = bool(t["accepted"])
         if ok:
-            longer = min(t["word_s"], 2.0) - short_words_s
-            mid = margin_mid + margin_mid_per_s * max(0.0, longer)
+            mid = margin_midpoint(t["word_s"], margin_mid, margin_mid_per_s, margin_mid_short_per_s)
             m = t["margin"]
             if margin_feature == "span" and t.get("span_margin", 99.0) < 90.0:
                 m = t["span_margin"]
@@ -106,39 +107,48 @@ def calibrate(
     thresholds and the figures on each half."""
     cal = [t for t in trials if split_half(t) == "cal"]
     test = [t for t in trials if split_half(t) == "test"]
-    best: tuple[float, float, float, float, float] | None = None
+    best: tuple[float, ...] | None = None
     measured = any(t.get("word_margin_content_min", 99.0) < 90.0 for t in trials)
     word_grid = [-99.0]
     if word_check and measured:
         word_grid += [float(v) for v in np.round(np.arange(-4.0, 1.01, 0.25), 2)]
+    short_grid = [0.0] + [float(v) for v in np.round(np.arange(0.5, 4.01, 0.5), 2)]
     for wm in word_grid:
         for mid in np.round(np.arange(-1.6, 0.61, 0.1), 2):
             for per_s in np.round(np.arange(0.0, 1.21, 0.1), 2):
                 for unmatched in (0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 99.0):
-                    r = apply_thresholds(
-                        cal, mid, per_s, unmatched, min_word_margin=float(wm), **fixed
-                    )
-                    fa = max(v for k, v in r.items() if k.startswith("oog_"))
-                    if fa > max_false_accept:
-                        continue
-                    s = _objective(r)
-                    if best is None or s > best[0] + 1e-9:
-                        best = (s, float(mid), float(per_s), float(unmatched), float(wm))
+                    for short in short_grid:
+                        r = apply_thresholds(
+                            cal,
+                            mid,
+                            per_s,
+                            unmatched,
+                            min_word_margin=float(wm),
+                            margin_mid_short_per_s=short,
+                            **fixed,
+                        )
+                        fa = max(v for k, v in r.items() if k.startswith("oog_"))
+                        if fa > max_false_accept:
+                            continue
+                        s = _objective(r)
+                        # (ties keep the first: the smaller short-command slope)
+                        if best is None or s > best[0] + 1e-9:
+                            best = (s, float(mid), float(per_s), float(unmatched), float(wm), short)
     if best is None:
         raise ValueError(f"no thresholds keep false accepts <= {max_false_accept}")
-    _, mid, per_s, unmatched, wm = best
+    _, mid, per_s, unmatched, wm, short = best
     chosen = {
         "margin_mid": mid,
         "margin_mid_per_s": per_s,
         "max_unmatched_s": unmatched,
         "min_word_margin": wm,
+        "margin_mid_short_per_s": short,
     }
+    kw = {"min_word_margin": wm, "margin_mid_short_per_s": short, **fixed}
     return {
         "thresholds": chosen,
-        "calibration_half": apply_thresholds(
-            cal, mid, per_s, unmatched, min_word_margin=wm, **fixed
-        ),
-        "held_out_half": apply_thresholds(test, mid, per_s, unmatched, min_word_margin=wm, **fixed),
+        "calibration_half": apply_thresholds(cal, mid, per_s, unmatched, **kw),
+        "held_out_half": apply_thresholds(test, mid, per_s, unmatched, **kw),
         "no_rejection_all": apply_thresholds(trials, -1e9, 0.0, 1e9, reject_below=0.0),
     }
 
@@ -170,6 +180,12 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="calibrate without the per-word margin (min_word_margin stays off)",
     )
+    parser.add_argument(
+        "--noise-span",
+        choices=("speech", "recording"),
+        default="speech",
+        help="the noise covers the speech only (default) or the whole recording",
+    )
     args = parser.parse_args(argv)
     from .bench import parse_sets
 
@@ -185,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         from .bench import run_asr_bench
 
-        trials = run_asr_bench(args.quick, 0, overrides)["trials"]
+        trials = run_asr_bench(args.quick, 0, overrides, args.noise_span)["trials"]
         if args.json:
             with open(args.json, "w", encoding="utf-8") as fh:
                 json.dump({"trials": trials}, fh)
@@ -198,7 +214,13 @@ def main(argv: list[str] | None = None) -> int:
         "margin_feature": args.margin_feature or str(sc["margin_feature"]),
     }
     result = calibrate(trials, args.max_false_accept, not args.no_word_check, **fixed)
-    keys = ("margin_mid", "margin_mid_per_s", "max_unmatched_s", "min_word_margin")
+    keys = (
+        "margin_mid",
+        "margin_mid_per_s",
+        "max_unmatched_s",
+        "min_word_margin",
+        "margin_mid_short_per_s",
+    )
     current = {k: float(sc[k]) for k in keys}
     result["current_defaults"] = {
         "thresholds": current,
@@ -208,6 +230,7 @@ def main(argv: list[str] | None = None) -> int:
             current["margin_mid_per_s"],
             current["max_unmatched_s"],
             min_word_margin=current["min_word_margin"],
+            margin_mid_short_per_s=current["margin_mid_short_per_s"],
             **fixed,
         ),
     }

@@ -109,3 +109,60 @@ def test_thresholds_on_the_span_margin_and_the_worst_word():
     assert span["clean_semantic"] == 1.0 and span["oog_clean"] == 1.0
     both = apply_thresholds(trials, -0.4, 0.0, 0.4, min_word_margin=-1.0, margin_feature="span")
     assert both["clean_semantic"] == 1.0 and both["oog_clean"] == 0.0
+
+
+def test_margin_midpoint_rises_for_long_and_falls_for_short_hypotheses():
+    from tourguide.dialog.speech.asr import margin_midpoint
+
+    assert margin_midpoint(0.75, -0.2, 0.2, 2.0) == pytest.approx(-0.2)
+    assert margin_midpoint(1.75, -0.2, 0.2, 2.0) == pytest.approx(0.0)
+    assert margin_midpoint(5.0, -0.2, 0.2, 2.0) == pytest.approx(0.05)  # capped at 2 s
+    assert margin_midpoint(0.45, -0.2, 0.2, 2.0) == pytest.approx(-0.8)  # "stop"
+    assert margin_midpoint(0.45, -0.2, 0.2) == pytest.approx(-0.2)  # no short slope
+
+
+def test_short_command_slope_in_the_thresholds():
+    ig = [t for _, t in IN_GRAMMAR]
+    stop = {
+        "kind": "ig",
+        "ref": ig[0],
+        "cond": "clean",
+        "accepted": True,
+        "margin": -0.5,
+        "word_s": 0.45,
+        "filler_s": 0.0,
+        "outside_s": 0.0,
+        "nbest_posterior": 1.0,
+        "semantic": True,
+        "exact": True,
+    }
+    assert apply_thresholds([stop], -0.2, 0.2, 0.4)["clean_semantic"] == 0.0
+    lowered = apply_thresholds([stop], -0.2, 0.2, 0.4, margin_mid_short_per_s=2.0)
+    assert lowered["clean_semantic"] == 1.0
+
+
+def test_cold_start_redecode_is_the_whole_segment_decode(synth):
+    """The first streamed utterance is decoded again whole with batch CMN. pocketsphinx
+    switches a decoder to live CMN once it has been fed without ``full_utt``; without
+    ``reinit_feat`` the re-decode started from the mean the streamed pass left and scored
+    the CI recording's first line 0.14 nats/frame worse than a whole-segment decode."""
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+
+    config = default_config()
+    config["speech"].update(reject_below=0.0, max_unmatched_s=99.0, margin_feature="span")
+    grammar = compact_grammar_provider("tour", (), ())
+    pcm = _padded(synth("i am in front of you", "en-us", 160), 11)
+    fresh = PocketsphinxRecognizer(config)
+    fresh.set_grammar("tour", grammar)
+    whole = fresh.recognize(pcm)
+    streamed_rec = PocketsphinxRecognizer(config)
+    streamed_rec.set_grammar("tour", grammar)
+    streamed_rec.start_stream()
+    for i in range(0, len(pcm), 480):
+        streamed_rec.feed(pcm[i : i + 480])
+    cold = streamed_rec.finish()
+    assert cold.features["cold_start"] == 1.0 and streamed_rec.warm
+    assert cold.raw == whole.raw == "i am in front of you"
+    assert cold.features["grammar_ln"] == pytest.approx(whole.features["grammar_ln"], abs=1e-6)
+    assert cold.features["span_margin"] == pytest.approx(whole.features["span_margin"], abs=1e-6)

@@ -1,0 +1,99 @@
+"""The streaming recognizer's cepstral mean (priming from the utterance's own start, the
+whole-utterance rescue) and the spectral subtraction of whole-utterance decodes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tourguide.dialog.speech.audio import add_noise, to_int16
+from tourguide.dialog.speech.denoise import estimate_noise, spectral_subtract
+
+
+def _padded(x, seed, noise=None):
+    rng = np.random.default_rng(seed)
+    if noise is not None:
+        x = add_noise(x, noise, rng)
+    y = np.concatenate([np.zeros(4800), x, np.zeros(4800)])
+    return to_int16(y + rng.normal(0, 30, len(y)))
+
+
+def _db(x):
+    return float(10 * np.log10(np.mean(np.asarray(x, dtype=float) ** 2)))
+
+
+def test_spectral_subtraction_only_below_the_gate(synth):
+    x = synth("we are in the dining room", "en-us+m3", 160)
+    clean = _padded(x, 1)
+    noisy = _padded(x, 1, noise=10.0)
+    est_clean, est_noisy = estimate_noise(clean), estimate_noise(noisy)
+    assert est_noisy.snr_db < 16.5 < est_clean.snr_db
+    same, snr = spectral_subtract(clean, 16.5)
+    assert same is not None and np.array_equal(same, clean) and snr == est_clean.snr_db
+    out, snr = spectral_subtract(noisy, 16.5)
+    assert out.dtype == np.int16 and len(out) == len(noisy) and snr < 16.5
+    # espeak-ng's last 0.2 s is near-silence: there the noise is pushed down (a mild
+    # subtraction: alpha x the 10th percentile is ~20% of white noise's power), while the
+    # speech keeps nearly all of its energy
+    tail = slice(4800 + len(x) - 3200, 4800 + len(x))
+    assert _db(out[tail]) < _db(noisy[tail]) - 1.0
+    speech = slice(4800, 4800 + len(x) - 3200)
+    assert _db(out[speech]) > _db(noisy[speech]) - 1.0
+    assert estimate_noise(np.zeros(100)) is None
+
+
+@pytest.fixture(scope="module")
+def streamed():
+    pytest.importorskip("pocketsphinx")
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+
+    def make(**over):
+        config = default_config()
+        config["speech"].update({"reject_below": 0.0, "max_unmatched_s": 99.0, **over})
+        r = PocketsphinxRecognizer(config)
+        r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
+        return r
+
+    return make
+
+
+def _stream(r, pcm):
+    r.start_stream()
+    for i in range(0, len(pcm), 480):
+        r.feed(pcm[i : i + 480])
+    return r.finish()
+
+
+def test_cmn_priming_starts_from_the_utterances_own_mean(streamed, synth):
+    """With ``cmn_prime_s`` the live CMN of a streamed utterance starts from the cepstral
+    mean of its own first 0.8 s, not from the previous utterance's (another voice here)."""
+    first = _padded(synth("i am in front of you", "en-us", 160), 2)
+    second = _padded(synth("follow me", "en-us+f2", 150), 3)
+    primed = streamed(cmn_prime_s=0.8, stream_rescue_within=0.0)
+    assert _stream(primed, first).features["cold_start"] == 1.0
+    got = _stream(primed, second)
+    # the same by hand: the estimate of the first 0.8 s set on both decoders, then streamed
+    manual = streamed(cmn_prime_s=0.0, stream_rescue_within=0.0)
+    _stream(manual, first)
+    mean = manual._cmn_estimate(second[:12800].astype("<i2").tobytes())
+    carried = manual._decoder.get_cmn(False)
+    assert mean != carried
+    manual._decoder.set_cmn(mean)
+    manual._phone.set_cmn(mean)
+    want = _stream(manual, second)
+    assert got.raw == want.raw == "follow me" and got.features["cold_start"] == 0.0
+    assert got.features["grammar_ln"] == pytest.approx(want.features["grammar_ln"], abs=1e-3)
+    assert got.features["phone_ln"] == pytest.approx(want.features["phone_ln"], abs=1e-3)
+
+
+def test_rescue_decodes_a_rejected_streamed_utterance_again_whole(streamed, synth):
+    r = streamed(stream_rescue_within=5.0, reject_below=0.999)
+    _stream(r, _padded(synth("i am in front of you", "en-us", 160), 4))  # cold start
+    rec = _stream(r, _padded(synth("this is the library", "en-us+f2", 160), 5))
+    assert rec.rejected == "low confidence" and rec.features["rescue_tried"] == 1.0
+    # nothing is re-decoded when no rescue is asked for
+    r.stream_rescue_within = 0.0
+    rec0 = _stream(r, _padded(synth("this is the library", "en-us+f2", 160), 5))
+    assert rec0.rejected == "low confidence" and "rescue_tried" not in rec0.features
