@@ -7,7 +7,8 @@ ones: this measures grounding and questions, not SLAM). The guide tags some room
 start, and describes other rooms from afar before (or after) the chair passes them; those
 rooms are never tagged, so their labels can only come from the descriptions and the answers.
 The question plug-in is asked once per second of tour time; ``truth_answer`` answers from
-ground truth (true room centroids, crisp relations: 6 m for near/away, 90° sectors), in a
+ground truth (true room centroids, crisp relations: 6 m for near/away, 90° sectors; "next
+to" / "across from" a room from the rooms' walls, as ``sim.guide`` judges them), in a
 variant flipping 10% of the answers.
 
 The graph's random draws do not depend on the answers, so one run gives both figures: the
