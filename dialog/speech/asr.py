@@ -26,7 +26,12 @@ Confidence (pocketsphinx; docs/speech.md has the measurements):
    forced into one leaves speech unmatched (5.), which rejects it;
 5. a best path that leaves more than ``max_unmatched_s`` of speech to silence and fillers
    (between words, or beyond 0.5 s before the first word or after the last) is rejected:
-   "let me think about it" forced to "yes" leaves most of the speech unmatched.
+   "let me think about it" forced to "yes" leaves most of the speech unmatched;
+6. streamed (the default), a result rejected for low confidence near the midpoint
+   (``stream_rescue_within``), or with no complete grammar path, is decoded again whole with
+   the utterance's own cepstral mean (a wider-beam decoder for the latter) and kept if it
+   reaches ``RESCUE_MIN_CONFIDENCE``; whole-utterance decodes of noisy utterances are
+   denoised first (``denoise_below_db``, :mod:`.denoise`).
 """
 
 from __future__ import annotations
@@ -184,8 +189,10 @@ class PocketsphinxRecognizer(Recognizer):
     temperature of the n-best posteriors), ``reject_below`` (a best hypothesis under this
     confidence is rejected), ``pocketsphinx_hmm``/``pocketsphinx_dict`` (empty: the wheel's
     en-us model and cmudict), ``pronounce_voice`` (espeak-ng voice for new words),
-    ``ps_beam``/``ps_pbeam``/``ps_wbeam`` (search beams; narrower than pocketsphinx's defaults
-    of 1e-48/1e-48/7e-29, which made the compact grammar 3x slower for the same results).
+    ``ps_beam``/``ps_pbeam``/``ps_wbeam``/``ps_topn`` (search; default pocketsphinx's own beam
+    and pbeam 1e-48 with wbeam 1e-20, whose lattice stays cheap in noise, and topn 8),
+    ``streaming``, ``stream_rescue_within``, ``cmn_prime_s``, ``denoise_below_db``
+    (docs/speech.md).
     """
 
     name = "pocketsphinx"
