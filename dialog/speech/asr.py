@@ -662,6 +662,10 @@ class PocketsphinxRecognizer(Recognizer):
             # (no complete path: the search lost it, decode with wider beams)
             wide = self._wide_decoder(key) if why in self.RESCUE_ALWAYS else None
             self._redecode_whole(b"".join(self._utt_pcm), wide)
+            if wide is not None:
+                # the main grammar decoder carries the same (this utterance's) mean on as the
+                # phone loop, so the next utterance's scores are comparable
+                self._decoder.set_cmn(self._phone.get_cmn(False))
             r_hyps, r_why, r_raw, r_feats = self._score(key, True, wide)
             r_feats["rescue_wide"] = 1.0 if wide is not None else 0.0
             if not r_why and r_hyps[0].confidence < self.RESCUE_MIN_CONFIDENCE:

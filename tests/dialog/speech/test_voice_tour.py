@@ -51,9 +51,9 @@ def test_voice_tour_start_ci():
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    reason="first pass: the voice tour recorded 0 tags (text tour 8); after the guide waits "
-    "for the chair's speech and the building vocabulary, the first 180 s record 5 of 7 "
-    "(two names misheard as partial paths); the whole tour was not re-run",
+    reason="fifth pass, 400 s: the voice tour records 8 of the text tour's 10 labels (desk, "
+    "piano rejected as low confidence) plus 'television room', said by the guide at 388.7 s "
+    "after the text tour's last tag: the subset assertion fails on timing (docs/speech.md)",
     strict=False,
 )
 def test_full_voice_tour_matches_the_text_tour():
