@@ -46,6 +46,9 @@ class OfflineRun:
     relocks: int = 0
     lock_requests: int = 0
     guide_losses: int = 0
+    #: scan times (s) of the GUIDE_LOST events and of the successful locks
+    lost_at: list[float] = field(default_factory=list)
+    locked_at: list[float] = field(default_factory=list)
     scan_ms: list[float] = field(default_factory=list)
     score: ClearMotResult | None = None
 
@@ -124,6 +127,7 @@ def track_frames(
                     guide_gt = min(frame.truth)
                 run.lock_requests += 1
                 if tracker.lock_guide(t) is not None:
+                    run.locked_at.append(t)
                     run.relocks += int(locked_once)
                     locked_once = True
                     asked_at = None
@@ -134,6 +138,7 @@ def track_frames(
                     asked_at = t  # "I can't see you. Please stand in front of me ..."
         run.scan_ms.append(1e3 * (_time.perf_counter() - t0))
         run.guide_losses += lost
+        run.lost_at += [t] * lost
         run.scans += 1
         people = result.people if mode == "all" else tuple(p for p in result.people if p.is_guide)
         for p in people:

@@ -252,12 +252,15 @@ def test_defaults_enable_the_person_like_lock_and_the_baseline_does_not():
     p = TrackingParams.from_config(default_config())
     assert p.lock_person_like and p.lock_wide_half_angle == pytest.approx(math.radians(60))
     assert p.lock_near_distance > 0
-    assert p.guide_reach_speed == 0.0  # measured worse (docs/tracking.md, fifth pass)
+    # sixth pass: reach with the decaying coast and new-only re-acquisition (fewer losses on
+    # 20 procedural stretches and both whole-program tours, docs/tracking.md)
+    assert p.guide_reach_speed > 0 and p.guide_coast_tau_s > 0 and p.guide_reacquire_new
     from tourguide.plugins.tracking.simbench import BASELINE, config_with
 
     b = TrackingParams.from_config(config_with(BASELINE))
     assert not b.lock_person_like and b.lock_wide_half_angle == 0.0
     assert b.lock_near_distance == 0.0 and b.guide_reach_speed == 0.0
+    assert b.guide_coast_tau_s == 0.0 and not b.guide_reacquire_new
 
 
 def _stop_behind_a_pillar(params: TrackingParams):

@@ -79,17 +79,20 @@ def test_after_a_loss_the_lock_waits_for_the_guide_in_front_not_the_bystander_be
     assert run.score.id_switches <= 1
     # the relock happens once the guide is back in front and the prompt has been spoken
     relock = relock_time(run.rows)
-    assert 6.0 <= relock <= 6.3
+    assert run.locked_at == pytest.approx([0.0, relock])
+    due = max(6.0, run.lost_at[0] + 2.0)
+    assert due - 1e-6 <= relock <= due + 0.15
     after = [(x, y) for t, _, x, y in run.rows if t >= 6.0]
     assert after and all(math.hypot(x - 1.5, y) < 0.3 for x, y in after)
 
 
 def test_reply_time_delays_the_relock():
-    # the guide is lost about 1 s after it left (t ~ 4.0); with an 3.5 s prompt it may not
-    # answer before ~7.5 s although it stands in front from 6 s
+    # with a 3.5 s prompt the guide may not answer before the loss + 3.5 s (> 7 s) although
+    # it stands in front from 6 s
     run = track_frames(tour(), shipped(), mode="guide", dialog=DialogModel(reply_s=3.5))
     relock = relock_time(run.rows)
-    assert 7.4 <= relock <= 7.7
+    assert run.lost_at and run.lost_at[0] >= 3.9
+    assert run.lost_at[0] + 3.5 - 1e-6 <= relock <= run.lost_at[0] + 3.65
     assert run.score is not None and run.score.false_positives == 0
 
 
@@ -97,9 +100,10 @@ def test_log_without_ground_truth_locks_at_once_and_reply_s_after_a_loss():
     run = track_frames(tour(annotated=False), shipped(), mode="guide")
     assert run.score is None
     assert run.rows[0][0] == 0.0  # the first scan
-    # lost at ~4.0 s, the guide "answers" 2 s later: whatever the lock takes then (here the
+    # the guide "answers" 2 s after the loss: whatever the lock takes then (here the
     # bystander: nobody in front), nothing before
-    assert 5.9 <= relock_time(run.rows) <= 6.2
+    assert run.lost_at
+    assert run.lost_at[0] + 2.0 - 1e-6 <= relock_time(run.rows) <= run.lost_at[0] + 2.15
     assert run.lock_requests >= 2
 
 
