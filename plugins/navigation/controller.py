@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...robot.messages import TrackingResult, VelocityCommand
-from ..following import Follower, bucket_scores
+from ..following import Follower, _stop_distance, bucket_scores
 
-__all__ = ["DriveParams", "DriveResult", "drive_toward"]
+__all__ = ["DriveParams", "DriveResult", "drive_toward", "swept_limit"]
 
 
 @dataclass(frozen=True)
@@ -122,6 +122,43 @@ def drive_toward(
     if r_ad > 0 and r_do > 0.1:
         v = max(v, p.min_trans_vel)
     return DriveResult(VelocityCommand(v, w, "navigate"), "drive", heading)
+
+
+#: speed factors tried, in order, by :func:`swept_limit` (same arc, slower)
+_SWEPT_FACTORS = (1.0, 0.7, 0.5, 0.35, 0.25, 0.15)
+
+
+def swept_limit(
+    follower: Follower, points: np.ndarray, cmd: VelocityCommand, v_now: float, w_now: float
+) -> VelocityCommand | None:
+    """The swept-footprint check of the follower (its ``footprint_margin``, ``max_decel``,
+    ``max_rot_decel``, ``latency_s``) applied to a navigation command: the fastest of
+    ``cmd`` scaled by 1, 0.7, 0.5 … 0.15 along the same arc (v and w together) from which
+    the chair, now moving at ``v_now`` m/s and turning at ``w_now`` rad/s, can stop before
+    its footprint swept along the arc comes within the margin of a return in ``points``
+    (robot frame, m). ``cmd`` itself when it is a stop or already clear; None when no
+    factor is (the caller stops). The bucket controller picks a heading from clear
+    *distances* alone; this check is what keeps a turning chair's front corner off a person
+    standing at its nose."""
+    if cmd.is_stop or len(points) == 0:
+        return cmd
+    q = follower.p
+    lat = q.latency_s
+    for f in _SWEPT_FACTORS:
+        v, w = cmd.v * f, cmd.w * f
+        if abs(v) > 1e-6:
+            horizon = _stop_distance(max(abs(v), abs(v_now)), q.max_decel, lat) + 0.05
+            kappa = abs(w) / abs(v)
+            if kappa > 1e-6:
+                turn = _stop_distance(max(abs(w), abs(w_now)), q.max_rot_decel, lat) + 0.05
+                horizon = max(horizon, turn / kappa)
+        else:
+            horizon = _stop_distance(max(abs(w), abs(w_now)), q.max_rot_decel, lat) + 0.05
+        if follower.swept_clearance(points, v, w, horizon) >= horizon - 1e-9:
+            if f == 1.0:
+                return cmd
+            return VelocityCommand(v, w, cmd.reason + " (swept)")
+    return None
 
 
 def footprint_clearance(follower: Follower, points: np.ndarray) -> float:

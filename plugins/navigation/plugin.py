@@ -46,10 +46,13 @@ from ..following import Follower, FollowingParams
 from ..tracking.tracker import scan_points
 from .controller import (
     DriveParams,
+    DriveResult,
+    _escape,
     _moved,
     drive_toward,
     footprint_clearance,
     rotation_clear,
+    swept_limit,
 )
 from .costmap import CostMap, CostMapParams
 from .footprint import FootprintParams, OrientedFootprint, plan_footprint, shortcut_footprint
@@ -86,7 +89,7 @@ class NavigationParams:
     escape_m: float = 0.35
     map_guard_m: float = 0.03
     start_person_replan: bool = True
-    near_clear_m: float = 1.0
+    near_clear_m: float = 1.5
     vertex_stop_deg: float = 30.0
     vertex_reach_m: float = 0.3
     people_slow_m: float = 3.0
@@ -536,8 +539,7 @@ class NavigationPlugin:
             if out is not None:
                 return ControlOutput(self._map_guard(cur, pose, out), tuple(events))
         slow_for = min(dist_goal, self._to_vertex + 0.3)
-        res = drive_toward(self.follower, self.params.drive, points, target, tracking, slow_for)
-        res = self._slow_near_people(res, tracking)
+        res = self._drive(points, target, tracking, slow_for, frame)
         self._raise(
             EventKind.COLLISION_STOP,
             res.status == "collision",
@@ -553,10 +555,7 @@ class NavigationPlugin:
             if self._replan(pose, t):
                 target_map, remaining = self._lookahead(pose)
                 target = pose.inverse_transform_points(target_map[None])[0]
-                res = drive_toward(
-                    self.follower, self.params.drive, points, target, tracking, slow_for
-                )
-                res = self._slow_near_people(res, tracking)
+                res = self._drive(points, target, tracking, slow_for, frame)
                 if res.status == "person":
                     res = self._turn_aside(points, target, res)
             else:
@@ -594,6 +593,9 @@ class NavigationPlugin:
                 self._next_retry = t + self.params.obstacle_check_s
                 return self._blocked(t, name, events)
         cmd = self._map_guard(cur, pose, res.command)
+        if cmd is not res.command:
+            # the map guard's alternatives (turn only, straight) were not swept against returns
+            cmd = self._swept(points, cmd, frame) or VelocityCommand.stop("swept check")
         if not cmd.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
         return ControlOutput(cmd, tuple(events))
@@ -736,6 +738,59 @@ class NavigationPlugin:
         self._person_since = None
         self._progress_time = t  # the wait was deliberate: do not count it as stuck
         return None
+
+    def _drive(
+        self,
+        points: np.ndarray,
+        target: np.ndarray,
+        tracking: TrackingResult,
+        slow_for: float,
+        frame: SensorFrame,
+    ) -> DriveResult:
+        """One step of the bucket controller toward ``target`` (robot frame), capped near
+        people and by the swept-footprint check. A command the swept check refuses becomes
+        a stop with status "person" when a tracked person's returns are what refused it (the
+        waiting and giving-way logic then applies), else an escape move (status "blocked")."""
+        res = drive_toward(self.follower, self.params.drive, points, target, tracking, slow_for)
+        res = self._slow_near_people(res, tracking)
+        if res.status == "collision":
+            return res  # the escape moves have their own clearance check
+        cmd = self._swept(points, res.command, frame)
+        if cmd is res.command:
+            return res
+        if cmd is not None:
+            return DriveResult(cmd, res.status, res.heading)
+        if self._person_refused(points, res.command, tracking, frame):
+            return DriveResult(VelocityCommand.stop("swept check"), "person", res.heading)
+        # a jamb or wall corner the wanted arc would swing into: creep, turn or back off in
+        # a way that brings no return closer (standing still here waited for ever: the
+        # office's mail-room door, 63 replans of the same arc, with a walker 2 m off)
+        esc = _escape(self.follower, self.params.drive, points, target)
+        return DriveResult(esc.command, "blocked", res.heading)
+
+    def _person_refused(
+        self,
+        points: np.ndarray,
+        cmd: VelocityCommand,
+        tracking: TrackingResult,
+        frame: SensorFrame,
+    ) -> bool:
+        """Whether a tracked person is what the swept check refused ``cmd`` for: the
+        command passes once the returns within 0.45 m of every tracked person (robot frame)
+        are left out."""
+        if not tracking.people or len(points) == 0:
+            return False
+        ppl = np.array([[q.x, q.y] for q in tracking.people])
+        d = np.hypot(points[:, None, 0] - ppl[None, :, 0], points[:, None, 1] - ppl[None, :, 1])
+        theirs = (d < 0.45).any(axis=1)
+        return bool(theirs.any()) and self._swept(points[~theirs], cmd, frame) is not None
+
+    def _swept(
+        self, points: np.ndarray, cmd: VelocityCommand, frame: SensorFrame
+    ) -> VelocityCommand | None:
+        odo = frame.odometry
+        v_now, w_now = (odo.v, odo.w) if odo is not None else (0.0, 0.0)
+        return swept_limit(self.follower, points, cmd, v_now, w_now)
 
     def _slow_near_people(self, res, tracking: TrackingResult):
         """Cap the speed at ``people_max_vel`` while a tracked person is within

@@ -15,6 +15,7 @@ import pytest
 
 from tourguide.config import default_config
 from tourguide.plugins.navigation.bench import tour_bundle
+from tourguide.plugins.navigation.controller import _moved
 from tourguide.plugins.navigation.costmap import CostMap
 from tourguide.plugins.navigation.footprint import (
     FootprintParams,
@@ -103,3 +104,73 @@ def test_tour_bundle_is_anchored_at_the_tours_start_pose(tmp_path, door_map):
     (tmp_path / "groundtruth.jsonl").unlink()
     with pytest.raises(ValueError, match="--anchor"):
         tour_bundle(tmp_path)
+
+
+def _drive_at_legs(follower, legs_world: np.ndarray, cmd: VelocityCommand, check: bool) -> float:
+    """Smallest clearance (m) between the footprint and ``legs_world`` (points, m) over 3 s
+    of repeating ``cmd`` from rest at the origin, with the simulator's acceleration limits
+    (0.8 m/s² up, 2.0 m/s² braking, 1.5 rad/s²) and 25 ms frames; with ``check`` every
+    frame's command goes through :func:`swept_limit` first (None = stop)."""
+    from tourguide.plugins.navigation.controller import swept_limit
+
+    pose, v, w, dt = Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, 0.025
+    worst = math.inf
+    for _ in range(120):
+        pts = pose.inverse_transform_points(legs_world)
+        worst = min(worst, float(follower._rect_distance(pts).min()))
+        out = swept_limit(follower, pts, cmd, v, w) if check else cmd
+        tv, tw = (out.v, out.w) if out is not None else (0.0, 0.0)
+        acc = 2.0 if abs(tv) < abs(v) and tv * v >= 0 else 0.8
+        v += max(-acc * dt, min(acc * dt, tv - v))
+        w += max(-1.5 * dt, min(1.5 * dt, tw - w))
+        th = pose.theta + w * dt
+        pose = Pose2D(pose.x + v * dt * math.cos(th), pose.y + v * dt * math.sin(th), th)
+    return worst
+
+
+def test_swept_check_keeps_a_turning_chair_off_a_person_at_its_nose():
+    """Traced in the office bench: a walker stood just ahead of the nose and to the side;
+    the bucket controller chose a heading beside them and commanded 0.35 m/s while turning
+    toward them at 0.7 rad/s, and the front corner swung into their legs. Repeating that
+    command with the swept check every frame keeps the footprint off the legs (it slows and
+    stops); without it the chair drives into them. A clear command passes unchanged."""
+    from tourguide.plugins.following import Follower, FollowingParams
+    from tourguide.plugins.navigation.controller import swept_limit
+
+    follower = Follower(FollowingParams.from_config(default_config()), Footprint())
+    a = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
+    # two legs of 6 cm radius, 0.25 m ahead of the nose and beside its left corner
+    legs = np.vstack(
+        [
+            np.column_stack([c[0] + 0.06 * np.cos(a), c[1] + 0.06 * np.sin(a)])
+            for c in ((1.11, 0.45), (1.11, 0.65))
+        ]
+    )
+    cmd = VelocityCommand(0.35, 0.7, "navigate")
+    assert _drive_at_legs(follower, legs, cmd, check=False) <= 0.0
+    assert _drive_at_legs(follower, legs, cmd, check=True) > 0.0
+    straight = VelocityCommand(0.35, 0.0, "navigate")
+    assert swept_limit(follower, legs + np.array([0.0, 0.6]), straight, 0.35, 0.0) is straight
+
+
+def test_an_arc_refused_by_the_swept_check_becomes_an_escape_move_not_a_wait():
+    """Nobody near, a door jamb's end 3.5 cm beside the chair's left side and the path to
+    the left: the controller's arc would swing the side into it. Standing still here waited for
+    ever (the office's mail-room door: 63 replans of the same arc); the chair now makes a
+    move that brings no return closer."""
+    from tourguide.plugins.navigation.controller import drive_toward, footprint_clearance
+    from tourguide.robot.messages import Odometry, SensorFrame, TrackingResult
+
+    nav = make_plugin(default_config())
+    wall = np.column_stack([np.linspace(0.66, 0.74, 5), np.full(5, 0.385)])  # a jamb's end
+    target = 2.0 * np.array([math.cos(0.6), math.sin(0.6)])
+    tracking = TrackingResult(time=0.0)
+    frame = SensorFrame(time=0.0, odometry=Odometry(time=0.0, pose=Pose2D(0.0, 0.0, 0.0)))
+    wanted = drive_toward(nav.follower, nav.params.drive, wall, target, tracking, 5.0)
+    assert wanted.command.w > 0  # turning left swings the side into the jamb
+    res = nav._drive(wall, target, tracking, 5.0, frame)
+    assert not res.command.is_stop and res.status == "blocked"
+    c0 = footprint_clearance(nav.follower, wall)
+    for dt in (0.1, 0.3):
+        moved = _moved(wall, res.command.v, res.command.w, dt)
+        assert footprint_clearance(nav.follower, moved) >= c0 - 1e-4
