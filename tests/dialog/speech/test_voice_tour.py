@@ -51,17 +51,30 @@ def test_voice_tour_start_ci():
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    reason="fifth pass, 400 s: the voice tour records 8 of the text tour's 10 labels (desk, "
-    "piano rejected as low confidence) plus 'television room', said by the guide at 388.7 s "
-    "after the text tour's last tag: the subset assertion fails on timing (docs/speech.md)",
+    reason="fifth pass, 400 s each: one run recorded 8 of the text tour's 10 labels by voice "
+    "(desk and piano rejected as low confidence) plus 'television room', named by the guide "
+    "after the text tour's last tag; a rerun 10 min later, with other stages' working-tree "
+    "changes in between, 4 of 8: the whole tour is not yet reliable (docs/speech.md)",
     strict=False,
 )
 def test_full_voice_tour_matches_the_text_tour():
+    """400 s of the care-home tour by voice against the same tour as text: most of the text
+    tour's labels are recorded, and nothing the guide did not name (the two runs drift apart
+    in time, so a voice tag may be one the text tour had not reached by 400 s: fifth pass,
+    "television room" at 388.7 s)."""
+    from tourguide.grammars import load_grammar
+
     text_session, _ = _run(max_time=400.0, mic="sim")
-    voice_session, _ = _run(max_time=400.0)
+    voice_session, guide = _run(max_time=400.0)
     text_tags = sorted(t.label for t in text_session.dialog.tags)
     voice_tags = sorted(t.label for t in voice_session.dialog.tags)
     assert text_tags, "the text tour recorded no tags"
     common = set(text_tags) & set(voice_tags)
     assert len(common) >= 0.8 * len(set(text_tags)), (text_tags, voice_tags)
-    assert set(voice_tags) <= set(text_tags) | set(), voice_tags  # no invented places
+    parser = load_grammar("tour")
+    named = set()
+    for line in guide.said:
+        parse = parser.parse(line.intended.lower())
+        if parse is not None and parse.intent in ("tag_place", "tag_object"):
+            named.add(parse.slots.get("label"))
+    assert set(voice_tags) <= named, (voice_tags, sorted(named))  # no invented places
