@@ -151,7 +151,13 @@ class QuestionsPlugin:
                         )  # fmt: skip
                         if m is not None and pm * float(p[m[1]].sum()) >= prm.min_mass:
                             pa, lik = with_unmapped(
-                                p, m[0], pm, g.answer_model, c.relation, c.landmark
+                                p,
+                                m[0],
+                                pm,
+                                g.answer_model,
+                                c.relation,
+                                c.landmark,
+                                prm.unmapped_answers,
                             )
                             if coupled[pi]:
                                 value = joint_expected_value(pa, lik, coupled[pi], prm.info_weight)

@@ -22,7 +22,8 @@ For one particle (a semantic-graph sample) with grounding p(R_i) of the descript
 
 The *not yet mapped* hypothesis (``with_unmapped``): with probability 1 − m the figure is
 not among the particle's regions (m from ``grounding.mapped_probability``); it is appended
-to p with an uninformative answer likelihood before Eqs. 8-11, and the in-range mass that
+to p before Eqs. 8-11 with the mapped regions' answer rate (``unmapped_answers`` "marginal")
+or an uninformative answer likelihood ("uninformative"), and the in-range mass that
 ``min_mass`` bounds is m · p(in range).
 
 Regions farther than ``question_range`` (20 m, §V.A.2) from the question's reference (the
@@ -92,6 +93,7 @@ class QuestionParams:
     joint_value: bool = True
     in_settle_nodes: int = 3
     region_relations: tuple[str, ...] = ("next_to", "across")
+    unmapped_answers: str = "marginal"
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> QuestionParams:
@@ -100,6 +102,13 @@ class QuestionParams:
             if f.name not in section:
                 continue
             v = section[f.name]
+            if f.name == "unmapped_answers":
+                if v not in ("marginal", "uninformative"):
+                    raise ValueError(
+                        f"[questions] unmapped_answers: 'marginal' or 'uninformative' (got {v!r})"
+                    )
+                out[f.name] = str(v)
+                continue
             if f.name == "region_relations":
                 bad = [r for r in v if r not in ("near", "next_to", "across")]
                 if isinstance(v, str) or bad:
@@ -162,6 +171,7 @@ def with_unmapped(
     model: AnswerModel,
     relation: str | None = None,
     landmark: str = "robot",
+    answers: str = "uninformative",
 ) -> tuple[np.ndarray, np.ndarray]:
     """The grounding with the *not yet mapped* hypothesis appended (seed 000 keeps unvisited
     places in the graph): p' = (mapped · p, 1 − mapped), and its answer likelihood column,
@@ -174,8 +184,18 @@ def with_unmapped(
     rate of "yes": a question that is almost always answered "no", such as "near" between two
     rooms, must not look informative about mapped vs not mapped): an answer says nothing about
     where in the unmapped part the place is. A question about a place most likely not
-    mapped yet gains little, so the chair asks once the candidates are there."""
+    mapped yet gains little, so the chair asks once the candidates are there.
+
+    ``answers`` = "marginal" (``[questions] unmapped_answers``, default since the seventh
+    pass): the column is instead the mapped regions' own answer rate Σ_i p(z | a, R_i) p_i
+    (Eq. 11), so no answer moves mass between mapped and not mapped and the value is
+    ``mapped`` times Eq. 8's gain over the regions. With the uninformative column a question
+    that every mapped candidate answers "no" (r ≈ 0) looked informative about mapped vs not
+    mapped (dev floors: the same top-1, 1.50 -> 1.40 questions per description)."""
     pa = np.append(mapped * np.asarray(p, dtype=float), 1.0 - mapped)
+    if answers == "marginal":
+        col = lik @ np.asarray(p, dtype=float)  # Eq. 11 over the mapped regions
+        return pa, np.column_stack([lik, col])
     inv = model.invalid_rate
     col = np.array([0.5 * (1 - inv), 0.5 * (1 - inv), inv])[: lik.shape[0]]
     if relation is not None and relation != "in" and model.calibration:
