@@ -614,6 +614,47 @@ def fit_answer_calibration(
     return out
 
 
+#: Seed 000 Table I: (description, entropy without questions, with, number of questions).
+TABLE_I = (
+    ("the lounge is down the hallway", 2.015, 0.620, 3),
+    ("the lounge is behind you", 0.705, 0.056, 1),
+    ("the elevator lobby is down the hallway", 1.320, 0.325, 1),
+)
+
+
+def _config(overrides: dict[str, object] | None):
+    from ...config import default_config
+
+    cfg = default_config()
+    for key, value in (overrides or {}).items():
+        section, name = key.split(".", 1)
+        if name not in cfg.get(section, {}):
+            raise ValueError(f"unknown configuration key {key!r}")
+        cfg[section][name] = value
+    return cfg
+
+
+def table1(overrides: dict[str, object] | None = None, seed: int = 0) -> list[dict]:
+    """Seed 000 Table I's rows reproduced (``seed000_office(i)``, one office tour each, the
+    benchmark's truthful guide) with configuration ``overrides`` ({"section.key": value}):
+    per row the entropies (nats) without and with questions, the reduction, the paper's
+    figures (``TABLE_I``) and the questions asked with their answers."""
+    cfg = _config(overrides)
+    out = []
+    for i, (text, h0, h1, nq) in enumerate(TABLE_I):
+        plan = seed000_office(i)
+        grounding, questions, fig_of, log = drive_tour(plan, cfg, seed)
+        r = _score(plan, grounding, questions, fig_of).rows[0]
+        out.append({
+            "row": i + 1, "description": text, "H_noq": r["H_noq"], "H_q": r["H_q"],
+            "reduction": r["H_noq"] - r["H_q"], "questions": r["questions"],
+            "top1_q": r["top1_q"], "paper_H_noq": h0, "paper_H_q": h1,
+            "paper_reduction": h0 - h1, "paper_questions": nq,
+            "asked": [(round(t), q.text, a) for t, q, a in log],
+        })  # fmt: skip
+    return out
+
+
 #: The tuning floors of the fifth pass: dev floors 200-207 and training floors 300-305.
 DEV_SEEDS = tuple(range(200, 208)) + tuple(range(300, 306))
 
@@ -626,14 +667,7 @@ def dev_bench(
     """The figures of the dev table (docs/grounding.md, "Fifth pass"): the benchmark's
     driving and scoring on the tuning floors (never the benchmark's 100-129), with
     configuration ``overrides`` as {"section.key": value}. Tour ``s`` uses seed ``s % 100``."""
-    from ...config import default_config
-
-    cfg = default_config()
-    for key, value in (overrides or {}).items():
-        section, name = key.split(".", 1)
-        if name not in cfg.get(section, {}):
-            raise ValueError(f"dev_bench: unknown configuration key {key!r}")
-        cfg[section][name] = value
+    cfg = _config(overrides)
     rows = []
     for s in seeds:
         rows += run_tour(procedural_tour(s), cfg, seed=s % 100, wrong_rate=wrong_rate).rows
