@@ -125,7 +125,8 @@ def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in(door_map):
     nav.set_initial_pose(Pose2D(3.0, 4.0, 0.0), "1")
     cm = nav.current.costmap
     ang = np.linspace(0, 2 * np.pi, 36, endpoint=False)
-    ring = np.column_stack([3.0 + 1.5 * np.cos(ang), 4.0 + 1.5 * np.sin(ang)])
+    r = nav.params.near_clear_m + 0.5  # beyond the marks forgotten right around the chair
+    ring = np.column_stack([3.0 + r * np.cos(ang), 4.0 + r * np.sin(ang)])
     cm.add_obstacles(ring, 0.0)  # people all around the chair, seen at t = 0
     # right away: no way now, but the static map has one -> wait (True), no path yet
     assert nav.tourguide_navigation_start(rooms[1], smap, 1.0) is True
