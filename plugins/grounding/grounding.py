@@ -188,7 +188,13 @@ class AnswerModel:
     """p(z | a, R) of Eq. 9: a guide answers "invalid" with probability ``invalid_rate`` and
     otherwise says the truth with probability 1 − ``error_rate``: p(yes | a, R) =
     (1 − ι)(ε + (1 − 2ε) r(R)) with r the relation model, calibrated (``calibrate``) when
-    ``calibration`` has an entry for the question's relation and landmark kind."""
+    ``calibration`` has an entry for the question's relation and landmark kind.
+
+    ε = 0 (the default since the seventh pass) is seed 000's model (§V.A.5: the answer and
+    its question are an equivalent description, so p(yes | a, R) ∝ r(R) and p(no | a, R) ∝
+    1 − r(R); ι cancels in Eq. 9). ε > 0 bounds one answer's effect on two regions to
+    (1 − ε) / ε; it is the model's assumed unreliability, separate from how often a
+    (simulated) guide actually errs."""
 
     error_rate: float = 0.1
     invalid_rate: float = 0.05
