@@ -196,7 +196,7 @@ class AnswerModel:
     (1 − ε) / ε; it is the model's assumed unreliability, separate from how often a
     (simulated) guide actually errs."""
 
-    error_rate: float = 0.1
+    error_rate: float = 0.0
     invalid_rate: float = 0.05
     calibration: dict[str, tuple[float, ...]] = field(default_factory=dict)
 

@@ -96,7 +96,7 @@ class GroundingPlugin:
         self.graph_params = GraphParams.from_config(section)
         self.relation_params = RelationParams.from_config(section)
         self.answer_model = AnswerModel(
-            float(section.get("answer_error_rate", 0.1)),
+            float(section.get("answer_error_rate", 0.0)),
             float(section.get("answer_invalid_rate", 0.05)),
             dict(ANSWER_CALIBRATION) if section.get("answer_calibration", False) else {},
         )

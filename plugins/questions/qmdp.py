@@ -77,14 +77,14 @@ class QuestionParams:
 
     enabled: bool = True
     info_weight: float = 1.0
-    follow_cost: float = 0.1
+    follow_cost: float = 0.0
     base_cost: float = 0.12
     recent_weight: float = 0.2
     recent_tau: float = 15.0
     grounding_weight: float = 0.3
     grounding_tau: float = 30.0
-    count_weight: float = 0.06
-    max_per_description: int = 2
+    count_weight: float = 0.1
+    max_per_description: int = 3
     question_range: float = 20.0
     min_mass: float = 0.2
     landmark_confidence: float = 0.5
