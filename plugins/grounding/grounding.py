@@ -581,4 +581,4 @@ def entropy(p: np.ndarray) -> float:
     if len(q) == 0:
         return 0.0
     q = q / q.sum()
-    return float(-(q * np.log(q)).sum())
+    return max(0.0, float(-(q * np.log(q)).sum()))  # no -0.0 for a certain grounding
