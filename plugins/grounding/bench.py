@@ -560,6 +560,25 @@ def _fit_logistic(x: np.ndarray, y: np.ndarray, c: float = 1.0) -> tuple[float, 
     return float(m.coef_[0, 0]), float(m.intercept_[0])
 
 
+def _training_observations(seeds, cfg: dict, every: int, visit) -> None:
+    """Drive the procedural tours ``seeds`` as the benchmark does and, at every ``every``-th
+    question step, call ``visit(world, grounding, pose, regions, truth)`` with the best
+    particle's region groundings and each region's true room name (the fits' examples)."""
+    for seed in seeds:
+        plan = procedural_tour(seed)
+        world = plan.world
+        step = [0]
+
+        def observe(grounding, pose, t, world=world, step=step):
+            step[0] += 1
+            if step[0] % every:
+                return
+            regions, _ = grounding.particle_groundings(grounding.graph.best())
+            visit(world, grounding, pose, regions, _truth_rooms(world, grounding.graph, regions))
+
+        drive_tour(plan, cfg, seed=seed % 100, observer=observe)
+
+
 def fit_answer_calibration(
     seeds=range(300, 306), config: dict | None = None, every: int = 3
 ) -> dict[str, tuple[float, float, float]]:
@@ -576,34 +595,23 @@ def fit_answer_calibration(
 
     cfg = config or default_config()
     rows: dict[str, list[tuple[float, bool]]] = {k: [] for k in CALIBRATED}
-    for seed in seeds:
-        plan = procedural_tour(seed)
-        world = plan.world
-        step = [0]
 
-        def observe(grounding, pose, t, world=world, step=step):
-            step[0] += 1
-            if step[0] % every:
-                return
-            regions, _ = grounding.particle_groundings(grounding.graph.best())
-            truth = _truth_rooms(world, grounding.graph, regions)
-            labels = sorted(
-                {lab for ev in regions.labels for lab in ev if lab not in CORRIDOR_WORDS}
-            )
-            for key in CALIBRATED:
-                rel, kind = key.split("|")
-                for lm in ["robot"] if kind == "robot" else labels:
-                    if lm not in EGOCENTRIC and lm not in world.rooms:
+    def visit(world, grounding, pose, regions, truth):
+        labels = sorted({lab for ev in regions.labels for lab in ev if lab not in CORRIDOR_WORDS})
+        for key in CALIBRATED:
+            rel, kind = key.split("|")
+            for lm in ["robot"] if kind == "robot" else labels:
+                if lm not in EGOCENTRIC and lm not in world.rooms:
+                    continue
+                r, ok = relation_to_landmark(regions, rel, lm, pose, grounding.relation_params)
+                if not ok:
+                    continue
+                for k, name in enumerate(truth):
+                    if name in ("", "hallway") or name == lm:
                         continue
-                    r, ok = relation_to_landmark(regions, rel, lm, pose, grounding.relation_params)
-                    if not ok:
-                        continue
-                    for k, name in enumerate(truth):
-                        if name in ("", "hallway") or name == lm:
-                            continue
-                        rows[key].append((float(r[k]), truth_relation(world, name, rel, lm, pose)))
+                    rows[key].append((float(r[k]), truth_relation(world, name, rel, lm, pose)))
 
-        drive_tour(plan, cfg, seed=seed % 100, observer=observe)
+    _training_observations(seeds, cfg, every, visit)
     out = {}
     for key, ex in rows.items():
         if not ex:
@@ -743,42 +751,33 @@ def fit_adjacency(
 
     cfg = config or default_config()
     rows: dict[str, list[tuple[float, float, bool]]] = {"next_to": [], "across": []}
-    for seed in seeds:
-        plan = procedural_tour(seed)
-        world = plan.world
-        step = [0]
 
-        def observe(grounding, pose, t, world=world, step=step):
-            step[0] += 1
-            if step[0] % every:
-                return
-            regions, _ = grounding.particle_groundings(grounding.graph.best())
-            axis = hallway_axis(regions)
-            if axis is None:
-                return
-            truth = _truth_rooms(world, grounding.graph, regions)
-            u = np.asarray(axis.direction)
-            nrm = np.array([-u[1], u[0]])
-            o = np.asarray(axis.origin)
-            ext = []
-            for pts in regions.points:
-                q = np.asarray(pts, dtype=float).reshape(-1, 2) - o
-                s = q @ u
-                ext.append((s.min(), s.max(), float(np.mean(q @ nrm))))
-            for j, ev in enumerate(regions.labels):
-                lm = next((lab for lab in ev if lab not in CORRIDOR_WORDS), None)
-                if lm is None or truth[j] != lm:
+    def visit(world, grounding, pose, regions, truth):
+        axis = hallway_axis(regions)
+        if axis is None:
+            return
+        u = np.asarray(axis.direction)
+        nrm = np.array([-u[1], u[0]])
+        o = np.asarray(axis.origin)
+        ext = []
+        for pts in regions.points:
+            q = np.asarray(pts, dtype=float).reshape(-1, 2) - o
+            s = q @ u
+            ext.append((s.min(), s.max(), float(np.mean(q @ nrm))))
+        for j, ev in enumerate(regions.labels):
+            lm = next((lab for lab in ev if lab not in CORRIDOR_WORDS), None)
+            if lm is None or truth[j] != lm:
+                continue
+            for k, name in enumerate(truth):
+                if k == j or name in ("", "hallway", lm):
                     continue
-                for k, name in enumerate(truth):
-                    if k == j or name in ("", "hallway", lm):
-                        continue
-                    gap = max(ext[k][0] - ext[j][1], ext[j][0] - ext[k][1])
-                    pf, pl = float(sigmoid(ext[k][2])), float(sigmoid(ext[j][2]))
-                    same = pf * pl + (1 - pf) * (1 - pl)
-                    rows["next_to"].append((same, gap, rooms_next_to(world, name, lm)))
-                    rows["across"].append((1 - same, gap, rooms_across(world, name, lm)))
+                gap = max(ext[k][0] - ext[j][1], ext[j][0] - ext[k][1])
+                pf, pl = float(sigmoid(ext[k][2])), float(sigmoid(ext[j][2]))
+                same = pf * pl + (1 - pf) * (1 - pl)
+                rows["next_to"].append((same, gap, rooms_next_to(world, name, lm)))
+                rows["across"].append((1 - same, gap, rooms_across(world, name, lm)))
 
-        drive_tour(plan, cfg, seed=seed % 100, observer=observe)
+    _training_observations(seeds, cfg, every, visit)
     out: dict[str, float] = {}
     widths = (0.5, 0.75, 1.0, 1.5, 2.0)
     for rel, key in (("next_to", "next_to_gap"), ("across", "across_gap")):
