@@ -374,6 +374,22 @@ class Follower:
         first = int(np.argmax(bad))
         return float(s[first - 1]) if first > 0 else 0.0
 
+    def stop_horizon(self, v: float, w: float, v_now: float = 0.0, w_now: float = 0.0) -> float:
+        """How far (m of travel; rad of turn when v = 0) the swept check must look for the
+        command (v, w) with the chair now at (``v_now``, ``w_now``): the stopping distance
+        from the larger speed at ``max_decel`` after ``latency_s``, plus 5 cm; for an arc,
+        at least the travel over which the turn stops at ``max_rot_decel`` (with a fast turn
+        and a slow creep the rotation, not the travel, decides how far the corners swing)."""
+        p = self.p
+        lat = p.latency_s
+        turn = max(abs(w), abs(w_now))
+        rot = _stop_distance(turn, p.max_rot_decel, lat) + 0.05
+        if abs(v) <= 1e-6:
+            return rot
+        horizon = _stop_distance(max(abs(v), abs(v_now)), p.max_decel, lat) + 0.05
+        kappa = abs(w) / abs(v)
+        return max(horizon, rot / kappa) if kappa > 1e-6 else horizon
+
     def radius_hit(self, points: np.ndarray) -> bool:
         """Any obstacle point within the footprint radius + radius_margin (turn-in-place check)."""
         if len(points) == 0:
@@ -610,15 +626,9 @@ class Follower:
         w_now = abs(odo.w) if odo is not None else 0.0
         blocked = False
         if abs(v) > 1e-6:
-            speed = max(abs(v), v_now)
             lat = p.latency_s
-            horizon = _stop_distance(speed, p.max_decel, lat) + 0.05
-            # the arc (m of travel) over which the turn stops: with a fast turn and a slow
-            # creep the rotation, not the travel, decides how far the corners swing
             kappa = abs(w) / abs(v)
-            if kappa > 1e-6:
-                turn = max(abs(w), w_now)
-                horizon = max(horizon, (_stop_distance(turn, p.max_rot_decel, lat) + 0.05) / kappa)
+            horizon = self.stop_horizon(v, w, v_now, w_now)
             free = self.swept_clearance(points, v, w, horizon)
             if free < horizon:
                 # scale v and w together (same arc) so that both stop within the free arc
@@ -643,8 +653,7 @@ class Follower:
                 else:
                     v, w = v * f, w * f
         if abs(w) > 1e-6 and abs(v) <= 1e-6:
-            turn = max(abs(w), w_now)
-            horizon = _stop_distance(turn, p.max_rot_decel, p.latency_s) + 0.05
+            horizon = self.stop_horizon(0.0, w, v_now, w_now)
             if self.swept_clearance(points, 0.0, w, horizon) < horizon:
                 blocked = True
                 w = 0.0

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...robot.messages import TrackingResult, VelocityCommand
-from ..following import Follower, _stop_distance, bucket_scores
+from ..following import Follower, bucket_scores
 
 __all__ = ["DriveParams", "DriveResult", "drive_toward", "swept_limit"]
 
@@ -142,18 +142,9 @@ def swept_limit(
     standing at its nose."""
     if cmd.is_stop or len(points) == 0:
         return cmd
-    q = follower.p
-    lat = q.latency_s
     for f in _SWEPT_FACTORS:
         v, w = cmd.v * f, cmd.w * f
-        if abs(v) > 1e-6:
-            horizon = _stop_distance(max(abs(v), abs(v_now)), q.max_decel, lat) + 0.05
-            kappa = abs(w) / abs(v)
-            if kappa > 1e-6:
-                turn = _stop_distance(max(abs(w), abs(w_now)), q.max_rot_decel, lat) + 0.05
-                horizon = max(horizon, turn / kappa)
-        else:
-            horizon = _stop_distance(max(abs(w), abs(w_now)), q.max_rot_decel, lat) + 0.05
+        horizon = follower.stop_horizon(v, w, v_now, w_now)
         if follower.swept_clearance(points, v, w, horizon) >= horizon - 1e-9:
             if f == 1.0:
                 return cmd
