@@ -123,6 +123,56 @@ class CostMap:
             self._dyn_cells[old] = -np.inf
             self._dyn_dirty = True
 
+    def clear_seen(
+        self,
+        origins: np.ndarray,
+        ends: np.ndarray,
+        keep_m: float = 0.15,
+        protect: np.ndarray | None = None,
+        protect_radius: float = 0.0,
+    ) -> int:
+        """Forget dynamic obstacles the lidars see through: for each ray from ``origins``
+        (N×2, map frame, m: the sensor) to ``ends`` (N×2: the return, or the end of the
+        cleared range for a beam without a return), the marked cells it crosses, except
+        within ``keep_m`` (m) of its end (the cell of the return itself), are cleared.
+        Cells within ``protect_radius`` (m) of a ``protect`` point (M×2: tracked people,
+        whose marks stand for a body the beams pass beside) are kept. Returns how many
+        cells were cleared. The obstacles still there are marked again from the same scan
+        (``add_obstacles`` after this call), so only marks of what went away disappear."""
+        if len(origins) == 0 or not np.any(self._dyn_cells > -np.inf):
+            return 0
+        o = np.asarray(origins, dtype=float).reshape(-1, 2)
+        e = np.asarray(ends, dtype=float).reshape(-1, 2)
+        d = e - o
+        length = np.hypot(d[:, 0], d[:, 1])
+        reach = length - keep_m
+        step = self.resolution / 2
+        n = int(np.ceil(max(float(reach.max(initial=0.0)), 0.0) / step)) + 1
+        s = np.arange(n) * step  # distance along each ray (m)
+        valid = s[None, :] <= reach[:, None]
+        if not valid.any():
+            return 0
+        unit = d / np.maximum(length, 1e-9)[:, None]
+        pts = o[:, None, :] + s[None, :, None] * unit[:, None, :]
+        pts = pts[valid]
+        if protect is not None and len(protect) and protect_radius > 0:
+            pr = np.asarray(protect, dtype=float).reshape(-1, 2)
+            near = np.zeros(len(pts), dtype=bool)
+            for q in pr:
+                near |= np.hypot(pts[:, 0] - q[0], pts[:, 1] - q[1]) <= protect_radius
+            pts = pts[~near]
+        rc = self.world_to_cell(pts)
+        rc = rc[self.in_bounds(rc)]
+        if len(rc) == 0:
+            return 0
+        hit = self._dyn_cells[rc[:, 0], rc[:, 1]] > -np.inf
+        if not hit.any():
+            return 0
+        rc = np.unique(rc[hit], axis=0)
+        self._dyn_cells[rc[:, 0], rc[:, 1]] = -np.inf
+        self._dyn_dirty = True
+        return int(len(rc))
+
     def clear_dynamic_near(self, xy: tuple[float, float], radius: float) -> int:
         """Forget dynamic obstacles whose cell centre lies within ``radius`` (m) of the
         map-frame point ``xy``; returns how many cells were cleared."""

@@ -35,6 +35,7 @@ from ...robot.messages import (
     ControlOutput,
     Event,
     EventKind,
+    LaserScan,
     Pose2D,
     SensorFrame,
     TrackingResult,
@@ -77,6 +78,7 @@ class NavigationParams:
     obstacle_check_s: float = 0.5
     obstacle_min_static_clearance: float = 0.3
     person_exclusion_m: float = 0.5
+    clear_seen_m: float = 4.0
     lookahead_path_m: float = 5.0
     person_wait_s: float = 6.0
     give_way_s: float = 12.0
@@ -496,7 +498,7 @@ class NavigationPlugin:
                 return ControlOutput(VelocityCommand.stop("way blocked"), tuple(events))
             # while waiting, keep the dynamic layer current: obstacles that went away (a
             # walker who stood on the goal) must expire, or the way stays blocked for good
-            self._update_obstacles(cur, pose, points, tracking, t)
+            self._update_obstacles(cur, pose, points, tracking, t, scans)
             cur.costmap.clear_dynamic_near((pose.x, pose.y), self.params.near_clear_m)
             if not self._replan(pose, t):
                 self._next_retry = t + self.params.obstacle_check_s
@@ -522,7 +524,7 @@ class NavigationPlugin:
         # dynamic obstacles: returns well away from mapped walls and from tracked people
         if t >= self._next_obstacle_check:
             self._next_obstacle_check = t + self.params.obstacle_check_s
-            self._update_obstacles(cur, pose, points, tracking, t)
+            self._update_obstacles(cur, pose, points, tracking, t, scans)
             if self._path_blocked(cur, pose):
                 if not self._replan(pose, t):
                     return self._blocked(t, name, events)
@@ -840,10 +842,27 @@ class NavigationPlugin:
         return self._static_ok
 
     def _update_obstacles(
-        self, cur: _Floor, pose: Pose2D, points: np.ndarray, tracking: TrackingResult, t: float
+        self,
+        cur: _Floor,
+        pose: Pose2D,
+        points: np.ndarray,
+        tracking: TrackingResult,
+        t: float,
+        scans: tuple[LaserScan, ...] | list[LaserScan] = (),
     ) -> None:
         cm = cur.costmap
         cm.expire(t)
+        if self.params.clear_seen_m > 0 and scans:
+            # what the lidars see through is gone (a walker who walked off): forget it now,
+            # not after the marks' lifetime; tracked people's marks stay
+            origins, ends = self._seen_rays(scans, self.params.clear_seen_m)
+            people = [(p.x, p.y) for p in tracking.people if not p.is_guide]
+            cm.clear_seen(
+                pose.transform_points(origins),
+                pose.transform_points(ends),
+                protect=pose.transform_points(np.array(people)) if people else None,
+                protect_radius=self.params.person_exclusion_m,
+            )
         if len(points) == 0:
             return
         r = np.hypot(points[:, 0], points[:, 1])
@@ -863,6 +882,32 @@ class NavigationPlugin:
         world, rc = world[ok], rc[ok]
         far = cm.static_clearance[rc[:, 0], rc[:, 1]] >= self.params.obstacle_min_static_clearance
         cm.add_obstacles(world[far], t)
+
+    @staticmethod
+    def _seen_rays(
+        scans: tuple[LaserScan, ...] | list[LaserScan], max_range: float, stride: int = 2
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Rays (robot frame, m) of every ``stride``-th beam: (origins N×2 at the sensor,
+        ends N×2 at the return or at ``max_range`` for a beam with no return, i.e. a range
+        at or beyond the sensor's maximum). Beams with NaN or below-minimum ranges (no
+        information) are left out."""
+        origins, ends = [], []
+        for scan in scans:
+            r = np.asarray(scan.ranges, dtype=float)[::stride]
+            if r.ndim != 1 or r.size == 0:
+                continue
+            a = scan.angle_min + scan.angle_increment * stride * np.arange(r.size)
+            with np.errstate(invalid="ignore"):
+                none = (r >= scan.range_max) | np.isposinf(r)
+                ok = none | (np.isfinite(r) & (r >= scan.range_min))
+            rr = np.where(none, max_range, np.minimum(r, max_range))[ok]
+            local = np.column_stack([rr * np.cos(a[ok]), rr * np.sin(a[ok])])
+            ends.append(scan.mount.transform_points(local))
+            origins.append(np.repeat([[scan.mount.x, scan.mount.y]], len(rr), axis=0))
+        if not ends:
+            z = np.zeros((0, 2))
+            return z, z
+        return np.concatenate(origins), np.concatenate(ends)
 
     def _mark_people(self, cur: _Floor, pose: Pose2D, tracking: TrackingResult, t: float) -> None:
         pts = []

@@ -24,6 +24,7 @@ from tourguide.robot.body import Footprint
 from tourguide.robot.messages import (
     EventKind,
     Odometry,
+    PersonEstimate,
     Pose2D,
     SensorFrame,
     TrackingResult,
@@ -113,6 +114,61 @@ def test_a_way_blocked_by_someone_standing_in_it_clears_when_they_leave(door_map
     moving = [k * 0.125 for k, o in enumerate(outs, 1) if o is not None and o.command.v > 0]
     assert moving and timeout < moving[0] < timeout + 2.0  # and drove once the mark expired
     assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
+
+
+def test_marks_the_lidars_see_through_are_forgotten_at_once(door_grid):
+    """A ray that passes a marked cell clears it, except near its own return and near a
+    tracked person; the cell where the return lies keeps its mark."""
+    cm = CostMap(door_grid())
+    cm.add_obstacles(np.array([[3.0, 4.0], [4.0, 4.0], [5.0, 4.0], [3.0, 6.0]]), 0.0)
+    # a ray from (1, 4) ending on the obstacle at (5, 4); a person stands at (4, 4)
+    n = cm.clear_seen(np.array([[1.0, 4.0]]), np.array([[5.0, 4.0]]))
+    assert n == 2  # (3, 4) and (4, 4): seen through
+    assert cm.traversable_at((3.0, 4.6)) and not cm.traversable_at((5.0, 4.0))
+    assert not cm.traversable_at((3.0, 6.0))  # not on the ray
+    cm.add_obstacles(np.array([[3.0, 4.0], [4.0, 4.0]]), 1.0)
+    n = cm.clear_seen(
+        np.array([[1.0, 4.0]]),
+        np.array([[5.0, 4.0]]),
+        protect=np.array([[4.0, 4.0]]),
+        protect_radius=0.5,
+    )
+    assert n == 1 and not cm.traversable_at((4.0, 4.0))  # the person's mark stays
+
+
+def _door_marked_run(door_map, scan_at, people):
+    """The door (the only way) marked at t = 0; a dense 360° scan of the empty room from
+    (3, 4) each 0.125 s, ``people`` (robot frame) tracked. Returns the times (s) the chair
+    drove forward."""
+    smap = door_map()
+    nav = make_plugin(default_config())
+    nav.set_maps([smap])
+    pose = Pose2D(3.0, 4.0, 0.0)
+    nav.set_initial_pose(pose, "1")
+    assert nav.tourguide_navigation_start(smap.regions[1], smap, 0.0) is True
+    nav.current.costmap.add_obstacles(np.array([[6.0, y] for y in np.arange(5.6, 6.85, 0.1)]), 0.0)
+    scan = scan_at(smap.grid, pose, n=1440)
+    moving = []
+    for k in range(1, 40):
+        t = k * 0.125
+        frame = SensorFrame(t, Odometry(t, Pose2D(0.0, 0.0, 0.0)), (scan,))
+        est = tuple(PersonEstimate(i, t, x, y) for i, (x, y) in enumerate(people))
+        out = nav.tourguide_navigation_command(frame, TrackingResult(t, est))
+        if out is not None and out.command.v > 0:
+            moving.append(t)
+    return moving
+
+
+def test_a_walker_who_left_the_door_stops_blocking_it_once_the_lidar_sees_through(
+    door_map, scan_at
+):
+    """Care-home bundle, fifth pass: a start waited 3.5 s ("way blocked") with nobody within
+    3.5 m, on the marks of a walker who had gone (kept for their 6 s lifetime). The marks
+    the lidar sees through now go at the next obstacle check; a walker still tracked in the
+    door keeps the way blocked."""
+    moving = _door_marked_run(door_map, scan_at, [])
+    assert moving and moving[0] <= 1.0
+    assert not _door_marked_run(door_map, scan_at, [(3.0, 2.2)])  # (6.0, 6.2) in the map
 
 
 def test_obstacles_marked_in_an_earlier_run_do_not_wall_the_chair_in(door_map):
