@@ -258,7 +258,9 @@ def _auto_says(plan: TourPlan, path: np.ndarray, begins: list[int], rng) -> list
 @dataclass
 class TourResult:
     """Per description: figure, entropies (nats) and top-1 without/with questions, questions
-    asked; label accuracies; timings (s)."""
+    asked, and the entropies and support (regions with mass ≥ ``SUPPORT_MASS``) of seed
+    000's γ_f (``H_eq3_*``, ``support_eq3_*``: Eqs. 2, 3, 9 without the plug-in's
+    compatibility factor and joint); label accuracies; timings (s)."""
 
     name: str
     rows: list[dict] = field(default_factory=list)
@@ -384,6 +386,15 @@ def _score(plan: TourPlan, grounding: GroundingPlugin, questions, fig_of) -> Tou
                 continue
             row[f"H_{mode}"] = entropy(p)
             row[f"top1_{mode}"] = float(truth[int(np.argmax(p))] == fig)
+        # seed 000's γ_f (Eqs. 2, 3, 9: relation model and answers only), whose entropy its
+        # Table I reports; the regions do not depend on the answers
+        regions = settings["q"][0]
+        for mode in ("noq", "q"):
+            p = grounding.relation_distribution(regions, did, with_answers=mode == "q")
+            row[f"H_eq3_{mode}"] = float("nan") if p is None else entropy(p)
+            row[f"support_eq3_{mode}"] = (
+                float("nan") if p is None else float(np.sum(p >= SUPPORT_MASS))
+            )
         res.rows.append(row)
     named = set(plan.tagged) | set(fig_of.values()) | {"hallway"}
     for mode, key in (("q", "questions"), ("noq", "language")):
@@ -413,6 +424,8 @@ def _summary(results: list[TourResult], prefix: str = "") -> dict[str, float]:
     out[f"{prefix}questions_per_description"] = float(np.mean([r["questions"] for r in rows]))
     out[f"{prefix}entropy_noq"] = float(np.nanmean([r["H_noq"] for r in rows]))
     out[f"{prefix}entropy_q"] = float(np.nanmean([r["H_q"] for r in rows]))
+    out[f"{prefix}entropy_eq3_noq"] = float(np.nanmean([r["H_eq3_noq"] for r in rows]))
+    out[f"{prefix}entropy_eq3_q"] = float(np.nanmean([r["H_eq3_q"] for r in rows]))
     for key in ("none", "language", "questions"):
         vals = [res.label_acc.get(key, float("nan")) for res in results]
         out[f"{prefix}label_acc_{key}"] = float(np.nanmean(vals))
@@ -450,6 +463,8 @@ def grounding_bench(
         r = office.rows[0]
         out[f"seed000_{i + 1}_entropy_noq"] = r["H_noq"]
         out[f"seed000_{i + 1}_entropy_q"] = r["H_q"]
+        out[f"seed000_{i + 1}_entropy_eq3_noq"] = r["H_eq3_noq"]
+        out[f"seed000_{i + 1}_entropy_eq3_q"] = r["H_eq3_q"]
         out[f"seed000_{i + 1}_questions"] = float(r["questions"])
         out[f"seed000_{i + 1}_top1_q"] = r["top1_q"]
         if verbose:
@@ -630,6 +645,16 @@ TABLE_I = (
 )
 
 
+#: The regions carrying Table I's groundings in seed 000's Figs. 3-5 (the printed
+#: probabilities reproduce Table I's entropies over exactly these regions; Fig. 3 prints 7
+#: whose prior sums to 0.91, and an eighth of 0.09 gives 2.017 ≈ 2.015), in TABLE_I's order.
+TABLE_I_SUPPORT = (8, 3, 4)
+
+#: A region with at least this grounding mass counts in ``support_eq3_*`` (the paper's
+#: figures print probabilities to two decimals; Fig. 5's smallest is 0.01).
+SUPPORT_MASS = 0.01
+
+
 def _config(overrides: dict[str, object] | None):
     from ...config import default_config
 
@@ -655,7 +680,10 @@ def table1(overrides: dict[str, object] | None = None, seed: int = 0) -> list[di
         r = _score(plan, grounding, questions, fig_of).rows[0]
         out.append({
             "row": i + 1, "description": text, "H_noq": r["H_noq"], "H_q": r["H_q"],
-            "reduction": r["H_noq"] - r["H_q"], "questions": r["questions"],
+            "reduction": r["H_noq"] - r["H_q"], "H_eq3_noq": r["H_eq3_noq"],
+            "H_eq3_q": r["H_eq3_q"], "reduction_eq3": r["H_eq3_noq"] - r["H_eq3_q"],
+            "support_eq3_noq": r["support_eq3_noq"], "paper_support": TABLE_I_SUPPORT[i],
+            "questions": r["questions"],
             "top1_q": r["top1_q"], "paper_H_noq": h0, "paper_H_q": h1,
             "paper_reduction": h0 - h1, "paper_questions": nq,
             "asked": [(round(t), q.text, a) for t, q, a in log],

@@ -48,6 +48,7 @@ __all__ = [
     "figure_likelihood",
     "ground",
     "ground_evidence",
+    "relation_grounding",
     "mapped_probability",
     "joint_exclusion",
     "joint_conditionals",
@@ -436,6 +437,34 @@ def ground_evidence(
     for _ans, like in answers or []:
         lik = lik * like
     return lik
+
+
+def relation_grounding(
+    regions: RegionSet,
+    relation: str,
+    landmark: str,
+    pose: Pose2D,
+    params: RelationParams,
+    answers: list[tuple[Answer, np.ndarray]] | None = None,
+) -> np.ndarray | None:
+    """Seed 000's figure grounding γ_f as its Eqs. 2, 3 and 9 define it: the relation model
+    marginalized over the landmark's grounding (Eq. 2), times each answer's likelihood
+    p(z | a, R_i) (``answers``, Eq. 9), normalized over the regions (Eq. 3). Unlike
+    ``ground`` it has no compatibility factor (a region tagged as another place, or a
+    hallway, keeps its relation share) and no joint "one place per region": in the paper the
+    labels enter the region label variables of the semantic layer's factor graph, not γ_f.
+    Table I's entropies are of this distribution (eighth pass; docs/grounding.md): the
+    benchmark reports it beside the plug-in's posterior. None while pending or all zero."""
+    lik, ok = relation_to_landmark(regions, relation, landmark, pose, params)
+    if not ok:
+        return None
+    lik = np.asarray(lik, dtype=float).copy()
+    for _ans, like in answers or []:
+        lik = lik * like
+    s = float(lik.sum())
+    if s <= 1e-12:
+        return None
+    return lik / s
 
 
 def mapped_probability(

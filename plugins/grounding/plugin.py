@@ -33,6 +33,7 @@ from .grounding import (
     ground_evidence,
     joint_exclusion,
     mapped_probability,
+    relation_grounding,
     relation_to_landmark,
 )
 from .relations import RelationParams
@@ -329,6 +330,21 @@ class GroundingPlugin:
                 continue
             out.append((a, self.answer_model.likelihood(a.answer, r, a.relation, a.landmark)))
         return out
+
+    def relation_distribution(
+        self, regions: RegionSet, description_id: int, with_answers: bool = True
+    ) -> np.ndarray | None:
+        """Seed 000's γ_f of one description over ``regions`` (``grounding.
+        relation_grounding``: Eqs. 2, 3 and, ``with_answers``, 9 — the relation model and
+        the answers only, no compatibility factor, no joint): the distribution whose entropy
+        seed 000's Table I reports. The plug-in's own grounding (``particle_groundings``)
+        also weighs the regions' tags and types and the other descriptions. None: pending."""
+        d = self.descriptions[description_id]
+        s = d.sdc
+        answers = self.answer_likelihoods(regions, d.answers) if with_answers else None
+        return relation_grounding(
+            regions, s.relation, s.landmark, d.pose, self.relation_params, answers
+        )
 
     def _ground(self, regions: RegionSet, d: Description) -> np.ndarray | None:
         """The description's normalized grounding on its own (no exclusion); None: pending."""

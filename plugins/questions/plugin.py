@@ -139,6 +139,8 @@ class QuestionsPlugin:
                     zip(weights, per_particle, mapped, strict=True)
                 ):
                     p = dists.get(d.id)
+                    if prm.value_over == "relation":  # seed 000's γ_f (Eqs. 2, 3, 9)
+                        p = g.relation_distribution(regions, d.id)
                     value = 0.0
                     if c.relation == "in" and not settled[pi]:
                         p = None  # just entered: the guide may name the place first
@@ -159,7 +161,7 @@ class QuestionsPlugin:
                                 c.landmark,
                                 prm.unmapped_answers,
                             )
-                            if coupled[pi]:
+                            if coupled[pi] and prm.value_over == "posterior":
                                 value = joint_expected_value(pa, lik, coupled[pi], prm.info_weight)
                             else:
                                 value = expected_value(pa, lik, prm.info_weight)

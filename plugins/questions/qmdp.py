@@ -94,6 +94,7 @@ class QuestionParams:
     in_settle_nodes: int = 3
     region_relations: tuple[str, ...] = ("next_to", "across")
     unmapped_answers: str = "marginal"
+    value_over: str = "posterior"
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> QuestionParams:
@@ -106,6 +107,13 @@ class QuestionParams:
                 if v not in ("marginal", "uninformative"):
                     raise ValueError(
                         f"[questions] unmapped_answers: 'marginal' or 'uninformative' (got {v!r})"
+                    )
+                out[f.name] = str(v)
+                continue
+            if f.name == "value_over":
+                if v not in ("posterior", "relation"):
+                    raise ValueError(
+                        f"[questions] value_over: 'posterior' or 'relation' (got {v!r})"
                     )
                 out[f.name] = str(v)
                 continue
