@@ -23,6 +23,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "parse": ("parse", "parse text with the grammars: one JSON object per input"),
     "plugins": ("plugins", "list the loaded plug-ins and the hooks each implements"),
     "listen": ("listen", "recognize speech (mic, wav:FILE, text): print intent, slots, confidence"),
+    "adapt": ("adapt", "adapt the speech recognizer's acoustic model to enrollment speech"),
     "tour": ("tour", "run a tour with any speech input and body (--mic sim-audio --body sim)"),
     "sim": ("sim", "play a simulated tour headless (sim run TOUR.yaml -o RUNDIR); worlds; show"),
     "bench": ("bench", "run the scenario set and benchmarks; print one table (--json FILE)"),

@@ -177,6 +177,16 @@ class Recognizer(ABC):
         """Free the decoder."""
 
 
+def resolve_model_path(path: str) -> str:
+    """A model file setting as a path: as given when it exists (absolute, or relative to the
+    working directory), else relative to the tourguide package (files shipped with it, e.g.
+    ``dialog/speech/adaptation/espeak6.mllr``); "" stays "" (not set)."""
+    if not path or Path(path).exists() or Path(path).is_absolute():
+        return path
+    shipped = Path(__file__).resolve().parents[2] / path
+    return str(shipped) if shipped.exists() else path
+
+
 def _ln(x: float) -> float:
     return math.log(x) if x > 0 else -745.0  # exp underflow: as bad as a double can say
 
@@ -256,11 +266,22 @@ class PocketsphinxRecognizer(Recognizer):
         self._phone_track: list[tuple[int, float]] = []
         self.pronounce_voice = str(sc.get("pronounce_voice", "en-us"))
         model = Path(pocketsphinx.get_model_path()) / "en-us"
-        hmm = str(sc.get("pocketsphinx_hmm", "") or model / "en-us")
+        hmm = resolve_model_path(str(sc.get("pocketsphinx_hmm", "") or "")) or str(model / "en-us")
         dic = str(sc.get("pocketsphinx_dict", "") or model / "cmudict-en-us.dict")
         for label, path in (("speech.pocketsphinx_hmm", hmm), ("speech.pocketsphinx_dict", dic)):
             if not Path(path).exists():
                 raise SpeechError(f"{label}: {path} does not exist")
+        #: the acoustic model every decoder loads: ``hmm`` plus, when ``pocketsphinx_mllr``
+        #: names one, an MLLR transform of its means (``tourguide adapt``; :mod:`.adapt`).
+        self._model: dict[str, str] = {"hmm": hmm}
+        mllr = resolve_model_path(str(sc.get("pocketsphinx_mllr", "") or ""))
+        if mllr:
+            if not Path(mllr).is_file():
+                raise SpeechError(
+                    f"speech.pocketsphinx_mllr: {mllr} does not exist (make it with "
+                    "'tourguide adapt')"
+                )
+            self._model["mllr"] = mllr
         search = {
             "beam": float(sc.get("ps_beam", 1e-30)),
             "pbeam": float(sc.get("ps_pbeam", 1e-30)),
@@ -271,12 +292,14 @@ class PocketsphinxRecognizer(Recognizer):
             raise SpeechError(f"speech.ps_topn must be >= 1, got {search['topn']}")
         self._hmm, self._dict = hmm, dic
         self._allphone = str(model / "en-us-phone.lm.bin")
-        self._decoder = pocketsphinx.Decoder(hmm=hmm, dict=dic, lm=None, loglevel="FATAL", **search)
+        self._decoder = pocketsphinx.Decoder(
+            **self._model, dict=dic, lm=None, loglevel="FATAL", **search
+        )
         # The confidence's phone loop runs in a decoder of its own, fed the same audio at the
         # same time (pocketsphinx decodes one search per decoder and utterance), with the same
         # search settings (scores are only comparable between equal settings).
         self._phone = pocketsphinx.Decoder(
-            hmm=hmm,
+            **self._model,
             dict=dic,
             lm=None,
             allphone=str(model / "en-us-phone.lm.bin"),
@@ -368,7 +391,7 @@ class PocketsphinxRecognizer(Recognizer):
             import pocketsphinx
 
             self._estimator = pocketsphinx.Decoder(
-                hmm=self._hmm,
+                **self._model,
                 dict=self._dict,
                 lm=None,
                 allphone=self._allphone,
@@ -703,7 +726,7 @@ class PocketsphinxRecognizer(Recognizer):
             search["beam"] *= self.WIDE_BEAM_FACTOR
             search["pbeam"] *= self.WIDE_BEAM_FACTOR
             self._wide = pocketsphinx.Decoder(
-                hmm=self._hmm, dict=self._dict, lm=None, loglevel="FATAL", **search
+                **self._model, dict=self._dict, lm=None, loglevel="FATAL", **search
             )
         for w, phones in self.added_words.items():
             if w not in self._wide_words:

@@ -50,8 +50,8 @@ public <utterance> = <init_tracking> | <query_tracking> | <follow> | <stop> | <e
 
 _NAVIGATION_RULES = """
 <det> = the | a | an | my | our;
-<go> = take me | go | drive | bring me | drive me;
-<goto> = <kw> [please] <go> [back] to <det> <place> [please];
+<go> = (take me | go | bring me | drive me) [back] | drive;
+<goto> = <kw> [please] <go> to <det> <place> [please];
 <where> = <kw> where (am i | are we);
 <stop> = [<kw>] stop;
 <answer> = yes | no;

@@ -1,0 +1,120 @@
+"""Acoustic-model adaptation (tourguide adapt): enrollment sentences disjoint from the bench,
+the model files bw needs from the wheel's model, and a small MLLR adaptation end to end."""
+
+from __future__ import annotations
+
+import shutil
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tourguide.dialog.speech.adapt import (
+    SPHINXTRAIN_DIR,
+    enrollment_sentences,
+    expand_jsgf,
+    read_enrollment_dir,
+    read_sendump,
+    write_s3_array,
+)
+from tourguide.dialog.speech.base import SpeechError
+
+needs_tools = pytest.mark.skipif(
+    not (SPHINXTRAIN_DIR / "bw").exists()
+    or shutil.which("sphinx_fe") is None
+    or shutil.which("pocketsphinx_mdef_convert") is None
+    or shutil.which("espeak-ng") is None,
+    reason="sphinxtrain/sphinxbase-utils/pocketsphinx/espeak-ng not installed "
+    "(scripts/install-debian-packages.sh)",
+)
+
+
+def test_expand_jsgf_follows_the_grammar():
+    jsgf = "#JSGF V1.0;\ngrammar g;\n<a> = x | y;\npublic <utterance> = [please] <a> (one | two);\n"
+    rng = np.random.default_rng(1)
+    seen = {expand_jsgf(jsgf, rng) for _ in range(200)}
+    want = {f"{p}{a} {b}" for p in ("", "please ") for a in "xy" for b in ("one", "two")}
+    assert seen == want
+
+
+def test_enrollment_sentences_are_grammatical_distinct_and_not_the_bench():
+    from tourguide.dialog.speech.corpus import IN_GRAMMAR, OUT_OF_GRAMMAR
+    from tourguide.grammars import load_grammar
+
+    sents = enrollment_sentences(90, seed=0)
+    assert sents == enrollment_sentences(90, seed=0)  # fixed seed: reproducible
+    texts = [t for _m, t in sents]
+    assert len(set(texts)) == 90
+    bench = {t for _m, t in IN_GRAMMAR} | set(OUT_OF_GRAMMAR)
+    assert not set(texts) & bench
+    parsers = {m: load_grammar(m) for m in ("tour", "navigation")}
+    assert {m for m, _t in sents} == {"tour", "navigation"}
+    for mode, text in sents:
+        assert parsers[mode].parse(text).intent != "none", text
+
+
+def test_sendump_expands_to_normalised_mixture_weights(tmp_path):
+    import pocketsphinx
+
+    hmm = Path(pocketsphinx.get_model_path()) / "en-us" / "en-us"
+    mixw = read_sendump(hmm / "sendump", 5126)
+    assert mixw.shape == (5126, 3, 128)
+    np.testing.assert_allclose(mixw.sum(axis=2), 1.0, atol=1e-9)
+    with pytest.raises(SpeechError, match="senones"):
+        read_sendump(hmm / "sendump", 100)
+    out = tmp_path / "mixture_weights"
+    write_s3_array(out, mixw[:4])
+    data = out.read_bytes()
+    head, _, body = data.partition(b"endhdr\n")
+    assert head.startswith(b"s3\nversion 1.0\n") and len(head + b"endhdr\n") % 4 == 0
+    assert struct.unpack_from("<i4I", body) == (0x11223344, 4, 3, 128, 4 * 3 * 128)
+    vals = np.frombuffer(body[20:], dtype="<f4").reshape(4, 3, 128)
+    np.testing.assert_allclose(vals, mixw[:4], rtol=1e-6)
+
+
+def test_enrollment_dir_errors(tmp_path):
+    with pytest.raises(SpeechError, match="enroll.transcription"):
+        read_enrollment_dir(tmp_path)
+    (tmp_path / "enroll.transcription").write_text("<s> follow me </s> (u1)\n")
+    with pytest.raises(SpeechError, match="u1.wav"):
+        read_enrollment_dir(tmp_path)
+    (tmp_path / "u1.wav").write_bytes(b"")
+    (tmp_path / "enroll.transcription").write_text("<s> Follow  me </s> (u1)\nu1 stop\n")
+    es = read_enrollment_dir(tmp_path)
+    assert es.ids == ["u1", "u1"] and es.texts == ["follow me", "stop"]
+
+
+def test_missing_mllr_file_is_a_clear_error(tmp_path):
+    pytest.importorskip("pocketsphinx")
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+
+    config = default_config()
+    config["speech"]["pocketsphinx_mllr"] = str(tmp_path / "nope")
+    with pytest.raises(SpeechError, match="pocketsphinx_mllr.*tourguide adapt"):
+        PocketsphinxRecognizer(config)
+
+
+@needs_tools
+def test_adapt_command_writes_an_mllr_transform_the_recognizer_loads(tmp_path, capsys):
+    import json
+
+    from tourguide.config import default_config
+    from tourguide.dialog.cli import main
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+
+    out = tmp_path / "adapt"
+    assert main(["adapt", "--synth", "6", "-o", str(out), "--voices", "en-us,en-us+f2"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["utterances"] == 6
+    lines = (out / "mllr_matrix").read_text().split()
+    # one class, three streams; each: its length 13, a 13x13 matrix, 13 biases and 13
+    # variance scales
+    assert lines[:3] == ["1", "3", "13"]
+    assert len(lines) == 2 + 3 * (1 + 13 * 13 + 13 + 13)
+    assert np.all(np.isfinite(np.array(lines[3:], dtype=float)))
+    config = default_config()
+    config["speech"]["pocketsphinx_mllr"] = report["mllr"]
+    rec = PocketsphinxRecognizer(config)
+    assert rec._model["mllr"] == report["mllr"]
