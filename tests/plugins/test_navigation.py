@@ -140,6 +140,26 @@ def test_mcl_tracks_a_moving_chair_with_noisy_odometry(scan_at):
     assert not mcl.uncertain
 
 
+def test_mcl_carries_a_slow_backward_creep_backwards():
+    """Office mail-room door, sixth pass: the chair backed off at 0.1 m/s (2.5 mm per 40 Hz
+    frame) and every frame's step, too short for its direction to be computed, was applied
+    forward: the estimate moved 0.25 m ahead while the chair moved back, and the swept and
+    map checks then worked on the wrong pose. Motion only (no scan update is due)."""
+    grid = room_grid()
+    for heading in (0.0, 2.6):
+        mcl = MonteCarloLocalizer(grid, MCLParams(particles=200), np.random.default_rng(3))
+        odom = Pose2D(0.0, 0.0, heading)
+        mcl.init_pose(Pose2D(3.0, 4.0, heading), odom)
+        back = Pose2D(-0.0025, 0.0, 0.0)  # 0.1 m/s backwards, one 40 Hz frame
+        for _ in range(40):  # 0.1 m in 1 s; under update_min_dist per step, no sensor update
+            odom = odom.compose(back)
+            mcl._motion(mcl._last_odom, odom)
+            mcl._last_odom = odom
+        est = mcl.estimate()
+        moved = (est.x - 3.0) * math.cos(heading) + (est.y - 4.0) * math.sin(heading)
+        assert moved == pytest.approx(-0.1, abs=0.02)
+
+
 def test_mcl_relocalizes_a_kidnapped_chair(scan_at):
     grid = room_grid()
     rng = np.random.default_rng(2)
