@@ -134,9 +134,18 @@ class TourStop:
 
 @dataclass
 class GuideSettings:
-    """The guide's behaviour (tour YAML ``guide:`` section; see docs/formats.md)."""
+    """The guide's behaviour (tour YAML ``guide:`` section; see docs/formats.md).
 
-    speed: float = 1.0
+    ``speed`` (m/s) is the guide's *leading* pace: a person showing a wheelchair user round a
+    building walks slower than they would alone (free walking is 1.2-1.4 m/s) and at a pace
+    the chair can exceed, so that a metre lost at a door can be made up. The thesis builds
+    this in: the chair asks the guide to slow down beyond 5 m (§5.2.1), and seed 001's
+    reference for tour time is a person *driving* the chair behind the same guide (7 %
+    faster than autonomous). 0.8 m/s leaves the simulated chair (``[sim] max_v`` 1.0 m/s)
+    25 % headroom; at 1.0 m/s (before the seventh pass) the chair could never catch up
+    after any lag (docs/tracking.md, "Seventh pass")."""
+
+    speed: float = 0.8
     wait_distance: float = 4.0
     resume_distance: float = 3.0
     lost_timeout: float = 20.0

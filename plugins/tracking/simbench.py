@@ -43,6 +43,7 @@ __all__ = [
     "replay_benchmark",
     "SCORE_RADIUS",
     "loss_diagnosis",
+    "with_guide",
 ]
 
 #: people are scored within this distance (m) of the chair (the tracker's track_radius)
@@ -561,13 +562,33 @@ def config_with(overrides: dict[str, dict[str, Any]]) -> dict[str, Any]:
     return cfg
 
 
+def with_guide(tour: Any, **settings: Any) -> Any:
+    """``tour`` (name, path or TourScript) as a TourScript whose guide settings
+    (``GuideSettings`` fields, e.g. ``speed`` in m/s) are replaced by ``settings``."""
+    import dataclasses
+
+    from ...sim.tour import TourScript, load_tour
+
+    if not settings:
+        return tour
+    tour = copy.copy(tour if isinstance(tour, TourScript) else load_tour(tour))
+    tour.guide = dataclasses.replace(tour.guide, **settings)
+    return tour
+
+
 def run_stretch_metrics(
-    tour: Any, seconds: float, overrides: dict[str, dict[str, Any]], diagnose: bool = False
+    tour: Any,
+    seconds: float,
+    overrides: dict[str, dict[str, Any]],
+    diagnose: bool = False,
+    guide: dict[str, Any] | None = None,
 ) -> dict:
     """:func:`tour_metrics` of one stretch under a configuration, plus the distance the chair
     travelled (m), the guide-alone and chair tour times (s) for pooling, the process CPU time
-    of the stretch (s) and, with ``diagnose``, :func:`loss_diagnosis` under ``diagnosis``."""
+    of the stretch (s) and, with ``diagnose``, :func:`loss_diagnosis` under ``diagnosis``.
+    ``guide``: guide settings replaced in the tour (:func:`with_guide`)."""
     c0 = _time.process_time()
+    tour = with_guide(tour, **(guide or {}))
     cfg = config_with(overrides)
     st = record_stretch(tour, seconds, cfg["tracking"]["method"], config=cfg)
     m = tour_metrics(st)
@@ -688,8 +709,15 @@ def main(argv: list[str] | None = None) -> int:
         metavar="SECTION.KEY=VALUE",
         help="extra override on every configuration (TOML value), e.g. following.max_rot_vel=2.0",
     )
+    ap.add_argument(
+        "--guide-speed",
+        type=float,
+        default=None,
+        help="the simulated guide's leading pace (m/s) in every tour (default: the tour's)",
+    )
     args = ap.parse_args(argv)
     extra = _parse_sets(args.set)
+    guide = {"speed": args.guide_speed} if args.guide_speed is not None else None
     stretches = tour_set(args.quick, args.seeds)
     if args.only:
         stretches = [s for s in stretches if s[0] in set(args.only)]
@@ -697,8 +725,16 @@ def main(argv: list[str] | None = None) -> int:
     for cname in args.configs:
         for name, tour, seconds in stretches:
             secs = args.seconds if args.seconds is not None else seconds
-            m = run_stretch_metrics(tour, secs, _merge(CONFIGS[cname], extra), args.diagnose)
-            m.update(config=cname, stretch=name, seconds=secs, overrides=args.set)
+            m = run_stretch_metrics(
+                tour, secs, _merge(CONFIGS[cname], extra), args.diagnose, guide=guide
+            )
+            m.update(
+                config=cname,
+                stretch=name,
+                seconds=secs,
+                overrides=args.set,
+                guide_speed=args.guide_speed,
+            )
             pooled[cname].append(m)
             with open(args.out, "a") as f:
                 f.write(json.dumps(m) + "\n")

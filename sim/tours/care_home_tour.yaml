@@ -7,7 +7,7 @@ world: care_home
 seed: 11
 max_time: 1500
 guide:
-  speed: 1.0
+  speed: 0.8                   # leading pace (m/s): sim/guide.py GuideSettings
   start: [7.0, 13.0, 3.14]
   pause_per_min: 0.4
   turn_back_per_min: 0.05
