@@ -37,6 +37,12 @@ Per control cycle:
    chair); ``standoff_narrow``: while the guide walks the follow zone starts at that distance,
    and it is the standoff while an obstacle lies within ``narrow_clearance`` of the line of
    sight to the guide (door frames, corners), so the chair closes up before doors.
+   ``ratio_cap`` (seventh pass): TV = min(v_match, R_SO · R_DO · R_AD · TV_max), the ratios
+   limiting the speed as in seed 001 (they scale TV_max) instead of scaling the matched
+   speed, which slowed a chair that was already at the guide's pace twice.
+   ``unseen_sigma`` (seventh pass): while the guide's estimate is uncertain (its ``sigma``
+   above this, m: a prediction while the guide is hidden) the follow zone starts, and the
+   standoff is, ``unseen_standoff``: the chair goes on to where the guide was going.
 9. *Backing out* (``escape_speed`` > 0, our extension): when the swept check blocks every
    wanted motion (wedged at a wall after a turn), or no bucket is free while something is
    within twice ``footprint_margin`` of the footprint, the chair backs straight out at
@@ -123,6 +129,9 @@ class FollowingParams:
     turn_when_blocked: bool = False
     memory_s: float = 0.0
     memory_radius: float = 1.5
+    ratio_cap: bool = False
+    unseen_sigma: float = 0.0
+    unseen_standoff: float = 1.0
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -527,6 +536,14 @@ class Follower:
             follow_from = min(follow_from, p.standoff_narrow)
             if self.sight_clearance(points, guide.x, guide.y) < p.narrow_clearance:
                 standoff = p.standoff_narrow
+        if p.unseen_sigma > 0 and guide.sigma > p.unseen_sigma:
+            # the guide's estimate is a prediction (its particles spread: no observation for
+            # a few scans; a guide who turned through a door): it is a place to go and look,
+            # not a person standing there, so drive on to unseen_standoff of it instead of
+            # stopping in the intermediate zone (the chair stood 1.5 m short of the door the
+            # guide had gone through, turned to face nobody, and lost it: seventh pass)
+            follow_from = min(follow_from, p.unseen_standoff)
+            standoff = min(standoff, p.unseen_standoff)
 
         if d < p.personal_zone:
             return self._safe(frame, safety, 0.0, 0.0, "personal zone", events)
@@ -586,7 +603,12 @@ class Follower:
             # keep pace: the guide's speed away from the chair plus a proportional term
             # that closes the gap to the standoff (no ramp-down to zero at the standoff)
             v_match = v_guide + p.speed_gain * (d - standoff)
-            tv = r_so * r_do * r_ad * min(max(v_match, 0.0), p.max_trans_vel)
+            if p.ratio_cap:
+                # seed 001 Eqs. 3-6 as a speed limit: the ratios scale TV_max (as in the
+                # paper), the matched speed is taken when it is below that limit
+                tv = min(max(v_match, 0.0), r_so * r_do * r_ad * p.max_trans_vel)
+            else:
+                tv = r_so * r_do * r_ad * min(max(v_match, 0.0), p.max_trans_vel)
         else:
             tv = r_so * r_do * r_ad * r_gap * p.max_trans_vel
         self.last_debug = {

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -269,6 +270,43 @@ def test_speed_match_keeps_the_guides_pace_at_the_standoff():
     assert toward == pytest.approx(0.4, abs=1e-6)
     # standing guide at the standoff: no motion
     assert step(match, walking_guide(2.0, 0.0, 0.0, 0.0)).command.v == pytest.approx(0.0)
+
+
+def test_ratio_cap_does_not_slow_a_chair_already_at_the_guides_pace():
+    """Seed 001's ratios scale TV_max (a limit); ``ratio_cap`` takes the matched speed below
+    that limit instead of scaling the matched speed by them (sixth pass: a chair following a
+    guide at 30° to the side drove at 0.83 of its pace and never caught up)."""
+    params = FollowingParams(goal="guide", speed_match=True, speed_gain=1.0, bias_deg=180.0)
+    g = walking_guide(2.1 * math.cos(math.radians(30)), 2.1 * math.sin(math.radians(30)), 0.8, 0)
+    v_guide = 0.8 * math.cos(math.radians(30))  # its speed away from the chair
+    r_ad = 1.0 - 30.0 / 180.0
+    scaled = step(Follower(params, Footprint()), g).command.v
+    capped = step(Follower(replace(params, ratio_cap=True), Footprint()), g).command.v
+    assert scaled == pytest.approx(r_ad * (v_guide + 0.1), abs=0.02)
+    assert capped == pytest.approx(v_guide + 0.1, abs=0.02)
+    # the limit still binds: far behind, the ratios scale TV_max
+    far = walking_guide(4.0 * math.cos(math.radians(30)), 4.0 * math.sin(math.radians(30)), 0.8, 0)
+    v_far = step(Follower(replace(params, ratio_cap=True), Footprint()), far).command.v
+    assert v_far == pytest.approx(r_ad * params.max_trans_vel, abs=0.02)
+
+
+def test_an_unseen_guides_prediction_is_a_place_to_go_not_a_person_to_face():
+    """Seventh pass (procedural 1): the guide turned through a door and walked on hidden;
+    its coasted estimate stood 1.5 m from the chair, the chair only turned to face it (the
+    intermediate zone) and lost the guide. With ``unseen_sigma`` an uncertain estimate
+    (particles spread, no observation) is approached to ``unseen_standoff``."""
+    params = FollowingParams(goal="guide", speed_match=True, unseen_sigma=0.12)
+    b = math.radians(-30)
+    seen = PersonEstimate(1, 0.0, 1.5 * math.cos(b), 1.5 * math.sin(b), sigma=0.05, is_guide=True)
+    hidden = replace(seen, sigma=0.4)
+    c_seen = step(Follower(params, Footprint()), seen).command
+    assert c_seen.v == 0.0 and c_seen.reason == "rotate"
+    c_hidden = step(Follower(params, Footprint()), hidden).command
+    assert c_hidden.v > 0.2 and c_hidden.reason.startswith("follow")
+    # off by default (thesis zones), and the personal zone still holds
+    assert step(Follower(replace(params, unseen_sigma=0.0), Footprint()), hidden).command.v == 0.0
+    close = replace(hidden, x=0.9, y=0.0)
+    assert step(Follower(params, Footprint()), close).command.reason == "personal zone"
 
 
 def test_sight_clearance_measures_the_line_to_the_guide():
