@@ -42,6 +42,7 @@ __all__ = [
     "tour_bundle",
     "world_benchmark",
     "nav_bench",
+    "from_every_room",
 ]
 
 
@@ -133,6 +134,13 @@ class NavRun:
         self.nav.set_initial_pose(self.to_map(world.start), floor=self.smap.floor)
         self.loc_err2: list[float] = []
         self.costmap = CostMap(world.grid, self.body.footprint)
+
+    def place(self, world_pose: Pose2D) -> None:
+        """Put the parked chair at ``world_pose`` (world frame) before its first step, the
+        MCL seeded there (odometry starts at zero wherever the chair stands)."""
+        self.body.pose = world_pose
+        self.body._contact_pose = world_pose
+        self.nav.set_initial_pose(self.to_map(world_pose), floor=self.smap.floor)
 
     def to_map(self, world_pose: Pose2D) -> Pose2D:
         """A world-frame pose in the bundle's map frame."""
@@ -352,6 +360,34 @@ def tour_bundle(path: str | Path) -> tuple[list[SemanticMap], Pose2D, str | None
     raise ValueError(f"{gt}: no step record")
 
 
+def from_every_room(
+    world, label: str, pedestrians: int = 0, timeout: float = 120.0, seed: int = 1, log=None
+) -> list[dict[str, Any]]:
+    """One request for ``label`` from the goal point of every other room of ``world`` (true
+    map), the chair facing the destination's goal (through walls: it must turn first), with
+    ``pedestrians`` walkers (default none: a door or a turn that fails here fails by the
+    map and the controller alone). Returns the ``NavRun.request`` records, each with its
+    ``start`` room. A destination that fails from most rooms points at its door."""
+    goal = world.rooms[label].goal
+    out = []
+    for room in world.rooms.values():
+        if room.type == "corridor" or room.name == label:
+            continue
+        nr = NavRun(world, seed, pedestrians)
+        th = math.atan2(goal[1] - room.goal[1], goal[0] - room.goal[0])
+        nr.place(Pose2D(room.goal[0], room.goal[1], th))
+        r = nr.request(label, timeout=timeout)
+        r["start"] = room.name
+        out.append(r)
+        if log is not None:
+            log(
+                f"{room.name:22s} -> {label}: {r['result']:8s} ok={r['success']} "
+                f"sim={r['sim_time']:.0f}s driven={r['driven']:.1f} short={r['shortest']:.1f} "
+                f"replans={r['replans']} coll={r['collisions']}/{r['bumped_standing']}"
+            )
+    return out
+
+
 def kidnap_recovery(world, seed: int = 3, log=None) -> float:
     """Drive toward a far room, teleport the chair 8+ m away mid-way (odometry keeps
     integrating as if nothing happened) and return the seconds until the MCL estimate is
@@ -560,7 +596,8 @@ def _pose_arg(text: str) -> Pose2D:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m tourguide.plugins.navigation.bench [--quick] [--world NAME [N]]
-    [--bundle DIR [--anchor X,Y,TH]] [--extras] [--seed S]``."""
+    [--bundle DIR [--anchor X,Y,TH]] [--extras] [--seed S] [--world NAME --from-every-room
+    LABEL]``."""
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m tourguide.plugins.navigation.bench")
@@ -570,6 +607,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--anchor", metavar="X,Y,TH", help="the bundle map frame's world pose")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--extras", action="store_true", help="kidnapping and stop only")
+    ap.add_argument(
+        "--from-every-room",
+        metavar="LABEL",
+        help="with --world: one request for LABEL from every other room, no walkers",
+    )
     ap.add_argument(
         "--make-tour-bundle",
         nargs=2,
@@ -605,6 +647,23 @@ def main(argv: list[str] | None = None) -> int:
             print("bench: error: --bundle needs --world NAME (no run header)", file=sys.stderr)
             return 2
         say(f"bundle {args.bundle}: world {name}, anchor {anchor}")
+    if args.from_every_room:
+        if not args.world:
+            print("bench: error: --from-every-room needs --world NAME", file=sys.stderr)
+            return 2
+        from ...sim.world import builtin_world_path, load_world
+
+        w = load_world(builtin_world_path(args.world[0]))
+        if args.from_every_room not in w.rooms:
+            print(
+                f"bench: error: {args.world[0]} has no room {args.from_every_room!r}",
+                file=sys.stderr,
+            )
+            return 2
+        recs = from_every_room(w, args.from_every_room, log=say)
+        ok = sum(r["success"] for r in recs)
+        say(f"{args.from_every_room}: {ok}/{len(recs)} arrived")
+        return 0
     if name is not None:
         n = int(args.world[1]) if args.world and len(args.world) > 1 else (10 if args.quick else 50)
         res = world_benchmark(name, n, seed=args.seed, log=say, maps=maps, anchor=anchor)
