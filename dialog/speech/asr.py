@@ -181,8 +181,10 @@ def resolve_model_path(path: str) -> str:
     """A model file setting as a path: as given when it exists (absolute, or relative to the
     working directory), else relative to the tourguide package (files shipped with it, e.g.
     ``dialog/speech/adaptation/espeak6.mllr``); "" stays "" (not set)."""
-    if not path or Path(path).exists() or Path(path).is_absolute():
+    if not path or Path(path).is_absolute():
         return path
+    if Path(path).exists():
+        return str(Path(path).resolve())
     shipped = Path(__file__).resolve().parents[2] / path
     return str(shipped) if shipped.exists() else path
 
@@ -260,6 +262,19 @@ class PocketsphinxRecognizer(Recognizer):
         #: SNR estimate is below this (dB) are denoised first (:mod:`.denoise`); 0: never.
         self.denoise_below_db = float(sc.get("denoise_below_db", 0.0))
         self._snr_db = 99.0
+        #: two regimes of the confidence's midpoint: an utterance whose own SNR estimate
+        #: (:func:`.denoise.estimate_noise`) is below ``noisy_below_db`` dB uses the
+        #: ``noisy_margin_mid*`` thresholds instead of ``margin_mid*`` (an adapted model
+        #: fits clean in-grammar speech far better than noisy speech, so one midpoint either
+        #: lets clean chatter through or rejects most noisy commands); 0: one regime.
+        self.noisy_below_db = float(sc.get("noisy_below_db", 0.0))
+        self.noisy_margin_mid = float(sc.get("noisy_margin_mid", self.margin_mid))
+        self.noisy_margin_mid_per_s = float(sc.get("noisy_margin_mid_per_s", self.margin_mid_per_s))
+        self.noisy_margin_mid_short_per_s = float(
+            sc.get("noisy_margin_mid_short_per_s", self.margin_mid_short_per_s)
+        )
+        self.noisy_max_unmatched_s = float(sc.get("noisy_max_unmatched_s", self.max_unmatched_s))
+        self._utt_snr_db = 99.0
         self._prime_buf = None
         self._worst_word = ""
         #: (frames decoded, phone loop's best partial score) after each streamed chunk.
@@ -282,6 +297,12 @@ class PocketsphinxRecognizer(Recognizer):
                     "'tourguide adapt')"
                 )
             self._model["mllr"] = mllr
+        #: the confidence's phone loop loads the transform too (``mllr_phone_loop``, default)
+        #: or keeps the unadapted model (the margin then compares the adapted grammar path
+        #: with the unadapted free phone loop).
+        self._phone_model = (
+            self._model if bool(sc.get("mllr_phone_loop", True)) else {"hmm": hmm}
+        )
         search = {
             "beam": float(sc.get("ps_beam", 1e-30)),
             "pbeam": float(sc.get("ps_pbeam", 1e-30)),
@@ -299,7 +320,7 @@ class PocketsphinxRecognizer(Recognizer):
         # same time (pocketsphinx decodes one search per decoder and utterance), with the same
         # search settings (scores are only comparable between equal settings).
         self._phone = pocketsphinx.Decoder(
-            **self._model,
+            **self._phone_model,
             dict=dic,
             lm=None,
             allphone=str(model / "en-us-phone.lm.bin"),
@@ -615,6 +636,19 @@ class PocketsphinxRecognizer(Recognizer):
             "word_margin_content_mean": float(np.mean([m for _, m in margins])),
         }
 
+    def _utterance_snr(self) -> float:
+        """The utterance's SNR estimate (dB) for the midpoint's regime (99 when the regimes
+        are off or no estimate can be made): the one denoising made of the original samples,
+        else an estimate from the samples fed (streamed: the original audio)."""
+        if self.noisy_below_db <= 0:
+            return 99.0
+        if self._snr_db < 99.0:
+            return self._snr_db
+        from .denoise import estimate_noise
+
+        est = estimate_noise(np.frombuffer(b"".join(self._utt_pcm), dtype="<i2"))
+        return est.snr_db if est is not None else 99.0
+
     def _denoise(self, samples: np.ndarray) -> np.ndarray:
         """Spectral subtraction of a whole utterance (``denoise_below_db``; see
         :mod:`.denoise`); the SNR estimate goes to ``self._snr_db``."""
@@ -654,6 +688,7 @@ class PocketsphinxRecognizer(Recognizer):
         d.end_utt()
         self._phone.end_utt()
         audio_s = self._stream_n / 16000.0
+        self._utt_snr_db = self._utterance_snr()
         if not self.warm and self._cold_buf:
             # Cold start: live CMN began from pocketsphinx's generic initial mean, which can
             # lose the first utterance; decode it again whole (batch CMN), which also gives
@@ -795,9 +830,18 @@ class PocketsphinxRecognizer(Recognizer):
         # Length calibration: a long hypothesis must fit the audio better per frame than a
         # short one ("yes", "stop" score low per frame; chatter forced through a sentence of
         # the grammar scores like a short command), so the midpoint rises with the words' time.
-        mid = margin_midpoint(
-            feats["word_s"], self.margin_mid, self.margin_mid_per_s, self.margin_mid_short_per_s
-        )
+        if self._utt_snr_db < self.noisy_below_db:
+            mid = margin_midpoint(
+                feats["word_s"],
+                self.noisy_margin_mid,
+                self.noisy_margin_mid_per_s,
+                self.noisy_margin_mid_short_per_s,
+            )
+        else:
+            mid = margin_midpoint(
+                feats["word_s"], self.margin_mid, self.margin_mid_per_s, self.margin_mid_short_per_s
+            )
+        feats["utt_snr_db"] = self._utt_snr_db
         z = max(-60.0, min(60.0, -(used - mid) / self.margin_scale))
         accept = 1.0 / (1.0 + math.exp(z))
         feats.update(margin_mid=mid, margin_used=used)
@@ -815,7 +859,8 @@ class PocketsphinxRecognizer(Recognizer):
             for (text, score), p in zip(ordered, post, strict=True)
         )
         unmatched = feats["filler_s"] + feats["outside_s"]
-        if unmatched > self.max_unmatched_s:
+        noisy = self._utt_snr_db < self.noisy_below_db
+        if unmatched > (self.noisy_max_unmatched_s if noisy else self.max_unmatched_s):
             return (), f"speech outside the grammar's words ({unmatched:.2f} s)", raw, feats
         if feats.get("word_margin_content_min", 99.0) < self.min_word_margin:
             worst = self._worst_word or "?"

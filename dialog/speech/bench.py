@@ -170,7 +170,7 @@ def run_asr_bench(
             "confidence": u.confidence if u else 0.0,
             **{
                 k: max((r.features.get(k, -1.0) for r in recs), default=-1.0)
-                for k in ("word_s", "filler_s", "outside_s", "frames")
+                for k in ("word_s", "filler_s", "outside_s", "frames", "utt_snr_db")
             },
             # Per-word margins of the segment that gave the utterance (else the last one;
             # 99 = not measured: no hypothesis, or no word long enough).

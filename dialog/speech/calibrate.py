@@ -32,11 +32,12 @@ import numpy as np
 
 from .asr import margin_midpoint
 
-__all__ = ["split_half", "apply_thresholds", "calibrate", "main"]
+__all__ = ["split_half", "apply_thresholds", "calibrate", "calibrate_regimes", "main"]
 
 NO_REJECTION: tuple[tuple[str, Any], ...] = (
     ("reject_below", 0.0),
     ("max_unmatched_s", 99.0),
+    ("noisy_max_unmatched_s", 99.0),
     ("min_word_margin", -99.0),
 )
 
@@ -114,7 +115,7 @@ def calibrate(
         word_grid += [float(v) for v in np.round(np.arange(-4.0, 1.01, 0.25), 2)]
     short_grid = [0.0] + [float(v) for v in np.round(np.arange(0.5, 4.01, 0.5), 2)]
     for wm in word_grid:
-        for mid in np.round(np.arange(-1.6, 0.61, 0.1), 2):
+        for mid in np.round(np.arange(-1.6, 1.21, 0.1), 2):
             for per_s in np.round(np.arange(0.0, 1.21, 0.1), 2):
                 for unmatched in (0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 99.0):
                     for short in short_grid:
@@ -153,6 +154,95 @@ def calibrate(
     }
 
 
+def _regime(t: dict[str, Any], below_db: float) -> str:
+    """ "noisy" when the recognizer's SNR estimate of the trial (``utt_snr_db``, recorded by
+    the bench) is below ``below_db``; trials without one (older runs) go by their
+    condition."""
+    snr = t.get("utt_snr_db")
+    if snr is None or snr < 0:
+        return "clean" if t["cond"] == "clean" else "noisy"
+    return "noisy" if snr < below_db else "clean"
+
+
+def calibrate_regimes(
+    trials: list[dict[str, Any]],
+    max_false_accept: float = 0.03,
+    below_grid: tuple[float, ...] = (12.0, 13.0, 14.0, 15.0, 16.5),
+    **fixed: Any,
+) -> dict[str, Any]:
+    """Two regimes (``speech.noisy_below_db``): for each gate of ``below_grid`` the trials
+    are split by the recognizer's own SNR estimate of each (:func:`_regime`) and each part's
+    thresholds (``margin_mid*``/``max_unmatched_s``; ``noisy_*``) are fitted with
+    :func:`calibrate` on its calibration half (out-of-grammar acceptance at most
+    ``max_false_accept`` within each part, so within each condition too); the gate with the
+    best mean intent+slots accuracy over the three conditions on the calibration half wins.
+    Figures are per condition over both parts."""
+    best: tuple[float, dict[str, Any]] | None = None
+    for below in below_grid:
+        parts = {r: [t for t in trials if _regime(t, below) == r] for r in ("clean", "noisy")}
+        try:
+            fits = {r: calibrate(p, max_false_accept, False, **fixed) for r, p in parts.items()}
+        except ValueError:
+            continue
+        thresholds = {"noisy_below_db": below, **fits["clean"]["thresholds"]}
+        thresholds.update({f"noisy_{k}": v for k, v in fits["noisy"]["thresholds"].items()})
+        thresholds.pop("noisy_min_word_margin", None)
+        halves = {}
+        for half in ("cal", "test"):
+            rows = []
+            for r, p in parts.items():
+                th = fits[r]["thresholds"]
+                rows += [(t, r, th) for t in p if split_half(t) == half]
+            halves[half] = _apply_parts(rows, **fixed)
+        score = _objective(halves["cal"])
+        if best is None or score > best[0] + 1e-9:
+            best = (
+                score,
+                {
+                    "thresholds": thresholds,
+                    "calibration_half": halves["cal"],
+                    "held_out_half": halves["test"],
+                    "no_rejection_all": apply_thresholds(trials, -1e9, 0.0, 1e9, reject_below=0.0),
+                },
+            )
+    if best is None:
+        raise ValueError(f"no thresholds keep false accepts <= {max_false_accept}")
+    return best[1]
+
+
+def _apply_parts(rows: list[tuple[dict[str, Any], str, dict[str, float]]], **fixed: Any):
+    """Per-condition figures of trials each judged with its own regime's thresholds."""
+    groups: dict[tuple[str, str], list[tuple[bool, bool]]] = {}
+    for t, _r, th in rows:
+        one = apply_thresholds(
+            [t],
+            th["margin_mid"],
+            th["margin_mid_per_s"],
+            th["max_unmatched_s"],
+            min_word_margin=th["min_word_margin"],
+            margin_mid_short_per_s=th["margin_mid_short_per_s"],
+            **fixed,
+        )
+        key = (t["kind"], t["cond"])
+        if t["kind"] == "ig":
+            groups.setdefault(key, []).append(
+                (one[f"{t['cond']}_semantic"] > 0, one[f"{t['cond']}_exact"] > 0)
+            )
+        else:
+            groups.setdefault(key, []).append((one[f"oog_{t['cond']}"] > 0, False))
+    out: dict[str, float] = {}
+    for (kind, cond), vals in sorted(groups.items()):
+        a = np.array(vals, dtype=float)
+        if kind == "ig":
+            out[f"{cond}_semantic"], out[f"{cond}_exact"] = (
+                float(a[:, 0].mean()),
+                float(a[:, 1].mean()),
+            )
+        else:
+            out[f"oog_{cond}"] = float(a[:, 0].mean())
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
@@ -186,6 +276,12 @@ def main(argv: list[str] | None = None) -> int:
         default="speech",
         help="the noise covers the speech only (default) or the whole recording",
     )
+    parser.add_argument(
+        "--regimes",
+        action="store_true",
+        help="fit the clean trials' thresholds (margin_mid*) and the noisy trials' "
+        "(noisy_margin_mid*, with speech.noisy_below_db telling them apart) separately",
+    )
     args = parser.parse_args(argv)
     from .bench import parse_sets
 
@@ -213,6 +309,9 @@ def main(argv: list[str] | None = None) -> int:
         "reject_below": float(sc["reject_below"]),
         "margin_feature": args.margin_feature or str(sc["margin_feature"]),
     }
+    if args.regimes:
+        print(json.dumps(calibrate_regimes(trials, args.max_false_accept, **fixed), indent=2))
+        return 0
     result = calibrate(trials, args.max_false_accept, not args.no_word_check, **fixed)
     keys = (
         "margin_mid",

@@ -118,3 +118,55 @@ def test_adapt_command_writes_an_mllr_transform_the_recognizer_loads(tmp_path, c
     config["speech"]["pocketsphinx_mllr"] = report["mllr"]
     rec = PocketsphinxRecognizer(config)
     assert rec._model["mllr"] == report["mllr"]
+
+
+def test_shipped_transform_resolves_from_any_directory(tmp_path, monkeypatch):
+    from tourguide.dialog.speech.asr import resolve_model_path
+
+    setting = "dialog/speech/adaptation/espeak6.mllr"
+    monkeypatch.chdir(tmp_path)  # not the repository: resolved against the package
+    path = Path(resolve_model_path(setting))
+    assert path.is_absolute() and path.is_file()
+    assert resolve_model_path("") == ""
+
+
+@pytest.mark.slow
+@needs_tools
+def test_shipped_transform_is_reproducible(tmp_path):
+    """The shipped transform is what `tourguide adapt --synth 120 -o DIR` writes (espeak-ng,
+    bw and mllr_solve are deterministic)."""
+    from tourguide.dialog.cli import main
+    from tourguide.dialog.speech.asr import resolve_model_path
+
+    assert main(["adapt", "--synth", "120", "-o", str(tmp_path / "a")]) == 0
+    shipped = Path(resolve_model_path("dialog/speech/adaptation/espeak6.mllr"))
+    assert (tmp_path / "a" / "mllr_matrix").read_text() == shipped.read_text()
+
+
+def test_noisy_utterances_use_the_noisy_regime_thresholds(synth):
+    pytest.importorskip("pocketsphinx")
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer, margin_midpoint
+    from tourguide.dialog.speech.audio import add_noise, pad_with_noise, to_int16
+    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+
+    config = default_config()
+    sc = config["speech"]
+    sc.update(streaming=False, denoise_below_db=0.0, noisy_below_db=16.5)
+    rec = PocketsphinxRecognizer(config)
+    rec.set_grammar("tour", compact_grammar_provider("tour", (), ()))
+    rng = np.random.default_rng(3)
+    x = synth("this is the dining room")
+    for noisy, audio in ((False, x), (True, add_noise(x, 10.0, rng))):
+        r = rec.recognize(to_int16(pad_with_noise(audio, rng, 0.3, 0.3)))
+        f = r.features
+        assert r.raw == "this is the dining room"
+        assert (f["utt_snr_db"] < sc["noisy_below_db"]) == noisy, f["utt_snr_db"]
+        prefix = "noisy_" if noisy else ""
+        want = margin_midpoint(
+            f["word_s"],
+            sc[f"{prefix}margin_mid"],
+            sc[f"{prefix}margin_mid_per_s"],
+            sc[f"{prefix}margin_mid_short_per_s"],
+        )
+        assert f["margin_mid"] == pytest.approx(want)
