@@ -160,6 +160,7 @@ class TrackingParams:
     guide_reach_speed: float = 0.0
     guide_reach_max: float = 2.5
     guide_reach_min_s: float = 0.3
+    guide_twin_radius: float = 0.0
     removal_radius: float = 0.5
     static_evidence: bool = False
     static_cell: float = 0.1
@@ -779,6 +780,29 @@ class PeopleTracker:
         self.guide_id = self.tracks[j].id
         self.tracks[j].confirmed = True
 
+    def _absorb_twins(self, gi: int, meas: dict[int, np.ndarray], time: float) -> None:
+        """``guide_twin_radius`` (seventh pass): a second filter within this distance (m) of
+        the guide's estimate is the guide (a filter started on one of its legs): it ends,
+        and when it took this frame's observation while the guide's filter got none, the
+        guide's filter takes that observation. Only while the guide was seen within
+        ``guide_lost_timeout_s`` and only for observations that were not there while it
+        was in view (``guide_reacquire_new``). A standing guide whose two legs merge into
+        one observation fed the twin every frame and was lost "not seen for 1.0 s" with
+        its estimate on the true guide (procedural 15)."""
+        p = self.p
+        g = self.tracks[gi]
+        if time - g.last_seen > p.guide_lost_timeout_s:
+            return
+        means = self.means()
+        d = np.hypot(*(means - means[gi]).T)
+        for j in np.flatnonzero(d <= p.guide_twin_radius).tolist():
+            if j == gi or self.tracks[j].replaced:
+                continue
+            if j in meas and gi not in meas and not self._was_there(meas[j]):
+                meas[gi] = meas.pop(j)
+            self.tracks[j].replaced = True
+            meas.pop(j, None)
+
     def _person_positions(self, time: float) -> np.ndarray:
         """Robot-frame means (K×2) of the guide's track and of tracks that moved within
         ``static_track_s``: where returns are people, not static structure."""
@@ -926,6 +950,8 @@ class PeopleTracker:
                     self.particles[gi, :, :2] = zs[c] + noise
                 else:
                     self._reach_handover(gi, obs.legs, time, set(meas))
+            if p.guide_twin_radius > 0 and self._guide_index() is not None:
+                self._absorb_twins(self._guide_index(), meas, time)
             candidates = zs[unused & ~self._on_static(zs, time, reach=1)]
 
         # weight and resample only the filters with an observation

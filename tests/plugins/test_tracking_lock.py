@@ -312,3 +312,37 @@ def test_reacquisition_takes_nothing_that_stood_there_while_the_guide_was_in_vie
     assert events == []
     g, (x, y) = last
     assert y < -1.0 and math.hypot(g.x - x, g.y - y) < 0.3
+
+
+def _standing_guide_with_a_twin(params: TrackingParams):
+    """A guide walks in 2 m ahead, is locked and stands (legs 0.24 m apart: one merged
+    observation); a second filter starts right on that observation while the guide's own
+    estimate sits 0.12 m off it (procedural 15, seventh pass: a filter on one leg of a
+    standing guide took the observation every frame). Returns the loss events and the last
+    guide estimate."""
+    tracker = PeopleTracker(params, np.random.default_rng(3))
+    events, last = [], None
+    for k in range(int(4.0 / 0.025)):
+        t = k * 0.025
+        y = min(0.0, -0.8 + t)
+        r = tracker.update(t, Pose2D(), (cast(person(2.0, y, 11 * t if y < 0 else 0.0), time=t),))
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        if k == 50:
+            z = r.guide
+            gi = tracker._guide_index()
+            tracker.particles[gi, :, 0] += 0.12  # the guide's cloud a little off the legs
+            tracker._new_track(np.array([2.0, 0.0]), t, confirmed=True)
+            assert z is not None
+        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if r.guide is not None:
+            last = r.guide
+    return events, last
+
+
+def test_a_second_filter_on_a_standing_guide_does_not_starve_the_guides_filter():
+    events, _ = _standing_guide_with_a_twin(TrackingParams())
+    assert events  # thesis: the twin takes the merged observation, the guide is "not seen"
+    events, last = _standing_guide_with_a_twin(TrackingParams(guide_twin_radius=0.35))
+    assert events == [] and last is not None
+    assert math.hypot(last.x - 2.0, last.y) < 0.15
