@@ -71,6 +71,13 @@ __all__ = [
 ANSWERS = ("yes", "no", "invalid")
 
 
+#: the string options of ``[questions]`` and their two allowed values
+_CHOICES = {
+    "unmapped_answers": ("marginal", "uninformative"),
+    "value_over": ("posterior", "relation"),
+}
+
+
 @dataclass
 class QuestionParams:
     """The ``[questions]`` keys (see the module docstring for their meaning)."""
@@ -103,18 +110,10 @@ class QuestionParams:
             if f.name not in section:
                 continue
             v = section[f.name]
-            if f.name == "unmapped_answers":
-                if v not in ("marginal", "uninformative"):
-                    raise ValueError(
-                        f"[questions] unmapped_answers: 'marginal' or 'uninformative' (got {v!r})"
-                    )
-                out[f.name] = str(v)
-                continue
-            if f.name == "value_over":
-                if v not in ("posterior", "relation"):
-                    raise ValueError(
-                        f"[questions] value_over: 'posterior' or 'relation' (got {v!r})"
-                    )
+            if f.name in _CHOICES:
+                a, b = _CHOICES[f.name]
+                if v not in (a, b):
+                    raise ValueError(f"[questions] {f.name}: {a!r} or {b!r} (got {v!r})")
                 out[f.name] = str(v)
                 continue
             if f.name == "region_relations":
