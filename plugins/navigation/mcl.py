@@ -209,14 +209,12 @@ class MonteCarloLocalizer:
         trans = math.hypot(d.x, d.y)
         if trans < 1e-4 and abs(d.theta) < 1e-5:
             return
-        if trans > 0.01:
-            rot1 = math.atan2(d.y, d.x)
-        else:
-            # a step too short for its direction to mean anything (one 40 Hz frame: 2.5 mm
-            # at 0.1 m/s): along the heading, rot1 = 0
-            rot1 = 0.0
+        # a step under 1 cm (one 40 Hz frame below 0.4 m/s) is too short for its direction
+        # to mean anything: taken along the heading (rot1 = 0)
+        rot1 = math.atan2(d.y, d.x) if trans > 0.01 else 0.0
         if d.x < 0:  # backwards, at any length: keep rot1 small, translate backwards
-            rot1 = wrap_angle(rot1 + math.pi) if trans > 0.01 else 0.0
+            if trans > 0.01:
+                rot1 = wrap_angle(rot1 + math.pi)
             trans = -trans
         rot2 = wrap_angle(d.theta - rot1)
         p, n = self.p, len(self.x)

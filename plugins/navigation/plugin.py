@@ -848,7 +848,7 @@ class NavigationPlugin:
         points: np.ndarray,
         tracking: TrackingResult,
         t: float,
-        scans: tuple[LaserScan, ...] | list[LaserScan] = (),
+        scans: tuple[LaserScan, ...] | list[LaserScan],
     ) -> None:
         cm = cur.costmap
         cm.expire(t)
