@@ -176,16 +176,26 @@ class CostMap:
     def clear_dynamic_near(self, xy: tuple[float, float], radius: float) -> int:
         """Forget dynamic obstacles whose cell centre lies within ``radius`` (m) of the
         map-frame point ``xy``; returns how many cells were cleared."""
+        return self._clear_by_distance(xy, radius, within=True)
+
+    def clear_dynamic_far(self, xy: tuple[float, float], radius: float) -> int:
+        """Forget dynamic obstacles whose cell centre lies farther than ``radius`` (m) from
+        the map-frame point ``xy`` (beyond what the lidars mark and clear from there);
+        returns how many cells were cleared."""
+        return self._clear_by_distance(xy, radius, within=False)
+
+    def _clear_by_distance(self, xy: tuple[float, float], radius: float, within: bool) -> int:
         dyn = np.argwhere(self._dyn_cells > -np.inf)
         if len(dyn) == 0 or radius <= 0:
             return 0
         pts = self.cell_to_world(dyn)
         near = np.hypot(pts[:, 0] - xy[0], pts[:, 1] - xy[1]) <= radius
-        if near.any():
-            rc = dyn[near]
+        drop = near if within else ~near
+        if drop.any():
+            rc = dyn[drop]
             self._dyn_cells[rc[:, 0], rc[:, 1]] = -np.inf
             self._dyn_dirty = True
-        return int(near.sum())
+        return int(drop.sum())
 
     def clear_dynamic(self) -> None:
         self._dyn_cells[:] = -np.inf

@@ -79,6 +79,8 @@ class NavigationParams:
     obstacle_min_static_clearance: float = 0.3
     person_exclusion_m: float = 0.5
     clear_seen_m: float = 4.0
+    mark_range_m: float = 4.0
+    forget_unseen: bool = True
     lookahead_path_m: float = 5.0
     person_wait_s: float = 6.0
     give_way_s: float = 12.0
@@ -305,7 +307,13 @@ class NavigationPlugin:
             if floor.costmap.clear_dynamic_near((pose.x, pose.y), self.params.near_clear_m):
                 self.field = cost_to_goal(floor.costmap, self.goal)
             try:
-                self._plan_from(pose)
+                try:
+                    self._plan_from(pose)
+                except PlanError:
+                    if not self._forget_unseen(floor, pose):
+                        raise
+                    self.field = cost_to_goal(floor.costmap, self.goal)
+                    self._plan_from(pose)
             except PlanError as exc:
                 self._static_ok = None
                 if not self._static_way(floor):
@@ -500,7 +508,9 @@ class NavigationPlugin:
             # walker who stood on the goal) must expire, or the way stays blocked for good
             self._update_obstacles(cur, pose, points, tracking, t, scans)
             cur.costmap.clear_dynamic_near((pose.x, pose.y), self.params.near_clear_m)
-            if not self._replan(pose, t):
+            if not self._replan(pose, t) and not (
+                self._forget_unseen(cur, pose) and self._replan(pose, t)
+            ):
                 self._next_retry = t + self.params.obstacle_check_s
                 return self._blocked(t, name, events)
             self._blocked_since = None
@@ -826,6 +836,16 @@ class NavigationPlugin:
         self._raise(EventKind.NO_PATH, True, t, "The way is blocked; waiting", events)
         return ControlOutput(VelocityCommand.stop("way blocked"), tuple(events))
 
+    def _forget_unseen(self, cur: _Floor, pose: Pose2D) -> bool:
+        """No way exists: forget the dynamic marks beyond ``mark_range_m`` of the chair,
+        where its lidars neither mark nor clear (seen from elsewhere, up to
+        ``dynamic_timeout_s`` ago: a walker who has since left held a start 2.1 s). What
+        is still there is marked again once the chair comes within range. Returns whether
+        any mark was forgotten (a replan is worth trying)."""
+        if not self.params.forget_unseen:
+            return False
+        return cur.costmap.clear_dynamic_far((pose.x, pose.y), self.params.mark_range_m) > 0
+
     def _static_way(self, cur: _Floor) -> bool:
         if self._static_ok is None:
             saved = cur.costmap._dyn_cells.copy()
@@ -866,7 +886,7 @@ class NavigationPlugin:
         if len(points) == 0:
             return
         r = np.hypot(points[:, 0], points[:, 1])
-        pts = points[r < 4.0]
+        pts = points[r < self.params.mark_range_m]
         for person in tracking.people:
             if len(pts) == 0:
                 break

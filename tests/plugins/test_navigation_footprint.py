@@ -240,3 +240,26 @@ def test_arrives_when_the_last_centimetres_cannot_be_driven(door_map, scan_at):
     cfg["navigation"]["arrive_near_m"] = 0.0  # the rule off: held 0.6 m short, no arrival
     off = _held_still(make_plugin(cfg), door_map(), scan_at, Pose2D(8.4, 4.0, 0.0), 10.0)
     assert EventKind.ARRIVED not in off
+
+
+def test_marks_out_of_lidar_range_do_not_hold_a_start(door_map):
+    """Office bundle request #10 waited 2.1 s to move: the last run's marks of a walker in
+    a doorway beyond the lidars' marking range (so never seen through and cleared) closed
+    the only way until they aged out. With no way, marks beyond ``mark_range_m`` are
+    forgotten and the plan retried; with ``forget_unseen`` off the start waits."""
+    for forget in (True, False):
+        smap = door_map()
+        cfg = default_config()
+        cfg["navigation"]["forget_unseen"] = forget
+        nav = make_plugin(cfg)
+        nav.set_maps([smap])
+        nav.set_initial_pose(Pose2D(1.0, 4.0, 0.0), "1")
+        cm = nav.current.costmap
+        door = np.column_stack([np.full(13, 6.0), np.linspace(5.6, 6.8, 13)])
+        cm.add_obstacles(door, 0.5)  # the whole door, 5 m from the chair
+        assert nav.params.mark_range_m < 5.0
+        assert nav.tourguide_navigation_start(smap.regions[1], smap, 1.0) is True
+        if forget:
+            assert nav.path is not None and np.allclose(nav.path[-1], (9.0, 4.0))
+        else:
+            assert nav.path is None
