@@ -85,6 +85,18 @@ APPROACH_GIVE_UP_S = 20.0
 BLOCKED_S = 6.0
 #: ... and steps aside, away from the chair, waiting this long (s) there for it to come in.
 MAKE_WAY_WAIT_S = 3.0
+#: A detour (a make-way step, a turn back, a walk past) not reached after this long (s) of
+#: walking is given up and the guide walks on to its stop: other people may stand on or
+#: across it (the office tour jammed for good at t = 1106 s, seventh pass).
+DETOUR_TIMEOUT_S = 8.0
+#: A make-way spot keeps this gap (m, between body circles) to every other person, and the
+#: straight walk to it passes no one closer than ``MAKE_WAY_PASS_GAP`` (m).
+MAKE_WAY_PEOPLE_GAP = 0.3
+MAKE_WAY_PASS_GAP = 0.05
+#: A make-way spot the guide gave up on is not chosen again within this distance (m) ...
+MAKE_WAY_FAILED_RADIUS = 1.0
+#: ... for this long (s).
+MAKE_WAY_FAILED_S = 30.0
 
 
 def _front_candidates() -> np.ndarray:
@@ -443,6 +455,12 @@ class Guide(Agent):
     _stuck_ref: tuple[float, float, int] | None = None
     _last_walk_t: float = -1.0
     _making_way: bool = False
+    #: walking time (s) spent on the current detour (``DETOUR_TIMEOUT_S``)
+    _detour_walked: float = 0.0
+    #: make-way spots given up on: (x, y, time given up), m and s
+    _failed_ways: list[tuple[float, float, float]] = field(default_factory=list)
+    #: detours given up after ``DETOUR_TIMEOUT_S`` (for logs and tests)
+    detour_give_ups: int = 0
 
     # ------------------------------------------------------------------ speech
     def chair_said(self, text: str, start: float, end: float) -> None:
@@ -531,6 +549,36 @@ class Guide(Agent):
 
     def _face(self, x: float, y: float) -> None:
         self.heading = math.atan2(y - self.y, x - self.x)
+
+    def _keep_off_chair(
+        self, px: float, py: float, nx: float, ny: float, ctx: SimContext
+    ) -> tuple[float, float]:
+        """``Agent._keep_off_chair`` with the slide along the footprint taken with the
+        outward normal where the guide stands, not where the step would end (m, map frame).
+
+        The distance to the (convex) footprint grows along any step tangent to it at the
+        current point, so such a slide never loses gap; the base rule's normal at the new
+        point turns the slide a fraction of a millimetre into the chair at a corner, the
+        slide was refused and the guide stood frozen against the chair's front corner (the
+        office tour's jam at t = 1106 s, seventh pass; walkers keep the base rule, shared
+        with navigation's benchmark)."""
+        keep = self.body_radius + 0.05
+        gap = ctx.chair_gap(nx, ny)[0]
+        if gap >= keep:
+            return nx, ny
+        gap0, gx, gy = ctx.chair_gap(px, py)
+        if gap >= gap0:
+            return nx, ny  # moving away (or along): always allowed
+        mx, my = nx - px, ny - py
+        toward = mx * gx + my * gy
+        if toward < 0.0:
+            sx, sy = px + mx - toward * gx, py + my - toward * gy
+            if (
+                ctx.chair_gap(sx, sy)[0] >= min(keep, gap0) - 1e-9
+                and ctx.world.clearance_at(sx, sy) >= self.body_radius * 0.8
+            ):
+                return sx, sy
+        return px, py
 
     def _walk_path(
         self, goal: tuple[float, float], dt: float, ctx: SimContext, speed: float
@@ -652,6 +700,7 @@ class Guide(Agent):
             self.say(s.follow, t, kind="follow")
             self.phase = "lead"
             self._path = None
+            self._drop_detour()
             self._arrived = False
             self._entered = False
             self._pending_lines = []
@@ -669,17 +718,20 @@ class Guide(Agent):
             back = ctx.chair.transform_points(np.array([[1.8, 0.0]]))[0]
             self._detour = [(float(back[0]), float(back[1]))]
             self._path = None
+            self._detour_walked = 0.0
         elif rng.random() < s.walk_past_per_min * minutes and self.chair_distance(ctx) > 2.5:
             past = ctx.chair.transform_points(np.array([[-1.5, 0.0]]))[0]
             if ctx.world.clearance(past[None])[0] > 0.45:
                 self._detour = [(float(past[0]), float(past[1]))]
                 self._path = None
+                self._detour_walked = 0.0
 
     def _phase_lead(self, t: float, dt: float, ctx: SimContext) -> None:
         s = self.settings
         if self._need_front:  # the chair lost the guide: start again in front of it
             self._need_front = False
             self._path = None
+            self._drop_detour()
             self.phase = "approach"
             return
         if self._pending_lines:  # speaking at a stop, one line at a time
@@ -714,6 +766,7 @@ class Guide(Agent):
                     self.wait_time += t - self._waiting_since
                     self._waiting_since = None
                     self._path = None
+                    self._drop_detour()
                     self.phase = "approach"
                 return
         elif dist > s.wait_distance:
@@ -728,20 +781,26 @@ class Guide(Agent):
         self._random_behaviour(t, dt, ctx)
         self.activity = "walking"
         if self._detour:
-            if self._walk_path(self._detour[0], dt, ctx, s.speed):
-                self._detour.pop(0)
-                self._path = None
-                if self._making_way and not self._detour:
-                    self._making_way = False
-                    self._pause_until = t + MAKE_WAY_WAIT_S
-                    self._face(ctx.chair.x, ctx.chair.y)
-            return
+            self._detour_walked += dt
+            if self._detour_walked > DETOUR_TIMEOUT_S:
+                self._give_up_detour(t)  # and walk on to the stop below
+            else:
+                if self._walk_path(self._detour[0], dt, ctx, s.speed):
+                    self._detour.pop(0)
+                    self._path = None
+                    self._detour_walked = 0.0
+                    if self._making_way and not self._detour:
+                        self._making_way = False
+                        self._pause_until = t + MAKE_WAY_WAIT_S
+                        self._face(ctx.chair.x, ctx.chair.y)
+                return
         if self._blocked_by_chair(t, dt, ctx):
-            spot = self._make_way_spot(ctx)
+            spot = self._make_way_spot(ctx, t)
             self._stuck_ref = None
             if spot is not None:
                 self.make_way_count += 1
                 self._detour = [spot]
+                self._detour_walked = 0.0
                 self._making_way = True
                 self._path = None
                 return
@@ -762,6 +821,24 @@ class Guide(Agent):
             else:
                 self.activity = "waiting"
 
+    def _drop_detour(self) -> None:
+        """Forget the current detour (the guide starts again in front of the chair: a
+        make-way step or a turn back from before no longer applies)."""
+        self._detour = []
+        self._detour_walked = 0.0
+        self._making_way = False
+        self._stuck_ref = None
+
+    def _give_up_detour(self, t: float) -> None:
+        """Drop the current detour (not reached in ``DETOUR_TIMEOUT_S`` s of walking); a
+        make-way spot given up on is remembered so the next make-way step goes elsewhere."""
+        if self._making_way and self._detour:
+            x, y = self._detour[-1]
+            self._failed_ways.append((x, y, t))
+        self.detour_give_ups += 1
+        self._drop_detour()
+        self._path = None
+
     def _blocked_by_chair(self, t: float, dt: float, ctx: SimContext) -> bool:
         """Whether the walking guide has been stuck (its way left to the stop not 0.5 m
         shorter in ``BLOCKED_S`` s of walking; a guide shuffling beside the chair moves but
@@ -781,29 +858,47 @@ class Guide(Agent):
             return False
         return t - ref[1] > BLOCKED_S and self.chair_distance(ctx) < 3.0
 
-    def _make_way_spot(self, ctx: SimContext) -> tuple[float, float] | None:
+    def _make_way_spot(self, ctx: SimContext, t: float = 0.0) -> tuple[float, float] | None:
         """Where a guide blocked by the chair steps to: 2-3.5 m away in a straight, clear
         line, farther from the chair than now (so the chair comes on, out of the way),
-        with room to stand (0.5 m from walls); the farthest such spot from the chair."""
+        with room to stand (0.5 m from walls) and clear of the other people (a gap of
+        ``MAKE_WAY_PEOPLE_GAP`` m at the spot, ``MAKE_WAY_PASS_GAP`` m along the way; not
+        within ``MAKE_WAY_FAILED_RADIUS`` m of a spot given up on in the last
+        ``MAKE_WAY_FAILED_S`` s at time ``t``); the farthest such spot from the chair.
+        All positions in the map frame (m)."""
         ang = np.linspace(0.0, 2 * math.pi, 32, endpoint=False)
-        best, best_d = None, -1.0
         d0 = self.chair_distance(ctx)
-        for r in (2.0, 2.75, 3.5):
-            cand = np.column_stack([self.x + r * np.cos(ang), self.y + r * np.sin(ang)])
-            ok = ctx.world.clearance(cand) >= 0.5
-            for (cx, cy), good in zip(cand, ok, strict=True):
-                if not good:
+        cand = np.vstack(
+            [np.column_stack([self.x + r * np.cos(ang), self.y + r * np.sin(ang)])
+             for r in (2.0, 2.75, 3.5)]
+        )  # fmt: skip
+        d_chair = np.hypot(cand[:, 0] - ctx.chair.x, cand[:, 1] - ctx.chair.y)
+        ok = (ctx.world.clearance(cand) >= 0.5) & (d_chair >= d0 + 0.8)
+        others = [a for a in ctx.agents if a is not self]
+        if others:
+            oxy = np.array([(a.x, a.y) for a in others])
+            orad = np.array([a.body_radius for a in others]) + self.body_radius
+            gap = np.hypot(*(cand[:, None, :] - oxy[None, :, :]).transpose(2, 0, 1)) - orad
+            ok &= (gap >= MAKE_WAY_PEOPLE_GAP).all(axis=1)
+        self._failed_ways = [f for f in self._failed_ways if t - f[2] <= MAKE_WAY_FAILED_S]
+        for fx, fy, _ in self._failed_ways:
+            ok &= np.hypot(cand[:, 0] - fx, cand[:, 1] - fy) > MAKE_WAY_FAILED_RADIUS
+        best = None
+        frac = np.linspace(0.0, 1.0, 12)[1:, None]
+        for k in np.flatnonzero(ok)[np.argsort(-d_chair[ok], kind="stable")]:
+            cx, cy = cand[k]
+            line = np.array([self.x, self.y]) + frac * (cand[k] - [self.x, self.y])
+            # (0.6 body radii: a guide squeezed against furniture may stand closer)
+            if (ctx.world.clearance(line) < 0.6 * self.body_radius).any():
+                continue
+            if any(ctx.chair_gap(px, py)[0] < self.body_radius for px, py in line):
+                continue
+            if others:
+                gl = np.hypot(*(line[:, None, :] - oxy[None, :, :]).transpose(2, 0, 1)) - orad
+                if (gl < MAKE_WAY_PASS_GAP).any():
                     continue
-                d = math.hypot(cx - ctx.chair.x, cy - ctx.chair.y)
-                if d < d0 + 0.8 or d <= best_d:
-                    continue
-                line = np.linspace((self.x, self.y), (cx, cy), 12)[1:]
-                # (0.6 body radii: a guide squeezed against furniture may stand closer)
-                if (ctx.world.clearance(line) < 0.6 * self.body_radius).any():
-                    continue
-                if any(ctx.chair_gap(px, py)[0] < self.body_radius for px, py in line):
-                    continue
-                best, best_d = (float(cx), float(cy)), d
+            best = (float(cx), float(cy))
+            break
         return best
 
     def _phase_finish(self, t: float, dt: float, ctx: SimContext) -> None:

@@ -249,3 +249,101 @@ def test_guide_behind_a_chair_at_a_door_stands_on_its_own_side(two_rooms):
     assert two_rooms.room_at(*spot).name == "kitchen"
     local = chair.inverse_transform_points(np.array([spot]))[0]
     assert local[0] > 0.5 and abs(math.atan2(local[1], local[0])) <= 1.0 + 1e-6  # ahead of it
+
+
+def _office_jam(extra=None):
+    """The office tour's jam (default seed, 0.8 m/s pace, t = 1112 s, seventh pass) in a
+    small plan: the chair stands in a 2.5 m hallway facing the guide 1.17 m ahead-left of
+    it (the intermediate zone: it only turns to face the guide); the guide's way to its stop
+    (john's office, through a door behind the chair) passes the chair's left side; another
+    wheelchair, 0.97 m from the chair's corner, pushes west past both (``extra`` replaces
+    it). Positions as traced (map frame, m)."""
+    from tourguide.sim.floorplan import FloorPlan
+    from tourguide.sim.people import OtherWheelchair
+
+    plan = FloorPlan(34, 20, name="hall_jam")
+    plan.corridor("hallway", (8, 12, 34, 14.5))
+    plan.room("lab", (8, 6, 22, 12))
+    plan.room("john's office", (14, 14.5, 18, 20), type="office")
+    plan.door((16, 14.5), vertical=False, width=1.3)
+    plan.door((15, 12), vertical=False, width=1.6)
+    world = plan.to_world(start=(18.66, 12.98, -0.21))
+    rng = np.random.default_rng(1)
+    office = world.rooms["john's office"]
+    stops = [TourStop(office.goal, office.name, [Line("this is john's office")], room=office.name)]
+    guide = make_guide(
+        "guide", Pose2D(19.815, 13.165, math.pi), stops, GuideSettings(listen=False), rng
+    )
+    other = extra or OtherWheelchair("wheelchair", 20.34, 14.08, math.pi, goals=[(11.73, 12.53)])
+    chair = Pose2D(18.66, 12.98, -0.21)
+    body = SimBody(world, rng, SimSettings(), agents=[guide, other], pose=chair)
+    guide.phase = "lead"
+    return body, guide, other
+
+
+def test_make_way_spot_keeps_clear_of_other_people():
+    """The jam's make-way step went east straight through the other wheelchair (a spot
+    the guide could never reach); spots and the walk to them keep clear of other people."""
+    from tourguide.sim.guide import MAKE_WAY_PASS_GAP, MAKE_WAY_PEOPLE_GAP
+
+    body, guide, other = _office_jam()
+    ctx = SimContext(body.world, body.pose, body._fp_radius, body.agents, body.rng, body._fp_rect)
+    spot = guide._make_way_spot(ctx, 0.0)
+    assert spot is not None
+    reach = guide.body_radius + other.body_radius
+    assert math.hypot(spot[0] - other.x, spot[1] - other.y) - reach >= MAKE_WAY_PEOPLE_GAP
+    line = np.linspace((guide.x, guide.y), spot, 50)
+    assert (
+        np.hypot(line[:, 0] - other.x, line[:, 1] - other.y) - reach >= MAKE_WAY_PASS_GAP - 1e-3
+    ).all()
+    # a spot given up on is not chosen again (nor one within a metre of it) for a while
+    guide._failed_ways = [(spot[0], spot[1], 0.0)]
+    again = guide._make_way_spot(ctx, 1.0)
+    assert again is None or math.hypot(again[0] - spot[0], again[1] - spot[1]) > 1.0
+
+
+def test_guide_jammed_beside_the_chair_and_another_wheelchair_gets_free():
+    """The office tour stalled for good at t = 1106 s: the guide stood "walking" against
+    the chair's front corner (its slide along the footprint refused for a fraction of a
+    millimetre) on a make-way step it could never reach (through the other wheelchair, no
+    time-out). It now walks off within seconds and reaches its stop past the chair."""
+    body, guide, other = _office_jam()
+    guide._detour = [(23.2514, 13.8391)]  # the jam's make-way spot, beyond the wheelchair
+    guide._making_way = True
+    start = np.array([guide.x, guide.y])
+    moved, entered = 0.0, None
+    for _ in range(40 * 90):
+        body.read()
+        moved = max(moved, float(np.hypot(guide.x - start[0], guide.y - start[1])))
+        if entered is None and guide.y > 14.6:
+            entered = body.time
+    assert moved > 1.5
+    assert entered is not None  # through john's door, past the standing chair
+    assert not body.people_contacts and not body.collisions
+
+
+def test_an_unreachable_detour_is_given_up():
+    """A make-way spot someone stands on is never reached: the guide gives it up after
+    DETOUR_TIMEOUT_S s of walking and remembers it."""
+    from tourguide.sim.guide import DETOUR_TIMEOUT_S
+    from tourguide.sim.people import StandingPerson
+
+    body, guide, _ = _office_jam(StandingPerson("someone", 23.0, 13.2))
+    guide._detour = [(23.0, 13.2)]  # on the person
+    guide._making_way = True
+    for _ in range(int(40 * (DETOUR_TIMEOUT_S + 1.5))):
+        body.read()
+    assert guide.detour_give_ups == 1
+    assert not (guide._making_way and guide._detour == [(23.0, 13.2)])
+    assert guide._failed_ways and guide._failed_ways[0][:2] == (23.0, 13.2)
+
+
+def test_guide_slides_along_the_chairs_corner():
+    """A step into the chair's front corner slides along it (the jam: the base rule's
+    normal at the step's end refused the slide by 0.1 mm and the guide froze)."""
+    body, guide, _ = _office_jam()
+    ctx = SimContext(body.world, body.pose, body._fp_radius, body.agents, body.rng, body._fp_rect)
+    px, py = 19.815, 13.165  # 0.2998 m from the footprint, by its front-left corner
+    nx, ny = guide._keep_off_chair(px, py, px - 0.007, py + 0.008, ctx)
+    assert math.hypot(nx - px, ny - py) > 0.005  # it moves
+    assert ctx.chair_gap(nx, ny)[0] >= ctx.chair_gap(px, py)[0] - 1e-9  # not closer
