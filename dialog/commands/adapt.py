@@ -13,7 +13,12 @@ import argparse
 import json
 from pathlib import Path
 
-from ..speech.adapt import adapt_model, read_enrollment_dir, synthesize_enrollment
+from ..speech.adapt import (
+    adapt_model,
+    build_generated_model,
+    read_enrollment_dir,
+    synthesize_enrollment,
+)
 from ..speech.base import SpeechError
 
 
@@ -31,7 +36,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="synthesize N enrollment utterances with espeak-ng (the bench's voices)",
     )
-    parser.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory")
+    src.add_argument(
+        "--generated",
+        metavar="NAME",
+        help="(re)build a named generated model (speech.pocketsphinx_hmm = 'generated:NAME', "
+        "e.g. the default espeak-map) in the package's dialog/speech/adaptation/generated/",
+    )
+    parser.add_argument("-o", "--out", metavar="DIR", help="output directory")
     parser.add_argument(
         "--method",
         choices=("mllr", "map", "both"),
@@ -46,7 +57,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="clean",
         help="synthesized enrollment's noise at --snr (mixed: the three in turn)",
     )
-    parser.add_argument("--snr", type=float, default=10.0, metavar="DB", help="noise SNR (dB)")
+    parser.add_argument(
+        "--snr",
+        default="10",
+        metavar="DB[,DB...]",
+        help="noise SNR (dB); several, comma-separated, are cycled over the noisy utterances",
+    )
     parser.add_argument(
         "--voices", default="", metavar="A,B", help="espeak-ng voices (default: the bench's six)"
     )
@@ -56,6 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.generated:
+        hmm = build_generated_model(args.generated, force=True)
+        print(json.dumps({"hmm": str(hmm), "use": f"--set speech.pocketsphinx_hmm=generated:{args.generated}"}))
+        return 0
+    if not args.out:
+        raise SpeechError("adapt: -o/--out DIR is required with --wav-dir or --synth")
     out = Path(args.out)
     if args.wav_dir:
         enrollment = read_enrollment_dir(args.wav_dir)
@@ -63,8 +85,12 @@ def run(args: argparse.Namespace) -> int:
         if args.synth < 1:
             raise SpeechError("--synth N: N must be at least 1")
         voices = tuple(v.strip() for v in args.voices.split(",") if v.strip()) or None
+        try:
+            snrs = tuple(float(v) for v in str(args.snr).split(",") if v.strip())
+        except ValueError:
+            raise SpeechError(f"--snr {args.snr!r}: expected dB values like 10 or 5,10,15") from None
         enrollment = synthesize_enrollment(
-            out / "enrollment", args.synth, args.seed, voices, noise=args.noise, snr_db=args.snr
+            out / "enrollment", args.synth, args.seed, voices, noise=args.noise, snr_db=snrs
         )
     result = adapt_model(enrollment, out, args.method, work_dir=args.work_dir)
     settings = []

@@ -208,20 +208,25 @@ def synthesize_enrollment(
     voices: tuple[str, ...] | None = None,
     rates: tuple[int, ...] = (150, 170, 140, 180),
     noise: str = "clean",
-    snr_db: float = 10.0,
+    snr_db: float | tuple[float, ...] = 10.0,
 ) -> EnrollmentSet:
     """``n`` enrollment utterances (:func:`enrollment_sentences`, ``seed``) spoken by espeak-ng,
     voice ``k % len(voices)``, rate cycled per round of voices, each padded with 0.6 s before
     and 1.2 s after and faint white noise (std 30 int16 units) like the benchmark's trials.
     ``noise``: "clean", "white" or "babble" (babble of six other enrollment sentences by other
     voices, never the benchmark's talkers) at ``snr_db`` dB over the speech, or "mixed" (the
-    three in turn). Written as ``out_dir/eNNNN.wav`` plus the transcript and file list."""
+    three in turn). ``snr_db`` may be several SNRs (dB), cycled over the noisy utterances
+    (multi-condition enrollment). Written as ``out_dir/eNNNN.wav`` plus the transcript and
+    file list."""
     from .audio import SAMPLE_RATE, EspeakSynth, add_noise, babble_noise, write_wav
     from .corpus import VOICES
 
     if noise not in (*CONDITIONS, "mixed"):
         raise SpeechError(f"adapt: noise must be clean, white, babble or mixed, got {noise!r}")
     conds = CONDITIONS if noise == "mixed" else (noise,)
+    snrs = (float(snr_db),) if isinstance(snr_db, int | float) else tuple(map(float, snr_db))
+    if not snrs:
+        raise SpeechError("adapt: at least one SNR is needed")
     voices = tuple(voices or VOICES)
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
@@ -237,11 +242,13 @@ def synthesize_enrollment(
     if "babble" in conds:
         babble = babble_noise([synth(t, 7 * k + 3) for k, (_m, t) in enumerate(sentences[n:])])
     ids, texts = [], []
+    n_noisy = 0
     for k, (_mode, text) in enumerate(sentences[:n]):
         x = synth(text, k)
         cond = conds[k % len(conds)]
         if cond != "clean":
-            x = add_noise(x, snr_db, rng, cond, babble)
+            x = add_noise(x, snrs[n_noisy % len(snrs)], rng, cond, babble)
+            n_noisy += 1
         y = np.concatenate([np.zeros(int(0.6 * SAMPLE_RATE)), x, np.zeros(int(1.2 * SAMPLE_RATE))])
         y = y + rng.normal(0.0, 30.0, len(y))
         uid = f"e{k:04d}"
@@ -488,3 +495,118 @@ def adapt_model(
     finally:
         if tmp_ctx is not None:
             tmp_ctx.cleanup()
+
+
+# --------------------------------------------------------------------------- generated models
+
+
+@dataclass(frozen=True)
+class ModelRecipe:
+    """How a generated acoustic model is made from files in the repository: ``n`` synthesized
+    enrollment sentences (:func:`enrollment_sentences`, ``seed``) spoken by ``voices`` (none of
+    them a benchmark voice, so the bench never tests on an enrollment voice) with ``noise`` at
+    the SNRs ``snr_db`` (dB, cycled), adapted by ``method`` ("map": a model directory).
+    espeak-ng, sphinx_fe, bw and map_adapt are deterministic, so the same recipe on the same
+    tools gives the same files (``tests/dialog/speech/test_adapt.py``)."""
+
+    name: str
+    n: int
+    voices: tuple[str, ...]
+    noise: str = "clean"
+    snr_db: tuple[float, ...] = (10.0,)
+    seed: int = 0
+    method: str = "map"
+
+    def key(self) -> str:
+        """A one-line description written next to the model (a stale model is rebuilt)."""
+        return (
+            f"{self.name} n={self.n} voices={','.join(self.voices)} noise={self.noise} "
+            f"snr={','.join(f'{s:g}' for s in self.snr_db)} seed={self.seed} method={self.method}"
+        )
+
+
+#: espeak-ng voices of the generated models' enrollment: variants the benchmark
+#: (:data:`.corpus.VOICES`) and the simulator's guide (``speech.sim_voices``) do not use.
+ENROLL_VOICES = ("en-us+f1", "en-us+m2", "en-us+f3", "en-us+m4", "en+f5", "en-us+m6")
+
+#: named models ``speech.pocketsphinx_hmm = "generated:NAME"`` refers to.
+RECIPES: dict[str, ModelRecipe] = {
+    r.name: r
+    for r in (
+        ModelRecipe("espeak-map", 120, ENROLL_VOICES),
+        ModelRecipe("espeak-map-mixed", 240, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0)),
+    )
+}
+#: where generated models are written (inside the package: ``make setup`` builds them).
+GENERATED_DIR = Path(__file__).resolve().parent / "adaptation" / "generated"
+GENERATED_PREFIX = "generated:"
+
+
+def generated_model_dir(name: str, root: Path | None = None) -> Path:
+    """The directory of generated model ``name`` (its ``hmm/`` is the model)."""
+    if name not in RECIPES:
+        raise SpeechError(
+            f"speech.pocketsphinx_hmm: no generated model {name!r} (known: {', '.join(RECIPES)})"
+        )
+    return (root or GENERATED_DIR) / name
+
+
+def build_generated_model(name: str, root: Path | None = None, force: bool = False) -> Path:
+    """Make generated model ``name`` when it is missing or its recipe changed (~1 min: synthesis
+    and adaptation); returns its ``hmm`` directory. Writes into a temporary sibling directory
+    and renames it, so a reader never sees a half-written model; concurrent builders are
+    serialized by a lock file."""
+    import fcntl
+
+    out = generated_model_dir(name, root)  # raises for an unknown name
+    recipe = RECIPES[name]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out.parent / f".{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        stamp = out / "recipe.txt"
+        if not force and stamp.exists() and stamp.read_text().strip() == recipe.key():
+            return out / "hmm"
+        tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=out.parent))
+        try:
+            with tempfile.TemporaryDirectory(prefix="tourguide-enroll-") as enroll_dir:
+                enrollment = synthesize_enrollment(
+                    enroll_dir, recipe.n, recipe.seed, recipe.voices, noise=recipe.noise,
+                    snr_db=recipe.snr_db,
+                )  # fmt: skip
+                adapt_model(enrollment, tmp, recipe.method)
+            (tmp / "recipe.txt").write_text(recipe.key() + "\n")
+            if out.exists():
+                shutil.rmtree(out)
+            tmp.rename(out)
+        finally:
+            if tmp.exists():
+                shutil.rmtree(tmp)
+    return out / "hmm"
+
+
+def resolve_generated(setting: str, build: bool = True) -> str:
+    """``"generated:NAME"`` as its model directory (built first when missing and ``build``);
+    any other setting unchanged."""
+    if not setting.startswith(GENERATED_PREFIX):
+        return setting
+    name = setting[len(GENERATED_PREFIX) :]
+    hmm = generated_model_dir(name) / "hmm"
+    stamp = hmm.parent / "recipe.txt"
+    if (hmm / "means").exists() and stamp.exists() and stamp.read_text().strip() == RECIPES[name].key():
+        return str(hmm)
+    if not build:
+        raise SpeechError(
+            f"speech.pocketsphinx_hmm = {setting!r}: {hmm} is missing; make it with "
+            f"'tourguide adapt --generated {name}' (make setup does)"
+        )
+    import sys
+
+    print(f"tourguide: generating the acoustic model {name!r} (once, ~1 min) ...", file=sys.stderr)
+    try:
+        return str(build_generated_model(name))
+    except OSError as e:
+        raise SpeechError(
+            f"speech.pocketsphinx_hmm = {setting!r}: could not write {hmm.parent} ({e}); run "
+            f"'tourguide adapt --synth {RECIPES[name].n} --method map -o DIR' and set "
+            "speech.pocketsphinx_hmm=DIR/hmm"
+        ) from e

@@ -281,7 +281,11 @@ class PocketsphinxRecognizer(Recognizer):
         self._phone_track: list[tuple[int, float]] = []
         self.pronounce_voice = str(sc.get("pronounce_voice", "en-us"))
         model = Path(pocketsphinx.get_model_path()) / "en-us"
-        hmm = resolve_model_path(str(sc.get("pocketsphinx_hmm", "") or "")) or str(model / "en-us")
+        from .adapt import resolve_generated
+
+        hmm = resolve_model_path(
+            resolve_generated(str(sc.get("pocketsphinx_hmm", "") or ""))
+        ) or str(model / "en-us")
         dic = str(sc.get("pocketsphinx_dict", "") or model / "cmudict-en-us.dict")
         for label, path in (("speech.pocketsphinx_hmm", hmm), ("speech.pocketsphinx_dict", dic)):
             if not Path(path).exists():

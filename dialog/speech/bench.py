@@ -134,7 +134,7 @@ def run_asr_bench(
         true_end = lead + len(x) / SAMPLE_RATE
         ref = parsers[mode].parse(text)
         u = heard[0] if heard else None
-        latency = latency_cpu = None
+        latency = latency_cpu = end_wait = None
         main = None
         if recs:
             r = recs[-1] if u is None else next(r for r in recs if r.utterance is u)
@@ -144,6 +144,7 @@ def run_asr_bench(
             latency = max(0.0, r.arrival_time - true_end) + r.tail_s
             # The same with the CPU time of that rest: what an idle core would take.
             latency_cpu = max(0.0, r.arrival_time - true_end) + r.tail_cpu_s
+            end_wait = max(0.0, r.arrival_time - true_end)
         return {
             "mode": mode,
             "cond": cond,
@@ -156,6 +157,7 @@ def run_asr_bench(
             "segments": len(recs),
             "latency": latency,
             "latency_cpu": latency_cpu,
+            "end_wait_s": end_wait,
             "decode_s": sum(r.decode_s for r in recs),
             "tail_s": sum(r.tail_s for r in recs),
             "tail_cpu_s": sum(r.tail_cpu_s for r in recs),
@@ -199,6 +201,16 @@ def run_asr_bench(
     rtf = [r["decode_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
     rtf_cpu = [r["decode_cpu_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
     tail_cpu = [r["tail_cpu_s"] for r in trials if r["kind"] == "ig" and r["segments"]]
+    end_wait = [
+        r["end_wait_s"] for r in trials if r["kind"] == "ig" and r["end_wait_s"] is not None
+    ]
+    for cond in sorted({r["cond"] for r in trials if r["kind"] == "ig"}):
+        lc = [
+            r["latency_cpu"]
+            for r in trials
+            if r["kind"] == "ig" and r["cond"] == cond and r["latency_cpu"] is not None
+        ]
+        summary[f"latency_cpu_p95_{cond}"] = _pctl(lc, 95)
     lat_cpu = [
         r["latency_cpu"] for r in trials if r["kind"] == "ig" and r["latency_cpu"] is not None
     ]
@@ -212,6 +224,9 @@ def run_asr_bench(
         rtf_cpu_median=statistics.median(rtf_cpu) if rtf_cpu else float("nan"),
         tail_cpu_p50=_pctl(tail_cpu, 50),
         tail_cpu_p95=_pctl(tail_cpu, 95),
+        # the part of the latency that is the SAD's wait for the end (hangover + chunking)
+        end_wait_p50=_pctl(end_wait, 50),
+        end_wait_p95=_pctl(end_wait, 95),
         n_in_grammar=float(len(ig)),
         n_out_of_grammar=float(len(oog) * 2),
         n_voices=float(len(VOICES)),

@@ -170,3 +170,83 @@ def test_noisy_utterances_use_the_noisy_regime_thresholds(synth):
             sc[f"{prefix}margin_mid_short_per_s"],
         )
         assert f["margin_mid"] == pytest.approx(want)
+
+
+def test_multi_snr_enrollment_cycles_the_snrs(tmp_path):
+    """--snr 5,20 with white noise: the noisy utterances alternate between the two SNRs (the
+    5 dB one is far noisier relative to its speech than the 20 dB one)."""
+    from tourguide.dialog.speech.adapt import synthesize_enrollment
+    from tourguide.dialog.speech.audio import read_wav
+
+    pytest.importorskip("pocketsphinx")
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng not installed")
+    es = synthesize_enrollment(tmp_path, 4, voices=("en-us+f1",), noise="white", snr_db=(5.0, 20.0))
+    # the first 0.6 s are padding: faint noise only (std 30); the noise added over the speech
+    # sets the level of the quietest 10 ms frames inside the speech part
+    floors = []
+    for uid in es.ids:
+        x = read_wav(tmp_path / f"{uid}.wav").astype(float)
+        body = x[int(0.6 * 16000) : -int(1.2 * 16000)]
+        frames = body[: len(body) // 160 * 160].reshape(-1, 160)
+        floors.append(np.percentile(frames.std(axis=1), 5))
+    assert floors[0] > 3 * floors[1] and floors[2] > 3 * floors[3]
+    with pytest.raises(SpeechError, match="at least one SNR"):
+        synthesize_enrollment(tmp_path / "x", 1, voices=("en-us",), noise="white", snr_db=())
+
+
+def test_generated_model_names_are_checked():
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.adapt import ENROLL_VOICES, RECIPES, resolve_generated
+    from tourguide.dialog.speech.corpus import VOICES
+
+    assert resolve_generated("/some/model") == "/some/model"
+    assert resolve_generated("") == ""
+    with pytest.raises(SpeechError, match="no generated model 'nope'.*espeak-map"):
+        resolve_generated("generated:nope")
+    # the generated models never enroll a voice the bench or the simulated guide speaks with
+    sim_voices = set(default_config()["speech"]["sim_voices"])
+    assert not set(ENROLL_VOICES) & (set(VOICES) | sim_voices)
+    for recipe in RECIPES.values():
+        assert not set(recipe.voices) & (set(VOICES) | sim_voices)
+
+
+@needs_tools
+def test_generated_model_is_built_once_and_rebuilt_when_its_recipe_changes(tmp_path, monkeypatch):
+    from tourguide.dialog.speech import adapt
+
+    monkeypatch.setitem(adapt.RECIPES, "tiny", adapt.ModelRecipe("tiny", 4, ("en-us+f1", "en-us+m2")))
+    hmm = adapt.build_generated_model("tiny", root=tmp_path)
+    assert hmm == tmp_path / "tiny" / "hmm"
+    for name in ("means", "variances", "mixture_weights", "mdef", "feat.params", "noisedict"):
+        assert (hmm / name).is_file(), name
+    stamp = tmp_path / "tiny" / "recipe.txt"
+    assert stamp.read_text().strip() == adapt.RECIPES["tiny"].key()
+    means = (hmm / "means").read_bytes()
+    mtime = (hmm / "means").stat().st_mtime_ns
+    assert adapt.build_generated_model("tiny", root=tmp_path) == hmm  # up to date: kept
+    assert (hmm / "means").stat().st_mtime_ns == mtime
+    monkeypatch.setitem(adapt.RECIPES, "tiny", adapt.ModelRecipe("tiny", 4, ("en-us+f3", "en-us+m2")))
+    adapt.build_generated_model("tiny", root=tmp_path)  # another recipe: rebuilt
+    assert stamp.read_text().strip() == adapt.RECIPES["tiny"].key()
+    assert (hmm / "means").read_bytes() != means
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tiny-")]  # no leftovers
+
+
+@pytest.mark.slow
+@needs_tools
+def test_default_generated_model_is_reproducible(tmp_path):
+    """The default acoustic model (speech.pocketsphinx_hmm = "generated:...") built twice from
+    the repository's files is the same bit for bit (espeak-ng, sphinx_fe, bw and map_adapt are
+    deterministic), and equals the one the recognizer loads."""
+    from tourguide.config import default_config
+    from tourguide.dialog.speech import adapt
+
+    setting = default_config()["speech"]["pocketsphinx_hmm"]
+    assert setting.startswith(adapt.GENERATED_PREFIX)
+    name = setting[len(adapt.GENERATED_PREFIX) :]
+    a = adapt.build_generated_model(name, root=tmp_path / "a")
+    b = adapt.build_generated_model(name, root=tmp_path / "b")
+    installed = Path(adapt.resolve_generated(setting))
+    for f in ("means", "variances", "mixture_weights", "transition_matrices"):
+        assert (a / f).read_bytes() == (b / f).read_bytes() == (installed / f).read_bytes(), f
