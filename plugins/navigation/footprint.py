@@ -45,7 +45,7 @@ class FootprintParams:
     """Footprint planning parameters (counts, m, m per rad; see the module docstring)."""
 
     headings: int = 32
-    margin: float = 0.04
+    margin: float = 0.08
     step: float = 0.15
     turn_cost: float = 0.4
     weight: float = 1.3
@@ -321,9 +321,11 @@ def shortcut_footprint(
 ) -> np.ndarray:
     """Greedy line-of-sight shortening of a footprint-feasible path ``pts`` (K×2): from each
     kept vertex, the farthest later point whose segment fits (axle clearance ``clearance`` m
-    and the rectangle at the segment heading) and whose turn at the vertex fits (from the
-    incoming segment's heading, or ``start_theta`` at the start). Falls back to the next
-    point of the input path when nothing farther fits."""
+    and the rectangle at the segment heading), whose turn at the vertex fits (from the
+    incoming segment's heading, or ``start_theta`` at the start) and from which the turn
+    onto the input path's next step fits too (else the next vertex may have no way on: a
+    turn the chair cannot make). Falls back to the next point of the input path when
+    nothing farther fits."""
     n = len(pts)
     if n <= 2:
         return pts
@@ -338,7 +340,9 @@ def shortcut_footprint(
         while j > i + 1:
             if _segment_ok(of, pts[i], pts[j], clearance):
                 th = math.atan2(float(pts[j, 1] - pts[i, 1]), float(pts[j, 0] - pts[i, 0]))
-                if heading is None or of.turn_fits((pts[i, 0], pts[i, 1]), heading, th):
+                if (heading is None or of.turn_fits((pts[i, 0], pts[i, 1]), heading, th)) and (
+                    j == n - 1 or of.turn_fits((pts[j, 0], pts[j, 1]), th, _heading(pts, j))
+                ):
                     best = j
                     break
             j = i + 1 + (j - i - 1) * 3 // 4 if j - i > 8 else j - 1
@@ -348,3 +352,8 @@ def shortcut_footprint(
         out.append(q)
         i = best
     return np.array(out)
+
+
+def _heading(pts: np.ndarray, j: int) -> float:
+    """Heading (rad, map frame) of the step from ``pts[j]`` to ``pts[j + 1]``."""
+    return math.atan2(float(pts[j + 1, 1] - pts[j, 1]), float(pts[j + 1, 0] - pts[j, 0]))

@@ -96,6 +96,9 @@ class NavigationParams:
     near_clear_m: float = 1.5
     vertex_stop_deg: float = 30.0
     vertex_reach_m: float = 0.3
+    pivot_clearance_m: float = 1.2
+    pivot_approach_m: float = 1.0
+    pivot_speed: float = 0.25
     people_slow_m: float = 3.0
     people_max_vel: float = 0.35
     destinations_file: str = ""
@@ -168,6 +171,9 @@ class NavigationPlugin:
     def _reset_run(self, time: float) -> None:
         self._path_index = 0
         self._turns = np.zeros(0)
+        self._pivots = np.zeros(0, dtype=bool)
+        self._pivoted = -1
+        self._pivot_turn: int | None = None
         self._to_vertex = math.inf
         self.footprint_path = False
         self._next_obstacle_check = time
@@ -399,6 +405,9 @@ class NavigationPlugin:
             hd = np.arctan2(d[:, 1], d[:, 0])
             turns[1:-1] = np.abs(np.angle(np.exp(1j * (hd[1:] - hd[:-1]))))
         self._turns = turns
+        self._pivots = self._pivot_vertices(cur, path, pose.theta, turns)
+        self._pivoted = -1
+        self._pivot_turn = None
 
     def _replan(self, pose: Pose2D, time: float) -> bool:
         cur = self.current
@@ -438,7 +447,11 @@ class NavigationPlugin:
         p = np.array([pose.x, pose.y])
         i0 = self._path_index
         best_i, best_d, best_t = i0, math.inf, 0.0
-        for i in range(i0, min(len(path) - 1, i0 + 4)):
+        # the projection does not run past a vertex still to be pivoted at (near it the
+        # outgoing segment is as close as the incoming one)
+        pending = self._next_pivot()
+        last = min(len(path) - 1, i0 + 4, pending if pending is not None else len(path))
+        for i in range(i0, max(last, i0 + 1)):
             a, b = path[i], path[i + 1]
             ab = b - a
             L2 = float(ab @ ab)
@@ -551,7 +564,9 @@ class NavigationPlugin:
             if out is not None:
                 return ControlOutput(self._map_guard(cur, pose, out), tuple(events))
         slow_for = min(dist_goal, self._to_vertex + 0.3)
-        res = self._drive(points, target, tracking, slow_for, frame)
+        res = self._pivot_step(pose, points, tracking, frame)
+        if res is None:
+            res = self._drive(points, target, tracking, slow_for, frame)
         self._raise(
             EventKind.COLLISION_STOP,
             res.status == "collision",
@@ -611,6 +626,104 @@ class NavigationPlugin:
         if not cmd.is_stop and self.runs and self.runs[-1]["first_motion"] is None:
             self.runs[-1]["first_motion"] = t
         return ControlOutput(cmd, tuple(events))
+
+    # ------------------------------------------------------------------ pivots
+    def _pivot_vertices(
+        self, cur: _Floor, path: np.ndarray, theta0: float, turns: np.ndarray
+    ) -> np.ndarray:
+        """Which vertices of a footprint-feasible ``path`` the chair drives onto and turns
+        in place at (bool per vertex): the sharp ones (turn > ``vertex_stop_deg``; at the
+        start, the chair's heading ``theta0`` against the first segment's) closer than
+        ``pivot_clearance_m`` to a mapped obstacle. There the planner's turn in place is
+        what fits (a 1.1 m door off a hallway); the bucket controller's arc cuts the corner
+        by 0.25-0.3 m and wedges the chair against the jamb."""
+        piv = np.zeros(len(path), dtype=bool)
+        p = self.params
+        if not self.footprint_path or p.pivot_clearance_m <= 0 or len(path) < 2:
+            return piv
+        stop = math.radians(p.vertex_stop_deg)
+        sharp = turns > stop
+        d0 = path[1] - path[0]
+        sharp[0] = bool(np.hypot(*d0) > 1e-9) and abs(
+            _wrap(math.atan2(float(d0[1]), float(d0[0])) - theta0)
+        ) > stop
+        sharp[-1] = False
+        if not sharp.any():
+            return piv
+        cm = cur.costmap
+        rc = cm.world_to_cell(path)
+        ok = cm.in_bounds(rc)
+        clear = np.full(len(path), np.inf)
+        clear[ok] = cm.static_clearance[rc[ok, 0], rc[ok, 1]]
+        return sharp & (clear < p.pivot_clearance_m)
+
+    def _next_pivot(self) -> int | None:
+        """The index of the next vertex still to be pivoted at, if any."""
+        later = np.flatnonzero(self._pivots[self._pivoted + 1 :])
+        return int(later[0]) + self._pivoted + 1 if len(later) else None
+
+    def _pivot_step(
+        self, pose: Pose2D, points: np.ndarray, tracking: TrackingResult, frame: SensorFrame
+    ) -> DriveResult | None:
+        """Drive onto the next pivot vertex along its incoming segment and turn in place
+        there to the outgoing segment's heading (map frame). None when no pivot is near
+        (within ``pivot_approach_m`` along the segment), done, or refused by the swept
+        check for a reason other than a person (then the bucket controller drives)."""
+        j = self._next_pivot()
+        path = self.path
+        if j is None or path is None or j >= len(path) - 1:
+            return None
+        p = self.params
+        here = np.array([pose.x, pose.y])
+        out = path[j + 1] - path[j]
+        out_th = math.atan2(float(out[1]), float(out[0]))
+        turning = j == 0 or self._pivot_turn == j
+        if not turning:
+            a, b = path[j - 1], path[j]
+            seg = b - a
+            length = float(np.hypot(*seg))
+            u = seg / max(length, 1e-9)
+            ahead = float((b - here) @ u)  # along-segment distance still to go (m)
+            if ahead > p.pivot_approach_m:
+                return None
+            turning = ahead < 0.03
+        if turning:
+            self._pivot_turn = j  # latched: MCL jitter does not send it back to the approach
+            err = _wrap(out_th - pose.theta)
+            if abs(err) < math.radians(3.0):
+                self._pivoted = j
+                self._path_index = max(self._path_index, j)
+                return None
+            w = math.copysign(min(0.6, max(0.15, 1.5 * abs(err))), err)
+            cmd = VelocityCommand(0.0, w, "pivot")
+        else:
+            lateral = float(u[0] * (here[1] - a[1]) - u[1] * (here[0] - a[0]))  # left +
+            line_th = math.atan2(float(u[1]), float(u[0]))
+            herr = _wrap(line_th - math.atan(2.5 * lateral) - pose.theta)
+            if abs(herr) > math.radians(35.0):
+                w = math.copysign(min(0.6, max(0.15, 1.5 * abs(herr))), herr)
+                cmd = VelocityCommand(0.0, w, "pivot approach (turn)")
+            else:
+                v = min(p.pivot_speed, max(0.05, 0.8 * ahead)) * math.cos(herr)
+                # at most 3 rad of turn per metre: at creeping speed a sharper arc sweeps
+                # the nose through tens of degrees within the swept check's horizon
+                cap = min(0.6, 3.0 * v)
+                w = max(-cap, min(cap, 2.0 * herr))
+                if tracking.people and self.follower.person_in_path(tracking, 0.0):
+                    return DriveResult(VelocityCommand.stop("person in path"), "person", 0.0)
+                cmd = VelocityCommand(v, w, "pivot approach")
+        if self.follower.footprint_hit(points):
+            return None
+        safe = self._swept(points, cmd, frame)
+        if safe is None and cmd.v > 0:
+            safe = self._swept(points, VelocityCommand(cmd.v, 0.0, cmd.reason), frame)
+        if safe is not None:
+            return DriveResult(safe, "drive" if safe.v else "turn", 0.0)
+        if self._person_refused(points, cmd, tracking, frame):
+            return DriveResult(VelocityCommand.stop("swept check"), "person", 0.0)
+        log.info("navigation: pivot at vertex %d refused by the swept check; driving on", j)
+        self._pivoted = j
+        return None
 
     def _near_enough(self, cur: _Floor, pose: Pose2D, t: float) -> bool:
         """Inside the destination region, within ``arrive_near_m`` of its goal, and no closer
@@ -963,6 +1076,11 @@ class NavigationPlugin:
 
     def plan_length(self) -> float:
         return path_length(self.path) if self.path is not None else math.nan
+
+
+def _wrap(a: float) -> float:
+    """An angle (rad) wrapped to (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
 
 
 def make_plugin(config: dict[str, Any]) -> NavigationPlugin:
