@@ -43,6 +43,7 @@ __all__ = [
     "calibrate",
     "landmark_distribution",
     "relation_to_landmark",
+    "reliability_mixture",
     "hallway_axis",
     "compatibility",
     "figure_likelihood",
@@ -221,13 +222,60 @@ class AnswerModel:
         rate = 0.5 if ab is None or len(ab) < 3 else float(ab[2])
         return float(self._likelihood(answer, np.array([rate]))[0])
 
-    def _likelihood(self, answer: str, r: np.ndarray) -> np.ndarray:
-        e, inv = self.error_rate, self.invalid_rate
+    def likelihood_at(
+        self, answer: str, r: np.ndarray, error_rate: float, relation: str | None = None,
+        landmark: str = "robot",
+    ) -> np.ndarray:  # fmt: skip
+        """``likelihood`` with the guide's error rate ``error_rate`` instead of the model's
+        (the guide-reliability mixture, ``reliability_mixture``)."""
+        if relation is not None and self.calibration:
+            r = calibrate(r, relation, landmark, self.calibration)
+        return self._likelihood(answer, r, error_rate)
+
+    def _likelihood(self, answer: str, r: np.ndarray, error_rate: float | None = None) -> np.ndarray:
+        e = self.error_rate if error_rate is None else float(error_rate)
+        inv = self.invalid_rate
         if answer == "yes":
             return (1 - inv) * (e + (1 - 2 * e) * r)
         if answer == "no":
             return (1 - inv) * (e + (1 - 2 * e) * (1 - r))
         return np.full_like(np.asarray(r, dtype=float), inv)
+
+
+def reliability_mixture(
+    priors: dict[int, np.ndarray],
+    products: dict[int, list[np.ndarray]],
+    weights: np.ndarray,
+) -> tuple[dict[int, np.ndarray], np.ndarray]:
+    """The answers' factor of Eq. 9 when the guide's error rate is not known but one of a few
+    values ε_k with prior ``weights`` (shared by every answer of the tour: one guide).
+
+    ``priors``: per description d its grounding before answers over the K regions
+    (normalized); ``products``: per description, per ε_k, Π_a p(z_a | a, R_i, ε_k) over
+    the regions. With Z_{d,k} = Σ_i prior_d(i) products[d][k](i) = p(d's answers | ε_k),
+    the posterior over ε_k given the *other* descriptions' answers is
+    c_{d,k} ∝ weights_k Π_{e≠d} Z_{e,k}, and d's grounding given all answers is
+    p(γ_d = i | A) ∝ prior_d(i) Σ_k c_{d,k} products[d][k](i) — exactly, since γ_d enters
+    only d's own answers. Returns (per description the factor f_d = Σ_k c_{d,k}
+    products[d][k], to multiply into the prior like one answer's likelihood; and the
+    posterior over ε_k given all answers, p(ε_k | A) ∝ weights_k Π_d Z_{d,k})."""
+    w = np.asarray(weights, dtype=float)
+    logw = np.log(np.maximum(w, 1e-300))
+    logz: dict[int, np.ndarray] = {}
+    for d, prods in products.items():
+        z = np.array([float(np.dot(priors[d], pk)) for pk in prods])
+        logz[d] = np.log(np.maximum(z, 1e-300))
+    total = logw + (sum(logz.values()) if logz else 0.0)
+    live = w > 0  # a rate of prior 0 stays at 0 (not at the floor's 1e-300)
+    post = np.exp(total - total.max()) * live
+    post = post / post.sum()
+    out: dict[int, np.ndarray] = {}
+    for d, prods in products.items():
+        lc = total - logz[d]
+        c = np.exp(lc - lc.max()) * live
+        c = c / c.sum()
+        out[d] = sum(ck * pk for ck, pk in zip(c, prods, strict=True))
+    return out, post
 
 
 def landmark_distribution(regions: RegionSet, landmark: str) -> np.ndarray:

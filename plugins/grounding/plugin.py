@@ -35,6 +35,7 @@ from .grounding import (
     mapped_probability,
     relation_grounding,
     relation_to_landmark,
+    reliability_mixture,
 )
 from .relations import RelationParams
 from .scene import PROFILE_BINS, passage_width, profile_from_points
@@ -101,6 +102,18 @@ class GroundingPlugin:
             float(section.get("answer_invalid_rate", 0.05)),
             dict(ANSWER_CALIBRATION) if section.get("answer_calibration", False) else {},
         )
+        #: the guide-reliability mixture (``grounding.reliability_mixture``): the guide errs
+        #: at ``answer_error_rate`` or, with prior ``answer_error_alt_prior``, at
+        #: ``answer_error_alt``; 0 = off (one known error rate)
+        self.error_alt = float(section.get("answer_error_alt", 0.15))
+        self.error_alt_prior = float(section.get("answer_error_alt_prior", 0.0))
+        if not 0.0 <= self.error_alt_prior < 1.0:
+            raise ValueError(
+                f"[grounding] answer_error_alt_prior: in [0, 1) (got {self.error_alt_prior!r})"
+            )
+        if not 0.0 <= self.error_alt < 0.5:
+            raise ValueError(f"[grounding] answer_error_alt: in [0, 0.5) (got {self.error_alt!r})")
+        self._factors: dict[int, tuple[RegionSet, tuple, dict[int, np.ndarray], np.ndarray]] = {}
         self.max_range = float(section.get("max_range", 30.0))
         self.label_prior = float(section.get("label_prior", 0.1))
         self.exclusion = float(section.get("exclusion", 0.9))
@@ -331,6 +344,68 @@ class GroundingPlugin:
             out.append((a, self.answer_model.likelihood(a.answer, r, a.relation, a.landmark)))
         return out
 
+    def answer_factors(self, regions: RegionSet) -> tuple[dict[int, np.ndarray], np.ndarray]:
+        """With the guide-reliability mixture on (``answer_error_alt_prior`` > 0): per
+        description with answers, the factor its answers multiply into its grounding (Eq. 9
+        marginalized over the guide's error rate, ``grounding.reliability_mixture``), and the
+        posterior over the error rates (``answer_error_rate``, ``answer_error_alt``) given
+        every answer of the tour. Cached per ``regions`` and answer count."""
+        key = tuple((d.id, len(d.answers)) for d in self.descriptions.values())
+        hit = self._factors.get(id(regions))
+        if hit is not None and hit[0] is regions and hit[1] == key:
+            return hit[2], hit[3]
+        rates = (self.answer_model.error_rate, self.error_alt)
+        weights = np.array([1.0 - self.error_alt_prior, self.error_alt_prior])
+        priors: dict[int, np.ndarray] = {}
+        products: dict[int, list[np.ndarray]] = {}
+        model = self.answer_model
+        for d in self.descriptions.values():
+            if not d.answers:
+                continue
+            s = d.sdc
+            lik = ground_evidence(
+                regions, s.figure, s.relation, s.landmark, d.pose, self.relation_params,
+                None, self.label_prior,
+            )  # fmt: skip
+            if lik is None or float(lik.sum()) <= 1e-12:
+                continue
+            prods = [np.ones(len(regions)) for _ in rates]
+            for a in d.answers:
+                r, ok = relation_to_landmark(
+                    regions, a.relation, a.landmark, a.pose, self.relation_params
+                )
+                if not ok:
+                    continue
+                for k, e in enumerate(rates):
+                    prods[k] = prods[k] * model.likelihood_at(
+                        a.answer, r, e, a.relation, a.landmark
+                    )
+            priors[d.id] = lik / float(lik.sum())
+            products[d.id] = prods
+        factors, post = reliability_mixture(priors, products, weights)
+        if len(self._factors) > 8 * max(1, len(self.graph.particles) if self.graph else 1):
+            self._factors.clear()
+        self._factors[id(regions)] = (regions, key, factors, post)
+        return factors, post
+
+    def error_rate_now(self, regions: RegionSet) -> float:
+        """The guide's expected error rate given every answer so far (the mixture's posterior
+        mean; ``answer_error_rate`` when the mixture is off): the rate a new question's
+        answers are valued with (``qmdp.answer_likelihood_matrix``)."""
+        if self.error_alt_prior <= 0:
+            return self.answer_model.error_rate
+        _, post = self.answer_factors(regions)
+        return float(post[0] * self.answer_model.error_rate + post[1] * self.error_alt)
+
+    def _answers_of(self, regions: RegionSet, d: Description) -> list[tuple[Answer, np.ndarray]]:
+        """The answers' Eq. 9 factors of description ``d`` over ``regions``: one per answer
+        with one known error rate, or the reliability mixture's single factor."""
+        if self.error_alt_prior <= 0 or not d.answers:
+            return self.answer_likelihoods(regions, d.answers)
+        factors, _ = self.answer_factors(regions)
+        f = factors.get(d.id)
+        return [] if f is None else [(d.answers[-1], f)]
+
     def relation_distribution(
         self, regions: RegionSet, description_id: int, with_answers: bool = True
     ) -> np.ndarray | None:
@@ -341,7 +416,7 @@ class GroundingPlugin:
         also weighs the regions' tags and types and the other descriptions. None: pending."""
         d = self.descriptions[description_id]
         s = d.sdc
-        answers = self.answer_likelihoods(regions, d.answers) if with_answers else None
+        answers = self._answers_of(regions, d) if with_answers else None
         return relation_grounding(
             regions, s.relation, s.landmark, d.pose, self.relation_params, answers
         )
@@ -361,7 +436,7 @@ class GroundingPlugin:
             s.landmark,
             d.pose,
             self.relation_params,
-            self.answer_likelihoods(regions, d.answers),
+            self._answers_of(regions, d),
             self.label_prior,
         )
         if lik is None or float(lik.sum()) <= 1e-12:

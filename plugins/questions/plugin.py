@@ -8,6 +8,7 @@ grounding=...)``, for tests and the benchmark).
 from __future__ import annotations
 
 import time as _time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -90,6 +91,12 @@ class QuestionsPlugin:
         settled = [self._settled(p, regions, pose) for p, (regions, _) in zip(
             particles, per_particle, strict=True)]  # fmt: skip
         here_tags = [self._here_tags(regions, pose) for regions, _ in per_particle]
+        # answers are valued at the guide's expected error rate given the answers so far
+        # (the reliability mixture's posterior mean; the model's own rate when it is off)
+        models = [
+            replace(g.answer_model, error_rate=g.error_rate_now(regions))
+            for regions, _ in per_particle
+        ]
         for d in g.descriptions.values():
             if d.asked >= prm.max_per_description:
                 continue
@@ -149,7 +156,7 @@ class QuestionsPlugin:
                     if p is not None and entropy(p) > 1e-6:
                         m = answer_likelihood_matrix(
                             regions, c.relation, c.landmark, pose, g.relation_params,
-                            g.answer_model, prm.question_range,
+                            models[pi], prm.question_range,
                         )  # fmt: skip
                         if m is not None and pm * float(p[m[1]].sum()) >= prm.min_mass:
                             pa, lik = with_unmapped(
