@@ -112,6 +112,9 @@ def _front_candidates() -> np.ndarray:
 
 
 _FRONT_CANDIDATES = _front_candidates()
+#: (distance m, bearing rad) of the spots beside the chair (``Guide._beside_spot``), in
+#: order of preference
+_BESIDE = np.array([(d, sgn * b) for b in (1.2, 1.4, 1.6) for d in (1.1, 1.3) for sgn in (1, -1)])
 _FRONT_SAMPLES = np.linspace(0.1, 1.0, 10)
 
 
@@ -537,12 +540,43 @@ class Guide(Agent):
                     same = good[(ids[1:] == ids[0]) | (ids[1:] == 0)]
                     if len(same):
                         good = same
+                    else:
+                        beside = self._beside_spot(ctx, int(ids[0]), lidar)
+                        if beside is not None:
+                            return beside
                 p = pts[good[0]]
                 return (float(p[0]), float(p[1]))
         spot = pts[0]
         if not room[0]:
             spot = np.array(world.nearest_clear((spot[0], spot[1]), 0.3))
         return (float(spot[0]), float(spot[1]))
+
+    def _beside_spot(
+        self, ctx: SimContext, room_id: int, lidar: np.ndarray
+    ) -> tuple[float, float] | None:
+        """A spot beside the chair (``BESIDE_CANDIDATES``: 1.1-1.3 m, 69-92° to either
+        side) in the guide's room ``room_id`` or a door, with room to stand (0.3 m to
+        walls), off the chair (the body radius + 0.1 m from its footprint) and in sight of
+        the front lidar at ``lidar`` (map frame, m), for when every spot in front lies in
+        another room past the chair (the chair just inside a door, facing the wall beside
+        it: the office tour's copy room, seventh pass). The chair locks on a person this
+        close at any bearing (``[tracking] lock_near_distance`` 1.5 m). None if none."""
+        xy = np.column_stack(
+            [_BESIDE[:, 0] * np.cos(_BESIDE[:, 1]), _BESIDE[:, 0] * np.sin(_BESIDE[:, 1])]
+        )
+        pts = ctx.chair.transform_points(xy)
+        world = ctx.world
+        ok = world.clearance(pts) >= 0.3
+        ids = world.room_ids(pts)
+        ok &= (ids == room_id) | (ids == 0)
+        k = _FRONT_SAMPLES[None, :, None]
+        line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
+        ok &= (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
+        for i in np.flatnonzero(ok):
+            x, y = float(pts[i, 0]), float(pts[i, 1])
+            if ctx.chair_gap(x, y)[0] >= self.body_radius + 0.1:
+                return (x, y)
+        return None
 
     def chair_distance(self, ctx: SimContext) -> float:
         return math.hypot(ctx.chair.x - self.x, ctx.chair.y - self.y)

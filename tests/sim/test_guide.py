@@ -347,3 +347,35 @@ def test_guide_slides_along_the_chairs_corner():
     nx, ny = guide._keep_off_chair(px, py, px - 0.007, py + 0.008, ctx)
     assert math.hypot(nx - px, ny - py) > 0.005  # it moves
     assert ctx.chair_gap(nx, ny)[0] >= ctx.chair_gap(px, py)[0] - 1e-9  # not closer
+
+
+def test_guide_outside_a_door_the_chair_stands_in_picks_a_spot_beside_it():
+    """The office tour's copy room (seventh pass, after the jam fix): the chair stood just
+    inside the door facing the wall beside it, every spot in front of it in the room, the
+    way there past the chair; the guide walked against the wall outside for 400 s. It
+    stands beside the chair instead, in its own room or the door, in the front lidar's
+    sight and within the lock's near distance (1.5 m)."""
+    from tourguide.sim.floorplan import FloorPlan
+
+    plan = FloorPlan(36, 26, name="copy_jam")
+    plan.corridor("hallway", (20, 12, 36, 14.5))
+    plan.room("copy room", (26, 14.5, 32, 26))
+    plan.door((29, 14.5), vertical=False, width=1.2)
+    world = plan.to_world(start=(28.775, 15.395, -2.569))
+    rng = np.random.default_rng(1)
+    guide = make_guide("g", Pose2D(28.5, 14.03, 1.57), [], GuideSettings(), rng)
+    chair = Pose2D(28.775, 15.395, -2.569)  # as traced
+    body = SimBody(world, rng, SimSettings(), agents=[guide], pose=chair)
+    ctx = SimContext(world, chair, body._fp_radius, body.agents, rng, body._fp_rect)
+    spot = np.array(guide._front_spot(ctx))
+    assert world.room_ids(spot[None])[0] in (0, world.room_ids(np.array([[28.5, 14.03]]))[0])
+    assert float(np.hypot(*(spot - [chair.x, chair.y]))) < 1.5
+    lidar = chair.transform_points(np.array([[0.75, 0.0]]))[0]
+    line = lidar + np.linspace(0, 1, 50)[:, None] * (spot - lidar)
+    assert (world.clearance(line) > 0.05).all()  # no wall between the lidar and the guide
+    for _ in range(40 * 10):  # and it gets there
+        body.read()
+        if guide.phase != "approach":
+            break
+    assert guide.phase == "announce"
+    assert float(np.hypot(guide.x - spot[0], guide.y - spot[1])) < 0.4
