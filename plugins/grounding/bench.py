@@ -49,6 +49,7 @@ __all__ = [
     "dev_bench",
     "wrong_answer_breakdown",
     "fit_adjacency",
+    "table1_oracle",
 ]
 
 
@@ -275,10 +276,13 @@ def run_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0) -
     return _score(plan, grounding, questions, fig_of)
 
 
-def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0, observer=None):
+def drive_tour(
+    plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0, observer=None, on_start=None
+):
     """Drive ``plan``: (grounding plug-in, question plug-in, description id -> figure, log of
     (time, question, answer) per question asked). ``observer(grounding, pose, time)``, if
-    given, is called at every question-selection step (``fit_answer_calibration``)."""
+    given, is called at every question-selection step (``fit_answer_calibration``);
+    ``on_start(grounding, questions)`` once the plug-ins exist (``table1_oracle``)."""
     from ..questions.plugin import QuestionsPlugin
 
     world = plan.world
@@ -289,6 +293,8 @@ def drive_tour(plan: TourPlan, config: dict, seed: int, wrong_rate: float = 0.0,
     grounding = GroundingPlugin(config)
     grounding.rng = rng
     questions = QuestionsPlugin(config, grounding=grounding)
+    if on_start is not None:
+        on_start(grounding, questions)
     answer_rng = np.random.default_rng(seed + 2)
     said_at = {}
     for s in says:
@@ -689,6 +695,59 @@ def table1(overrides: dict[str, object] | None = None, seed: int = 0) -> list[di
             "asked": [(round(t), q.text, a) for t, q, a in log],
         })  # fmt: skip
     return out
+
+
+def table1_oracle(
+    row: int, overrides: dict[str, object] | None = None, seed: int = 0, top: int = 3
+) -> list[dict]:
+    """Which question would have reduced Table I's entropy most (ninth pass): row ``row``
+    (1-3) driven as in ``table1``; at every question step after the description, every
+    candidate question the plug-in considers is scored by the reduction of seed 000's γ_f
+    (``relation_distribution``, nats, best particle) that the benchmark guide's truthful
+    answer to it would give, beside its QMDP value Q̄ (Eq. 7, value minus cost) and the
+    cost (Eq. 6) of a question about the description then. Per step: time (s), chair
+    position, γ_f's entropy, the cost, the plug-in's choice and Q̄, and the ``top``
+    candidates by that reduction as (reduction, relation, landmark, truthful answer, Q̄)."""
+    from ..questions.qmdp import question_cost
+    from .grounding import Answer
+
+    cfg = _config(overrides)
+    plan = seed000_office(row - 1)
+    made: list = []
+    steps: list[dict] = []
+
+    def observe(g, pose, t):
+        if not made or not g.descriptions:
+            return
+        qp = made[-1]
+        d = next(iter(g.descriptions.values()))
+        regions, _ = g.particle_groundings(g.graph.best())
+        gf = g.relation_distribution(regions, d.id)
+        if gf is None:
+            return
+        h = entropy(gf)
+        ranked = qp.candidates(t, pose)
+        if not ranked:
+            return
+        scored = []
+        for c, q in ranked:
+            z = truth_answer(plan.world, d.sdc.figure, c.relation, c.landmark, pose, None, 0.0)
+            d.answers.append(Answer(c.relation, c.landmark, pose, z))
+            after = g.relation_distribution(regions, d.id)
+            d.answers.pop()
+            gain = h - (entropy(after) if after is not None else h)
+            scored.append((round(gain, 3), c.relation, c.landmark, z, round(float(q), 3)))
+        scored.sort(key=lambda x: -x[0])
+        steps.append({
+            "t": round(t, 1), "xy": (round(pose.x, 1), round(pose.y, 1)), "H_eq3": round(h, 3),
+            "cost": round(question_cost(qp.params, t, qp.last_question_time, d.last_asked,
+                                        d.asked), 3),
+            "choice": (ranked[0][0].relation, ranked[0][0].landmark, round(ranked[0][1], 3)),
+            "best": scored[:top],
+        })  # fmt: skip
+
+    drive_tour(plan, cfg, seed, observer=observe, on_start=lambda g, q: made.append(q))
+    return steps
 
 
 #: The tuning floors of the fifth pass: dev floors 200-207 and training floors 300-305.

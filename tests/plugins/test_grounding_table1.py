@@ -95,3 +95,21 @@ def test_value_over_is_checked():
     assert QuestionParams.from_config({"value_over": "relation"}).value_over == "relation"
     with pytest.raises(ValueError, match="value_over"):
         QuestionParams.from_config({"value_over": "bits"})
+
+
+@pytest.mark.slow
+def test_the_oracle_names_the_question_row_one_misses_and_its_value_below_its_cost():
+    """Ninth pass: with the defaults, row 1 ("the lounge is down the hallway") asks two
+    questions; over the rest of the tour the question whose truthful answer would remove
+    the most of γ_f is "Is the lounge next to the kitchen?" (the tagged kitchen keeps 0.41
+    of γ_f), and its QMDP value stays below the follow action (Q̄ < 0): the posterior it is
+    valued on gives the tagged kitchen only 0.06."""
+    from tourguide.plugins.grounding.bench import table1_oracle
+
+    steps = table1_oracle(1)
+    late = [s for s in steps if s["t"] > 100]
+    assert late
+    best = [s["best"][0] for s in late]
+    assert all(b[1:4] == ("next_to", "kitchen", "yes") for b in best)
+    assert all(b[0] > 0.5 for b in best)  # nats of γ_f a truthful "yes" would remove
+    assert all(b[4] < 0 for b in best)  # Q̄ below the follow action's (follow_cost 0)
