@@ -8,10 +8,13 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.tourguide-installed
 DEMO_OUT ?= runs/demo
+# The default acoustic model (speech.pocketsphinx_hmm = "generated:espeak-map-mixed"), generated
+# from the repository's files: espeak-ng enrollment + MAP adaptation, ~1 min, deterministic.
+SPEECH_MODEL := dialog/speech/adaptation/generated/espeak-map-mixed/recipe.txt
 
 .PHONY: demo test bench lint setup clean
 
-setup: $(STAMP)
+setup: $(STAMP) $(SPEECH_MODEL)
 
 $(STAMP): pyproject.toml scripts/install-debian-packages.sh
 	bash scripts/install-debian-packages.sh
@@ -20,13 +23,16 @@ $(STAMP): pyproject.toml scripts/install-debian-packages.sh
 	$(BIN)/python -m pip install -q -e '.[speech,dev]'
 	touch $(STAMP)
 
-demo: $(STAMP)
+$(SPEECH_MODEL): $(STAMP) dialog/speech/adapt.py
+	$(BIN)/tourguide adapt --generated espeak-map-mixed
+
+demo: $(STAMP) $(SPEECH_MODEL)
 	$(BIN)/tourguide demo -o $(DEMO_OUT)
 
-test: $(STAMP)
+test: $(STAMP) $(SPEECH_MODEL)
 	$(BIN)/python -m pytest -q
 
-bench: $(STAMP)
+bench: $(STAMP) $(SPEECH_MODEL)
 	$(BIN)/tourguide bench --json runs/bench.json
 
 lint: $(STAMP)

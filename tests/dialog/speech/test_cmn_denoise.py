@@ -71,11 +71,12 @@ def test_cmn_priming_starts_from_the_utterances_own_mean(streamed, synth):
     mean of its own first 0.8 s, not from the previous utterance's (another voice here)."""
     first = _padded(synth("i am in front of you", "en-us", 160), 2)
     second = _padded(synth("follow me", "en-us+f2", 150), 3)
-    primed = streamed(cmn_prime_s=0.8, stream_rescue_within=0.0)
+    # the mechanism on the wheel's model (the MAP-adapted default agrees to 2e-3 nats/frame)
+    primed = streamed(cmn_prime_s=0.8, stream_rescue_within=0.0, pocketsphinx_hmm="")
     assert _stream(primed, first).features["cold_start"] == 1.0
     got = _stream(primed, second)
     # the same by hand: the estimate of the first 0.8 s set on both decoders, then streamed
-    manual = streamed(cmn_prime_s=0.0, stream_rescue_within=0.0)
+    manual = streamed(cmn_prime_s=0.0, stream_rescue_within=0.0, pocketsphinx_hmm="")
     _stream(manual, first)
     mean = manual._cmn_estimate(second[:12800].astype("<i2").tobytes())
     carried = manual._decoder.get_cmn(False)
@@ -89,7 +90,8 @@ def test_cmn_priming_starts_from_the_utterances_own_mean(streamed, synth):
 
 
 def test_rescue_decodes_a_rejected_streamed_utterance_again_whole(streamed, synth):
-    r = streamed(stream_rescue_within=5.0, reject_below=0.999)
+    # a midpoint far above any margin: the streamed result is rejected for low confidence
+    r = streamed(stream_rescue_within=20.0, reject_below=0.5, margin_mid=10.0)
     _stream(r, _padded(synth("i am in front of you", "en-us", 160), 4))  # cold start
     rec = _stream(r, _padded(synth("this is the library", "en-us+f2", 160), 5))
     assert rec.rejected == "low confidence" and rec.features["rescue_tried"] == 1.0
