@@ -283,7 +283,9 @@ def latency(quick: bool) -> dict[str, float]:
     """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
     s = run_asr_bench(quick, 0, _OVERRIDES, _NOISE_SPAN)["summary"]
     keys = ("latency_p50", "latency_p95", "latency_max", "latency_cpu_p50", "latency_cpu_p95")
-    extra = ("tail_cpu_p50", "tail_cpu_p95", "rtf_median", "rtf_cpu_median")
+    extra = ("tail_cpu_p50", "tail_cpu_p95", "end_wait_p50", "end_wait_p95")
+    extra += tuple(sorted(k for k in s if k.startswith("latency_cpu_p95_")))
+    extra += ("rtf_median", "rtf_cpu_median")
     return {k: round(s[k], 4) for k in (*keys, *extra)}
 
 
