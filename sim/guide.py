@@ -584,36 +584,6 @@ class Guide(Agent):
     def _face(self, x: float, y: float) -> None:
         self.heading = math.atan2(y - self.y, x - self.x)
 
-    def _keep_off_chair(
-        self, px: float, py: float, nx: float, ny: float, ctx: SimContext
-    ) -> tuple[float, float]:
-        """``Agent._keep_off_chair`` with the slide along the footprint taken with the
-        outward normal where the guide stands, not where the step would end (m, map frame).
-
-        The distance to the (convex) footprint grows along any step tangent to it at the
-        current point, so such a slide never loses gap; the base rule's normal at the new
-        point turns the slide a fraction of a millimetre into the chair at a corner, the
-        slide was refused and the guide stood frozen against the chair's front corner (the
-        office tour's jam at t = 1106 s, seventh pass; walkers keep the base rule, shared
-        with navigation's benchmark)."""
-        keep = self.body_radius + 0.05
-        gap = ctx.chair_gap(nx, ny)[0]
-        if gap >= keep:
-            return nx, ny
-        gap0, gx, gy = ctx.chair_gap(px, py)
-        if gap >= gap0:
-            return nx, ny  # moving away (or along): always allowed
-        mx, my = nx - px, ny - py
-        toward = mx * gx + my * gy
-        if toward < 0.0:
-            sx, sy = px + mx - toward * gx, py + my - toward * gy
-            if (
-                ctx.chair_gap(sx, sy)[0] >= min(keep, gap0) - 1e-9
-                and ctx.world.clearance_at(sx, sy) >= self.body_radius * 0.8
-            ):
-                return sx, sy
-        return px, py
-
     def _walk_path(
         self, goal: tuple[float, float], dt: float, ctx: SimContext, speed: float
     ) -> bool:

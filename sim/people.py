@@ -321,10 +321,14 @@ class Agent:
         ``body_radius`` + 5 cm of the footprint (and closer than now) slides along it
         (the part of the step toward the chair is dropped), or is not taken."""
         keep = self.body_radius + 0.05
-        gap, gx, gy = ctx.chair_gap(nx, ny)
+        gap = ctx.chair_gap(nx, ny)[0]
         if gap >= keep:
             return nx, ny
-        gap0, _, _ = ctx.chair_gap(px, py)
+        # the slide uses the outward normal where the agent stands: the distance to the
+        # convex footprint never shrinks along a step tangent to it there (with the normal at
+        # the step's end the slide turned 0.1 mm into the chair at its corners, was refused,
+        # and the guide / another wheelchair froze there: the office tour, seventh pass)
+        gap0, gx, gy = ctx.chair_gap(px, py)
         if gap >= gap0:
             return nx, ny  # moving away (or along): always allowed
         mx, my = nx - px, ny - py
@@ -332,7 +336,7 @@ class Agent:
         if toward < 0.0:
             sx, sy = px + mx - toward * gx, py + my - toward * gy
             if (
-                ctx.chair_gap(sx, sy)[0] >= min(keep, gap0)
+                ctx.chair_gap(sx, sy)[0] >= min(keep, gap0) - 1e-9
                 and ctx.world.clearance_at(sx, sy) >= self.body_radius * 0.8
             ):
                 return sx, sy

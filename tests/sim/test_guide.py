@@ -339,8 +339,10 @@ def test_an_unreachable_detour_is_given_up():
 
 
 def test_guide_slides_along_the_chairs_corner():
-    """A step into the chair's front corner slides along it (the jam: the base rule's
-    normal at the step's end refused the slide by 0.1 mm and the guide froze)."""
+    """A step into the chair's front corner slides along it (``Agent._keep_off_chair``,
+    shared by the guide and the walkers; the jam: the normal at the step's end refused the
+    slide by 0.1 mm and the guide froze; another wheelchair froze the same way by the
+    chair's back corner in a later office run)."""
     body, guide, _ = _office_jam()
     ctx = SimContext(body.world, body.pose, body._fp_radius, body.agents, body.rng, body._fp_rect)
     px, py = 19.815, 13.165  # 0.2998 m from the footprint, by its front-left corner
