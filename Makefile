@@ -9,7 +9,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.tourguide-installed
 DEMO_OUT ?= runs/demo
 # The default acoustic model (speech.pocketsphinx_hmm = "generated:espeak-map-mixed"), generated
-# from the repository's files: espeak-ng enrollment + MAP adaptation, ~1 min, deterministic.
+# from the repository's files: espeak-ng enrollment + MAP adaptation, ~2 min, deterministic.
 SPEECH_MODEL := dialog/speech/adaptation/generated/espeak-map-mixed/recipe.txt
 
 .PHONY: demo test bench lint setup clean

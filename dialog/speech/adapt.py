@@ -534,7 +534,7 @@ RECIPES: dict[str, ModelRecipe] = {
     r.name: r
     for r in (
         ModelRecipe("espeak-map", 120, ENROLL_VOICES),
-        ModelRecipe("espeak-map-mixed", 240, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0)),
+        ModelRecipe("espeak-map-mixed", 480, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0)),
     )
 }
 #: where generated models are written (inside the package: ``make setup`` builds them).
@@ -552,7 +552,7 @@ def generated_model_dir(name: str, root: Path | None = None) -> Path:
 
 
 def build_generated_model(name: str, root: Path | None = None, force: bool = False) -> Path:
-    """Make generated model ``name`` when it is missing or its recipe changed (~1 min: synthesis
+    """Make generated model ``name`` when it is missing or its recipe changed (~2 min: synthesis
     and adaptation); returns its ``hmm`` directory. Writes into a temporary sibling directory
     and renames it, so a reader never sees a half-written model; concurrent builders are
     serialized by a lock file."""
@@ -601,7 +601,7 @@ def resolve_generated(setting: str, build: bool = True) -> str:
         )
     import sys
 
-    print(f"tourguide: generating the acoustic model {name!r} (once, ~1 min) ...", file=sys.stderr)
+    print(f"tourguide: generating the acoustic model {name!r} (once, ~2 min) ...", file=sys.stderr)
     try:
         return str(build_generated_model(name))
     except OSError as e:

@@ -66,14 +66,11 @@ def test_continuous_tour_recording(synth, config, recording):
         any(g[0] == w[0] and all(g[1].get(k) == v for k, v in w[1].items()) for g in got)
         for w in want
     )
-    # At most two of the eight lines lost, and only to rejection (checked below: no wrong
-    # intent). Which short line a model rejects depends on the voice and rate: isolated
-    # "yes"/"no"/"stop" by the bench's six voices at 140/160/180 wpm, each alone, are
-    # recognized 42/54 with the wheel's model (its thresholds) and 47/54 with the MAP-adapted
-    # default, different ones: the default loses "yes" by en-us+f4 (this recording's) and
-    # "stop" by en+m1, the wheel's model "stop" by en-us+f2, en+m1 and en-us+f4; both lose
-    # this recording's "i am near the piano" (docs/benchmarks.md "Speech", seventh pass).
-    assert matched >= len(want) - 2, got
+    # At most one of the eight lines lost, and only to rejection (checked below: no wrong
+    # intent). With the default model "i am near the piano" (en+m1) is decoded right but
+    # rejected for low confidence; isolated "yes"/"no"/"stop" by the bench's six voices at
+    # 140/160/180 wpm are recognized 49/54 (the wheel's model: 42/54; docs/benchmarks.md).
+    assert matched >= len(want) - 1, got
     assert len(heard) <= len(want)
     # Every utterance lies on a line's speech; its start is the speech's start, and its
     # intent and slots are that line's.
