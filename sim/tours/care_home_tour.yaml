@@ -5,7 +5,7 @@
 name: care_home_tour
 world: care_home
 seed: 11
-max_time: 1500
+max_time: 2100               # a stall guard, not a pace: the guide alone takes ~1300 s
 guide:
   speed: 0.8                   # leading pace (m/s): sim/guide.py GuideSettings
   start: [7.0, 13.0, 3.14]

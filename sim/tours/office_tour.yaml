@@ -4,7 +4,7 @@
 name: office_tour
 world: office
 seed: 12
-max_time: 1500
+max_time: 2100               # a stall guard, not a pace: the guide alone takes ~1300 s
 guide:
   speed: 0.8                   # leading pace (m/s): sim/guide.py GuideSettings
   start: [7.0, 13.5, 3.14]
