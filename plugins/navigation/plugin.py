@@ -40,6 +40,7 @@ from ...robot.messages import (
     SensorFrame,
     TrackingResult,
     VelocityCommand,
+    wrap_angle,
 )
 from ...robot.semantic_map import Region, SemanticMap
 from .. import hookimpl
@@ -645,7 +646,7 @@ class NavigationPlugin:
         sharp = turns > stop
         d0 = path[1] - path[0]
         sharp[0] = bool(np.hypot(*d0) > 1e-9) and abs(
-            _wrap(math.atan2(float(d0[1]), float(d0[0])) - theta0)
+            wrap_angle(math.atan2(float(d0[1]), float(d0[0])) - theta0)
         ) > stop
         sharp[-1] = False
         if not sharp.any():
@@ -689,19 +690,19 @@ class NavigationPlugin:
             turning = ahead < 0.03
         if turning:
             self._pivot_turn = j  # latched: MCL jitter does not send it back to the approach
-            err = _wrap(out_th - pose.theta)
+            err = wrap_angle(out_th - pose.theta)
             if abs(err) < math.radians(3.0):
                 self._pivoted = j
                 self._path_index = max(self._path_index, j)
                 return None
-            w = math.copysign(min(0.6, max(0.15, 1.5 * abs(err))), err)
+            w = _pivot_rate(err)
             cmd = VelocityCommand(0.0, w, "pivot")
         else:
             lateral = float(u[0] * (here[1] - a[1]) - u[1] * (here[0] - a[0]))  # left +
             line_th = math.atan2(float(u[1]), float(u[0]))
-            herr = _wrap(line_th - math.atan(2.5 * lateral) - pose.theta)
+            herr = wrap_angle(line_th - math.atan(2.5 * lateral) - pose.theta)
             if abs(herr) > math.radians(35.0):
-                w = math.copysign(min(0.6, max(0.15, 1.5 * abs(herr))), herr)
+                w = _pivot_rate(herr)
                 cmd = VelocityCommand(0.0, w, "pivot approach (turn)")
             else:
                 v = min(p.pivot_speed, max(0.05, 0.8 * ahead)) * math.cos(herr)
@@ -1078,9 +1079,10 @@ class NavigationPlugin:
         return path_length(self.path) if self.path is not None else math.nan
 
 
-def _wrap(a: float) -> float:
-    """An angle (rad) wrapped to (-pi, pi]."""
-    return math.atan2(math.sin(a), math.cos(a))
+def _pivot_rate(err: float) -> float:
+    """Turn-in-place rate (rad/s) toward a heading error ``err`` (rad): 1.5 rad/s per rad,
+    at least 0.15 and at most 0.6 rad/s."""
+    return math.copysign(min(0.6, max(0.15, 1.5 * abs(err))), err)
 
 
 def make_plugin(config: dict[str, Any]) -> NavigationPlugin:
