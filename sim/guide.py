@@ -554,7 +554,7 @@ class Guide(Agent):
     def _beside_spot(
         self, ctx: SimContext, room_id: int, lidar: np.ndarray
     ) -> tuple[float, float] | None:
-        """A spot beside the chair (``BESIDE_CANDIDATES``: 1.1-1.3 m, 69-92° to either
+        """A spot beside the chair (``_BESIDE``: 1.1-1.3 m, 69-92° to either
         side) in the guide's room ``room_id`` or a door, with room to stand (0.3 m to
         walls), off the chair (the body radius + 0.1 m from its footprint) and in sight of
         the front lidar at ``lidar`` (map frame, m), for when every spot in front lies in
@@ -720,15 +720,11 @@ class Guide(Agent):
             self._pause_until = t + float(rng.uniform(2.0, 5.0))
         elif rng.random() < s.turn_back_per_min * minutes and self.chair_distance(ctx) > 2.5:
             back = ctx.chair.transform_points(np.array([[1.8, 0.0]]))[0]
-            self._detour = [(float(back[0]), float(back[1]))]
-            self._path = None
-            self._detour_walked = 0.0
+            self._set_detour((float(back[0]), float(back[1])))
         elif rng.random() < s.walk_past_per_min * minutes and self.chair_distance(ctx) > 2.5:
             past = ctx.chair.transform_points(np.array([[-1.5, 0.0]]))[0]
             if ctx.world.clearance(past[None])[0] > 0.45:
-                self._detour = [(float(past[0]), float(past[1]))]
-                self._path = None
-                self._detour_walked = 0.0
+                self._set_detour((float(past[0]), float(past[1])))
 
     def _phase_lead(self, t: float, dt: float, ctx: SimContext) -> None:
         s = self.settings
@@ -803,10 +799,8 @@ class Guide(Agent):
             self._stuck_ref = None
             if spot is not None:
                 self.make_way_count += 1
-                self._detour = [spot]
-                self._detour_walked = 0.0
+                self._set_detour(spot)
                 self._making_way = True
-                self._path = None
                 return
         if not self._entered and stop.room:
             here = ctx.world.room_at(self.x, self.y)
@@ -824,6 +818,13 @@ class Guide(Agent):
                 self._face(ctx.chair.x, ctx.chair.y)
             else:
                 self.activity = "waiting"
+
+    def _set_detour(self, spot: tuple[float, float]) -> None:
+        """Walk to ``spot`` (map frame, m) before going on; its ``DETOUR_TIMEOUT_S`` clock
+        starts now."""
+        self._detour = [spot]
+        self._path = None
+        self._detour_walked = 0.0
 
     def _drop_detour(self) -> None:
         """Forget the current detour (the guide starts again in front of the chair: a
