@@ -713,6 +713,10 @@ class Guide(Agent):
             self._announced_at = -1.0
 
     def _random_behaviour(self, t: float, dt: float, ctx: SimContext) -> None:
+        """At random (``pause_per_min``, ``turn_back_per_min``, ``walk_past_per_min``: rates
+        per minute of walking) pause, turn back to 1.8 m in front of the chair or walk past
+        it. Only called while no detour is under way: a random turn back used to replace a
+        make-way step half done (and, still "making way", paused 3 s where it ended)."""
         s, rng = self.settings, self._rng
         assert rng is not None
         minutes = dt / 60.0
@@ -778,7 +782,8 @@ class Guide(Agent):
             self.activity = "paused"
             self.speed = 0.0
             return
-        self._random_behaviour(t, dt, ctx)
+        if not self._detour:  # a guide stepping aside or turning back finishes that first
+            self._random_behaviour(t, dt, ctx)
         self.activity = "walking"
         if self._detour:
             self._detour_walked += dt

@@ -381,3 +381,18 @@ def test_guide_outside_a_door_the_chair_stands_in_picks_a_spot_beside_it():
             break
     assert guide.phase == "announce"
     assert float(np.hypot(guide.x - spot[0], guide.y - spot[1])) < 0.4
+
+
+def test_a_random_turn_back_does_not_replace_a_make_way_step(two_rooms):
+    """A guide stepping aside for the chair finishes that step before doing anything at
+    random: a turn back drawn on the way used to overwrite the make-way spot (and, the
+    make-way flag still set, pause 3 s where the turn back ended)."""
+    stops = [TourStop(two_rooms.rooms["lounge"].goal, "lounge", [Line("this is the lounge")])]
+    body, guide = make(two_rooms, stops, turn_back_per_min=1e6, walk_past_per_min=1e6)
+    guide.x, guide.y = 6.5, 5.0  # 3.5 m ahead of the chair: a turn back is allowed
+    guide.phase = "lead"
+    guide._detour = [(7.0, 7.5)]  # a make-way spot off to the side
+    guide._making_way = True
+    for _ in range(20):
+        body.read()
+    assert guide._detour == [(7.0, 7.5)] and guide._making_way
