@@ -80,7 +80,10 @@ class RelationParams:
     ``region_width`` (m): the distance softness used instead of ``distance_width`` when the
     landmark is a region (``grounding.relation_to_landmark``): both centroids are means of
     the chair's nodes, which cover part of a room only, so a region-to-region distance is
-    less certain than one from the chair.
+    less certain than one from the chair; ``side_margin`` / ``side_width`` (m): a region
+    whose nodes' mean offset from the hallway's axis is below ``side_margin`` lies *on* the
+    hallway, on neither side of it, and is neither next to nor across from a room
+    (``adjacency_likelihood``; 0 = off).
     """
 
     near_distance: float = 6.0
@@ -97,6 +100,8 @@ class RelationParams:
     next_to_gap: float = 12.25
     across_gap: float = 6.0
     adjacency_width: float = 0.5
+    side_margin: float = 1.0
+    side_width: float = 0.25
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> RelationParams:
@@ -252,7 +257,13 @@ def adjacency_likelihood(
     - next_to: same side of the hallway, σ(lat_f)σ(lat_L) + σ(−lat_f)σ(−lat_L) (offsets in m,
       unit softness), times σ((``next_to_gap`` − g) / ``adjacency_width``): neighbours along
       one wall (the nodes cover part of a room, so neighbours' extents leave a gap);
-    - across: opposite sides, times σ((``across_gap`` − g) / ``adjacency_width``): facing.
+    - across: opposite sides, times σ((``across_gap`` − g) / ``adjacency_width``): facing;
+    - both times b_f b_L, b = σ((|lat| − ``side_margin``) / ``side_width``), the probability
+      that a region lies beside the hallway rather than on it (tenth pass): a piece of the
+      hallway (|lat| ≤ 1 m: 94% of the hallway regions of the training floors, 0.8% of the
+      rooms, whose median is 3.1 m) is on neither side, so it is not next to or across from
+      a room. Before, its σ(0) = 0.5 side made it half "next to" and half "across from"
+      every room, and no such answer could remove it (Table I row 2's hallway piece).
 
     The guide's judgement is geometric (``sim.guide.rooms_next_to`` / ``rooms_across``:
     shared wall; facing across a corridor); ``next_to_gap`` and ``across_gap`` are fitted on
@@ -272,11 +283,16 @@ def adjacency_likelihood(
     gap = np.maximum(s_lo - s_hi[landmark], s_lo[landmark] - s_hi)
     pos_f, pos_l = sigmoid(lat), sigmoid(lat[landmark])
     same = pos_f * pos_l + (1 - pos_f) * (1 - pos_l)
+    if p.side_margin > 0:
+        beside = sigmoid((np.abs(lat) - p.side_margin) / p.side_width)
+        both = beside * beside[landmark]
+    else:
+        both = np.ones(k)
     w = p.adjacency_width
     if relation == "next_to":
-        return same * sigmoid((p.next_to_gap - gap) / w)
+        return both * same * sigmoid((p.next_to_gap - gap) / w)
     if relation == "across":
-        return (1 - same) * sigmoid((p.across_gap - gap) / w)
+        return both * (1 - same) * sigmoid((p.across_gap - gap) / w)
     raise ValueError(f"adjacency_likelihood: {relation!r} is not next_to or across")
 
 

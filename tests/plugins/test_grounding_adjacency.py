@@ -119,3 +119,28 @@ def test_the_simulated_guide_answers_next_to_and_across_questions():
     assert ask("Is the lounge next to the reading room?") == "no"
     assert ask("Is the lounge across from the reading room?") == "yes"
     assert ask("Is the office across from the reading room?") == "no"
+
+
+def test_a_piece_of_the_hallway_is_neither_next_to_nor_across_from_a_room():
+    """Tenth pass: a region on the hallway's axis (Table I row 2's 2-node piece where the
+    chair crossed from one door to the facing one) lies beside neither wall. With the
+    ninth pass's side term σ(lat) it was half "next to" and half "across from" every room
+    (0.5 each), so no answer about the lounge's neighbours could remove it."""
+    regions = _regions({"hallway": (2.0, 9.5), "kitchen": (4.0, 4.0), "lounge": (12.0, 4.0),
+                        "piece": (12.0, 9.5), "reading room": (12.0, 15.0)}, half=2.0)  # fmt: skip
+    regions.points[0] = np.array([[x, 9.5] for x in np.arange(0.0, 45.0, 1.0)])
+    regions.centroids[0] = regions.points[0].mean(0)
+    regions.points[3] = np.array([[12.0, 9.2], [12.0, 9.8]])  # two nodes, on the axis
+    regions.types[3] = [1.0, 0.0, 0.0]
+    axis = hallway_axis(regions)
+    prm = RelationParams()
+    for lm in (1, 2, 4):  # next to / across from the kitchen, the lounge, the reading room
+        assert adjacency_likelihood("next_to", regions.points, lm, axis, prm)[3] < 0.02
+        assert adjacency_likelihood("across", regions.points, lm, axis, prm)[3] < 0.02
+    # the rooms themselves are judged as before
+    nxt = adjacency_likelihood("next_to", regions.points, 1, axis, prm)
+    acr = adjacency_likelihood("across", regions.points, 4, axis, prm)
+    assert nxt[2] > 0.9 and acr[2] > 0.9
+    off = RelationParams(side_margin=0.0)  # the ninth pass's model
+    assert 0.4 < adjacency_likelihood("next_to", regions.points, 1, axis, off)[3] < 0.6
+    assert 0.4 < adjacency_likelihood("across", regions.points, 4, axis, off)[3] < 0.6
