@@ -209,6 +209,7 @@ def synthesize_enrollment(
     rates: tuple[int, ...] = (150, 170, 140, 180),
     noise: str = "clean",
     snr_db: float | tuple[float, ...] = 10.0,
+    babble_tracks: int = 1,
 ) -> EnrollmentSet:
     """``n`` enrollment utterances (:func:`enrollment_sentences`, ``seed``) spoken by espeak-ng,
     voice ``k % len(voices)``, rate cycled per round of voices, each padded with 0.6 s before
@@ -216,8 +217,11 @@ def synthesize_enrollment(
     ``noise``: "clean", "white" or "babble" (babble of six other enrollment sentences by other
     voices, never the benchmark's talkers) at ``snr_db`` dB over the speech, or "mixed" (the
     three in turn). ``snr_db`` may be several SNRs (dB), cycled over the noisy utterances
-    (multi-condition enrollment). Written as ``out_dir/eNNNN.wav`` plus the transcript and
-    file list."""
+    (multi-condition enrollment). ``babble_tracks``: how many different babbles (each of six
+    further enrollment sentences, so track 0 is the one babble of ``babble_tracks = 1``) the
+    babble utterances cycle through: one babble heard under every utterance is a single
+    noise to learn, several are closer to a babble never heard. Written as
+    ``out_dir/eNNNN.wav`` plus the transcript and file list."""
     from .audio import SAMPLE_RATE, EspeakSynth, add_noise, babble_noise, write_wav
     from .corpus import VOICES
 
@@ -230,25 +234,34 @@ def synthesize_enrollment(
     voices = tuple(voices or VOICES)
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
+    if babble_tracks < 1:
+        raise SpeechError(f"adapt: babble_tracks must be >= 1, got {babble_tracks}")
     rng = np.random.default_rng(seed + 1)
-    sentences = enrollment_sentences(n + 6, seed)
+    # (drawn in order: the first n + 6 are the same whatever babble_tracks is)
+    sentences = enrollment_sentences(n + 6 * babble_tracks, seed)
     synths: dict[tuple[str, int], EspeakSynth] = {}
 
     def synth(text: str, k: int) -> np.ndarray:
         voice, rate = voices[k % len(voices)], rates[(k // len(voices)) % len(rates)]
         return synths.setdefault((voice, rate), EspeakSynth(voice, rate)).synthesize(text)
 
-    babble = None
+    babbles: list[np.ndarray] = []
     if "babble" in conds:
-        babble = babble_noise([synth(t, 7 * k + 3) for k, (_m, t) in enumerate(sentences[n:])])
+        for j in range(babble_tracks):
+            talkers = sentences[n + 6 * j : n + 6 * j + 6]
+            babbles.append(
+                babble_noise([synth(t, 7 * (6 * j + k) + 3) for k, (_m, t) in enumerate(talkers)])
+            )
     ids, texts = [], []
-    n_noisy = 0
+    n_noisy = n_babble = 0
     for k, (_mode, text) in enumerate(sentences[:n]):
         x = synth(text, k)
         cond = conds[k % len(conds)]
         if cond != "clean":
+            babble = babbles[n_babble % len(babbles)] if cond == "babble" else None
             x = add_noise(x, snrs[n_noisy % len(snrs)], rng, cond, babble)
             n_noisy += 1
+            n_babble += cond == "babble"
         y = np.concatenate([np.zeros(int(0.6 * SAMPLE_RATE)), x, np.zeros(int(1.2 * SAMPLE_RATE))])
         y = y + rng.normal(0.0, 30.0, len(y))
         uid = f"e{k:04d}"
@@ -516,12 +529,16 @@ class ModelRecipe:
     snr_db: tuple[float, ...] = (10.0,)
     seed: int = 0
     method: str = "map"
+    #: different babbles the babble utterances cycle through (:func:`synthesize_enrollment`)
+    babble_tracks: int = 1
 
     def key(self) -> str:
         """A one-line description written next to the model (a stale model is rebuilt)."""
+        tracks = f" babble_tracks={self.babble_tracks}" if self.babble_tracks != 1 else ""
         return (
             f"{self.name} n={self.n} voices={','.join(self.voices)} noise={self.noise} "
             f"snr={','.join(f'{s:g}' for s in self.snr_db)} seed={self.seed} method={self.method}"
+            + tracks
         )
 
 
@@ -535,6 +552,10 @@ RECIPES: dict[str, ModelRecipe] = {
     for r in (
         ModelRecipe("espeak-map", 120, ENROLL_VOICES),
         ModelRecipe("espeak-map-mixed", 480, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0)),
+        ModelRecipe(
+            "espeak-map-mixed-b8", 480, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0),
+            babble_tracks=8,
+        ),  # fmt: skip
     )
 }
 #: where generated models are written (inside the package: ``make setup`` builds them).
@@ -571,7 +592,7 @@ def build_generated_model(name: str, root: Path | None = None, force: bool = Fal
             with tempfile.TemporaryDirectory(prefix="tourguide-enroll-") as enroll_dir:
                 enrollment = synthesize_enrollment(
                     enroll_dir, recipe.n, recipe.seed, recipe.voices, noise=recipe.noise,
-                    snr_db=recipe.snr_db,
+                    snr_db=recipe.snr_db, babble_tracks=recipe.babble_tracks,
                 )  # fmt: skip
                 adapt_model(enrollment, tmp, recipe.method)
             (tmp / "recipe.txt").write_text(recipe.key() + "\n")

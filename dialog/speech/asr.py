@@ -31,7 +31,11 @@ Confidence (pocketsphinx; docs/speech.md has the measurements):
    (``stream_rescue_within``), or with no complete grammar path, is decoded again whole with
    the utterance's own cepstral mean (a wider-beam decoder for the latter) and kept if it
    reaches ``RESCUE_MIN_CONFIDENCE``; whole-utterance decodes of noisy utterances are
-   denoised first (``denoise_below_db``, :mod:`.denoise`).
+   denoised first (``denoise_below_db``, :mod:`.denoise`). With ``rescue_stream_after_s``
+   the rescue is decoded *while the speech goes on* instead: a second pair of decoders
+   (wide-beam grammar + phone loop) starts once that much of the utterance has been heard,
+   its live cepstral mean set to the mean of that start, catches up and streams on, so
+   after the end of speech only its last chunk and scoring remain.
 """
 
 from __future__ import annotations
@@ -257,6 +261,22 @@ class PocketsphinxRecognizer(Recognizer):
         #: mean starts the live CMN, instead of the mean carried from the previous utterance
         #: (0: carry it). The first utterance is decoded whole anyway (cold start).
         self.cmn_prime_s = float(sc.get("cmn_prime_s", 0.0))
+        #: the streamed rescue (> 0): seconds of each warm streamed utterance (SAD pre-roll
+        #: included) after which a second decoder pair (``WIDE_BEAM_FACTOR`` grammar + phone
+        #: loop) starts from those seconds' own cepstral mean, catches up and decodes the rest
+        #: as it arrives; a rescue then reads that pair instead of decoding again whole after
+        #: the end of speech (shorter utterances still are). 0: whole re-decodes only.
+        self.rescue_stream_after_s = float(sc.get("rescue_stream_after_s", 0.0))
+        #: (grammar decoder, phone-loop decoder) of the streamed rescue (lazy)
+        self._rs: tuple[Any, Any] | None = None
+        self._rs_searches: set[str] = set()
+        self._rs_words: set[str] = set()
+        self._rs_wanted = False  # this utterance gets a streamed rescue once long enough
+        self._rs_on = False  # ... and it has started
+        self._rs_track: list[tuple[int, float]] = []
+        #: real-time model of the stream: when the decoders would have finished the audio fed
+        #: so far (s from the utterance's first sample), had it arrived in real time
+        self._rt_done = 0.0
         self._estimator: Any = None
         #: whole-utterance decodes (streaming off, cold start, rescue) of utterances whose
         #: SNR estimate is below this (dB) are denoised first (:mod:`.denoise`); 0: never.
@@ -407,6 +427,12 @@ class PocketsphinxRecognizer(Recognizer):
         self._stream_n = 0
         self._prime_buf: list[bytes] | None = [] if self.cmn_prime_s > 0 and self.warm else None
         self._live = False  # fed in chunks (not one whole utterance)
+        self._rs_wanted = (
+            self.rescue_stream_after_s > 0 and self.stream_rescue_within > 0 and self.warm
+        )
+        self._rs_on = False
+        self._rs_track = []
+        self._rt_done = 0.0
 
     def _cmn_estimate(self, pcm: bytes) -> str:
         """The cepstral mean (pocketsphinx's comma-separated form) of ``pcm`` alone, from a
@@ -473,11 +499,99 @@ class PocketsphinxRecognizer(Recognizer):
                 self._flush_prime()
         else:
             self._decode_chunk(pcm, full_utt)
-        self._stream_cpu += time.thread_time() - c0
+        if self._rs_wanted and not full_utt:
+            if self._rs_on:
+                self._rs_chunk(pcm)
+            elif self._stream_n >= self.rescue_stream_after_s * 16000:
+                self._rs_start()
+        cpu = time.thread_time() - c0
+        self._stream_cpu += cpu
         self._stream_wall += time.perf_counter() - t0
+        # (a chunk can be decoded once it has arrived and the previous ones are done)
+        self._rt_done = max(self._rt_done, self._stream_n / 16000.0) + cpu
+
+    #: chunk (samples) in which the streamed rescue catches up on the utterance's start: the
+    #: pipeline's 30 ms, so its phone loop's partial scores are as dense as the main one's.
+    RS_CHUNK = 480
+
+    def _rs_pair(self, key: str) -> tuple[Any, Any]:
+        """The streamed rescue's decoders with ``key``'s grammar active (created on first use:
+        a grammar decoder with ``WIDE_BEAM_FACTOR`` wider beams and a phone loop with the
+        main search settings, so its margins compare with the main pair's)."""
+        import pocketsphinx
+
+        if self._rs is None:
+            wide = dict(self._search)
+            wide["beam"] *= self.WIDE_BEAM_FACTOR
+            wide["pbeam"] *= self.WIDE_BEAM_FACTOR
+            g = pocketsphinx.Decoder(
+                **self._model,
+                dict=self._dict,
+                lm=None,
+                loglevel="FATAL",
+                **wide,
+            )
+            ph = pocketsphinx.Decoder(
+                **self._phone_model,
+                dict=self._dict,
+                lm=None,
+                allphone=self._allphone,
+                loglevel="FATAL",
+                **self._search,
+            )
+            self._rs = (g, ph)
+        g, ph = self._rs
+        self._grammar_into(g, key, self._rs_words, self._rs_searches)
+        return g, ph
+
+    def _grammar_into(self, dec: Any, key: str, words: set[str], searches: set[str]) -> None:
+        """Give decoder ``dec`` the learned words and ``key``'s grammar it lacks (``words``,
+        ``searches``: what it has, updated) and activate that grammar."""
+        for w, phones in self.added_words.items():
+            if w not in words:
+                dec.add_word(w, " ".join(phones), True)
+                words.add(w)
+        name = self._searches[key]
+        if name not in searches:
+            dec.add_jsgf_string(name, self._jsgf[key])
+            searches.add(name)
+        dec.activate_search(name)
+
+    def _rs_start(self) -> None:
+        """Start the streamed rescue: both its decoders' live mean set to the cepstral mean of
+        the utterance heard so far (its own start, not the previous utterance's), then that
+        audio decoded in 30 ms chunks (the phone loop's partial scores recorded)."""
+        assert self._stream_key is not None
+        g, ph = self._rs_pair(self._stream_key)
+        pcm = b"".join(self._utt_pcm)
+        mean = self._cmn_estimate(pcm)
+        for dec in (g, ph):
+            dec.start_utt()
+            dec.set_cmn(mean)
+        self._rs_on = True
+        self._rs_track = []
+        step = 2 * self.RS_CHUNK
+        for i in range(0, len(pcm), step):
+            self._rs_chunk(pcm[i : i + step])
+
+    def _rs_chunk(self, pcm: bytes) -> None:
+        assert self._rs is not None
+        g, ph = self._rs
+        g.process_raw(pcm, False, False)
+        ph.process_raw(pcm, False, False)
+        h = ph.hyp()
+        if h is not None:
+            self._rs_track.append((ph.n_frames(), _ln(h.score) * 1000.0))
+
+    def _rs_end(self) -> None:
+        if self._rs_on and self._rs is not None:
+            for dec in self._rs:
+                dec.end_utt()
+        self._rs_on = False
 
     def abort(self) -> None:
         self._prime_buf = None
+        self._rs_end()
         if self._stream_key is not None:
             self._decoder.end_utt()
             self._phone.end_utt()
@@ -546,7 +660,9 @@ class PocketsphinxRecognizer(Recognizer):
         h = ph.hyp()
         return None if h is None else _ln(h.score) * 1000.0
 
-    def _span_margin(self, d: Any, cold: bool) -> dict[str, float]:
+    def _span_margin(
+        self, d: Any, cold: bool, track: list[tuple[int, float]] | None = None
+    ) -> dict[str, float]:
         """``span_margin``: the grammar path's acoustic score over the speech its words cover
         (first word's start frame to last word's end frame, fillers between them included)
         minus the free phone loop's over the same frames, per frame (about nats per 10 ms).
@@ -557,14 +673,15 @@ class PocketsphinxRecognizer(Recognizer):
         Streamed utterances read the phone loop's score over the span from its best partial
         path scores recorded after each chunk (no extra decoding after the end of speech;
         linear between chunks); whole-segment and cold-start decodes decode the span's samples
-        once more with the phone loop. ``span_frames`` is the span's length."""
+        once more with the phone loop. ``span_frames`` is the span's length; ``track``: the
+        partial scores to read (default the main phone loop's)."""
         segs = self._word_segs(d)
         if not segs:
             return {}
         a, b = segs[0].start_frame, segs[-1].end_frame
         n = b - a + 1
         g = sum(_ln(s.ascore) for s in (d.seg() or ()) if a <= s.start_frame and s.end_frame <= b)
-        track = self._phone_track
+        track = self._phone_track if track is None else track
         if track and not cold and len(track) >= 2:
             f = np.array([t[0] for t in track], dtype=float)
             v = np.array([t[1] for t in track])
@@ -691,6 +808,8 @@ class PocketsphinxRecognizer(Recognizer):
         key, self._stream_key = self._stream_key, None
         d.end_utt()
         self._phone.end_utt()
+        rs_ready = self._rs_on
+        self._rs_end()
         audio_s = self._stream_n / 16000.0
         self._utt_snr_db = self._utterance_snr()
         if not self.warm and self._cold_buf:
@@ -715,7 +834,33 @@ class PocketsphinxRecognizer(Recognizer):
             self.stream_rescue_within
         )
         lost = (why == "low confidence" and near) or why in self.RESCUE_ALWAYS
-        if self._live and not cold and self.stream_rescue_within > 0 and lost:
+        if self._live and not cold and self.stream_rescue_within > 0 and lost and rs_ready:
+            # Second chance, decoded while the speech went on: the streamed rescue pair
+            # (wide beams, live mean started from this utterance's own start).
+            assert self._rs is not None
+            g, ph = self._rs
+            feats["rescue_from_s"] = self.rescue_stream_after_s
+            r_hyps, r_why, r_raw, r_feats = self._score(key, False, g, ph, self._rs_track)
+            r_feats.update(rescue_wide=1.0, rescue_streamed=1.0)
+            if not r_why and r_hyps[0].confidence < self.RESCUE_MIN_CONFIDENCE:
+                r_why = "low confidence"
+            r_feats["rescued"] = 1.0 if not r_why else 0.0
+            # what the rescue pair made of it (kept whether or not it passed)
+            feats.update(
+                rescue_margin=r_feats.get("margin_used", -99.0),
+                rescue_grammar_ln=r_feats.get("grammar_ln", -1e9),
+            )
+            r_feats.update(rescue_margin=feats["rescue_margin"])
+            r_feats["rescue_grammar_ln"] = feats["rescue_grammar_ln"]
+            # the main pair carries this utterance's mean on, as after a whole re-decode
+            mean = ph.get_cmn(False)
+            self._decoder.set_cmn(mean)
+            self._phone.set_cmn(mean)
+            if not r_why:
+                hyps, why, raw, feats = r_hyps, r_why, r_raw, r_feats
+            else:
+                feats.update(rescue_tried=1.0, rescue_streamed=1.0)
+        elif self._live and not cold and self.stream_rescue_within > 0 and lost:
             # Second chance: the live mean carried from the previous utterance (another
             # speaker, another room) can sink a correct streamed hypothesis; decode the
             # utterance again whole with its own mean (batch CMN) and keep that result if it
@@ -741,6 +886,9 @@ class PocketsphinxRecognizer(Recognizer):
             d.activate_search(self._searches[self._active])  # a grammar set mid-utterance
         tail_s, tail_cpu = time.perf_counter() - t0, time.thread_time() - c0
         feats.update(tail_s=tail_s, tail_cpu_s=tail_cpu, decode_cpu_s=self._stream_cpu + tail_cpu)
+        # how far the stream's decoding would have lagged behind the audio at its end, had
+        # the audio arrived in real time (the streamed rescue's catch-up can make it lag)
+        feats["backlog_s"] = max(0.0, self._rt_done - audio_s)
         if self.denoise_below_db > 0:
             feats["snr_db"], self._snr_db = self._snr_db, 99.0
         return Recognition(hyps, why, raw, self._stream_wall + tail_s, audio_s, feats)
@@ -767,24 +915,24 @@ class PocketsphinxRecognizer(Recognizer):
             self._wide = pocketsphinx.Decoder(
                 **self._model, dict=self._dict, lm=None, loglevel="FATAL", **search
             )
-        for w, phones in self.added_words.items():
-            if w not in self._wide_words:
-                self._wide.add_word(w, " ".join(phones), True)
-                self._wide_words.add(w)
-        name = self._searches[key]
-        if name not in self._wide_searches:
-            self._wide.add_jsgf_string(name, self._jsgf[key])
-            self._wide_searches.add(name)
-        self._wide.activate_search(name)
+        self._grammar_into(self._wide, key, self._wide_words, self._wide_searches)
         return self._wide
 
     def _score(
-        self, key: str, cold: bool, d: Any = None
+        self,
+        key: str,
+        cold: bool,
+        d: Any = None,
+        phone: Any = None,
+        track: list[tuple[int, float]] | None = None,
     ) -> tuple[tuple[Hypothesis, ...], str, str, dict[str, float]]:
         """The hypotheses, rejection reason, raw best path and features of the utterance the
         decoders have just ended (``cold``: decoded whole with batch CMN, not streamed; ``d``:
-        the grammar decoder that decoded it, default the main one)."""
+        the grammar decoder that decoded it, default the main one; ``phone``, ``track``: the
+        phone-loop decoder that decoded it beside ``d`` and its partial scores, default the
+        main pair's)."""
         d = self._decoder if d is None else d
+        phone = self._phone if phone is None else phone
         feats_cold = 1.0 if cold else 0.0
         fsg = self._fsgs[key]
         hyp, n_frames = d.hyp(), d.n_frames()
@@ -793,6 +941,7 @@ class PocketsphinxRecognizer(Recognizer):
         # the Viterbi path's ``hyp().score`` (measured: the lattice's top entry outscored an
         # in-grammar best path in 40 of 530 bench trials, and the best path was the better
         # answer in clean speech: "the family room", not "a family room").
+        raw_ok = bool(raw) and bool(fsg.accept(raw))
         nbest: dict[str, float] = {}
         for i, nb in enumerate(d.nbest()):
             if i >= self.nbest or nb is None:
@@ -800,7 +949,6 @@ class PocketsphinxRecognizer(Recognizer):
             text = (nb.hypstr or "").strip()
             if text and text not in nbest and fsg.accept(text):
                 nbest[text] = _ln(nb.score)
-        raw_ok = bool(raw) and bool(fsg.accept(raw))
         if raw_ok and self.best_path_first:
             # the best path first, with the lattice score of its own entry (else the top's)
             top = nbest.get(raw, max(nbest.values(), default=0.0))
@@ -814,7 +962,7 @@ class PocketsphinxRecognizer(Recognizer):
         feats.update(self._coverage(d), cold_start=feats_cold)
         if not cands:
             return (), "partial path" if raw else "no hypothesis", raw, feats
-        phone_hyp = self._phone.hyp()
+        phone_hyp = phone.hyp()
         phone_ln = _ln(phone_hyp.score) if phone_hyp is not None else -745.0
         if raw_ok and self.best_path_first:
             best_text, best_ln = raw, _ln(hyp.score)
@@ -825,9 +973,10 @@ class PocketsphinxRecognizer(Recognizer):
         # 1000 * ln(value) is close to natural-log likelihood units.
         margin = (best_ln - phone_ln) * 1000.0 / max(1, n_frames)
         feats.update(margin=margin, grammar_ln=best_ln, phone_ln=phone_ln)
-        if self.margin_feature == "span" or self.word_check or (self._phone_track and not cold):
+        track = self._phone_track if track is None else track
+        if self.margin_feature == "span" or self.word_check or (track and not cold):
             # (free when streamed: read from the phone loop's partial scores)
-            feats.update(self._span_margin(d, cold))
+            feats.update(self._span_margin(d, cold, track))
         used = margin
         if self.margin_feature == "span" and "span_margin" in feats:
             used = feats["span_margin"]
@@ -849,6 +998,9 @@ class PocketsphinxRecognizer(Recognizer):
         z = max(-60.0, min(60.0, -(used - mid) / self.margin_scale))
         accept = 1.0 / (1.0 + math.exp(z))
         feats.update(margin_mid=mid, margin_used=used)
+        unmatched = feats["filler_s"] + feats["outside_s"]
+        noisy = self._utt_snr_db < self.noisy_below_db
+        max_unmatched = self.noisy_max_unmatched_s if noisy else self.max_unmatched_s
         ordered = sorted(cands.items(), key=lambda kv: kv[1], reverse=True)
         if raw_ok and self.best_path_first:
             ordered = [(raw, cands[raw])] + [kv for kv in ordered if kv[0] != raw]
@@ -862,9 +1014,7 @@ class PocketsphinxRecognizer(Recognizer):
             Hypothesis(text, float(score), float(accept * p))
             for (text, score), p in zip(ordered, post, strict=True)
         )
-        unmatched = feats["filler_s"] + feats["outside_s"]
-        noisy = self._utt_snr_db < self.noisy_below_db
-        if unmatched > (self.noisy_max_unmatched_s if noisy else self.max_unmatched_s):
+        if unmatched > max_unmatched:
             return (), f"speech outside the grammar's words ({unmatched:.2f} s)", raw, feats
         if feats.get("word_margin_content_min", 99.0) < self.min_word_margin:
             worst = self._worst_word or "?"

@@ -142,8 +142,13 @@ def run_asr_bench(
             # End of speech -> the chunk that closed the utterance has arrived (the SAD's
             # hangover, rounded up to a 30 ms chunk) -> the rest of the decode and the parse.
             latency = max(0.0, r.arrival_time - true_end) + r.tail_s
-            # The same with the CPU time of that rest: what an idle core would take.
-            latency_cpu = max(0.0, r.arrival_time - true_end) + r.tail_cpu_s
+            # The same with the CPU time of that rest: what an idle core would take, plus
+            # how far the streamed decoding would have lagged behind real-time audio then.
+            latency_cpu = (
+                max(0.0, r.arrival_time - true_end)
+                + r.features.get("backlog_s", 0.0)
+                + r.tail_cpu_s
+            )
             end_wait = max(0.0, r.arrival_time - true_end)
         return {
             "mode": mode,
@@ -174,6 +179,11 @@ def run_asr_bench(
                 k: max((r.features.get(k, -1.0) for r in recs), default=-1.0)
                 for k in ("word_s", "filler_s", "outside_s", "frames", "utt_snr_db")
             },
+            # rescues (1 = some segment had one) and the stream's real-time lag at the end
+            **{
+                k: max((r.features.get(k, 0.0) for r in recs), default=0.0)
+                for k in ("rescue_tried", "rescued", "rescue_wide", "rescue_streamed", "backlog_s")
+            },
             # Per-word margins of the segment that gave the utterance (else the last one;
             # 99 = not measured: no hypothesis, or no word long enough).
             **{
@@ -198,6 +208,7 @@ def run_asr_bench(
         t = [r for r in trials if r["kind"] == "oog" and r["cond"] == cond]
         summary[f"oog_{cond}"] = sum(r["accepted"] for r in t) / len(t)
     lat = [r["latency"] for r in trials if r["kind"] == "ig" and r["latency"] is not None]
+    backlog = [r["backlog_s"] for r in trials if r["kind"] == "ig" and r["segments"]]
     rtf = [r["decode_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
     rtf_cpu = [r["decode_cpu_s"] / r["audio_s"] for r in trials if r["audio_s"] > 0]
     tail_cpu = [r["tail_cpu_s"] for r in trials if r["kind"] == "ig" and r["segments"]]
@@ -222,11 +233,14 @@ def run_asr_bench(
         latency_max=max(lat) if lat else float("nan"),
         rtf_median=statistics.median(rtf) if rtf else float("nan"),
         rtf_cpu_median=statistics.median(rtf_cpu) if rtf_cpu else float("nan"),
+        rtf_cpu_p95=_pctl(rtf_cpu, 95),
         tail_cpu_p50=_pctl(tail_cpu, 50),
         tail_cpu_p95=_pctl(tail_cpu, 95),
         # the part of the latency that is the SAD's wait for the end (hangover + chunking)
         end_wait_p50=_pctl(end_wait, 50),
         end_wait_p95=_pctl(end_wait, 95),
+        backlog_p95=_pctl(backlog, 95),
+        latency_cpu_max=max(lat_cpu) if lat_cpu else float("nan"),
         n_in_grammar=float(len(ig)),
         n_out_of_grammar=float(len(oog) * 2),
         n_voices=float(len(VOICES)),
@@ -283,9 +297,10 @@ def latency(quick: bool) -> dict[str, float]:
     """``asr_latency``: end of speech → intent (s) and the recognizer's real-time factor."""
     s = run_asr_bench(quick, 0, _OVERRIDES, _NOISE_SPAN)["summary"]
     keys = ("latency_p50", "latency_p95", "latency_max", "latency_cpu_p50", "latency_cpu_p95")
-    extra = ("tail_cpu_p50", "tail_cpu_p95", "end_wait_p50", "end_wait_p95")
+    extra = ("tail_cpu_p50", "tail_cpu_p95", "end_wait_p50", "end_wait_p95", "backlog_p95")
+    extra += ("latency_cpu_max",)
     extra += tuple(sorted(k for k in s if k.startswith("latency_cpu_p95_")))
-    extra += ("rtf_median", "rtf_cpu_median")
+    extra += ("rtf_median", "rtf_cpu_median", "rtf_cpu_p95")
     return {k: round(s[k], 4) for k in (*keys, *extra)}
 
 

@@ -250,3 +250,28 @@ def test_default_generated_model_is_reproducible(tmp_path):
     installed = Path(adapt.resolve_generated(setting))
     for f in ("means", "variances", "mixture_weights", "transition_matrices"):
         assert (a / f).read_bytes() == (b / f).read_bytes() == (installed / f).read_bytes(), f
+
+
+def test_babble_enrollment_cycles_its_babbles(tmp_path):
+    """``babble_tracks = 2``: the babble utterances alternate between two different babbles;
+    the first is the one babble of ``babble_tracks = 1`` (so one track is the old recipe, and
+    its key, unchanged, does not rebuild the default model)."""
+    from tourguide.dialog.speech.adapt import RECIPES, ModelRecipe, synthesize_enrollment
+    from tourguide.dialog.speech.audio import read_wav
+
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng not installed")
+    one = synthesize_enrollment(tmp_path / "one", 2, voices=("en-us+f1",), noise="babble")
+    two = synthesize_enrollment(
+        tmp_path / "two", 2, voices=("en-us+f1",), noise="babble", babble_tracks=2
+    )
+    wav = [[read_wav(es.directory / f"{u}.wav") for u in es.ids] for es in (one, two)]
+    assert np.array_equal(wav[0][0], wav[1][0])  # track 0 = the single babble
+    # the second utterance: the same speech, another babble under it
+    assert len(wav[0][1]) == len(wav[1][1]) and not np.array_equal(wav[0][1], wav[1][1])
+    base = ModelRecipe("x", 4, ("en-us+f1",), "mixed")
+    assert "babble" not in base.key()
+    assert "babble_tracks=8" in ModelRecipe("x", 4, ("en-us+f1",), "mixed", babble_tracks=8).key()
+    assert "babble" not in RECIPES["espeak-map-mixed"].key()
+    with pytest.raises(SpeechError, match="babble_tracks"):
+        synthesize_enrollment(tmp_path / "z", 1, voices=("en-us",), noise="babble", babble_tracks=0)

@@ -3,6 +3,8 @@ whole-utterance rescue) and the spectral subtraction of whole-utterance decodes.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -99,3 +101,66 @@ def test_rescue_decodes_a_rejected_streamed_utterance_again_whole(streamed, synt
     r.stream_rescue_within = 0.0
     rec0 = _stream(r, _padded(synth("this is the library", "en-us+f2", 160), 5))
     assert rec0.rejected == "low confidence" and "rescue_tried" not in rec0.features
+
+
+def test_streamed_rescue_is_decoded_while_the_speech_goes_on(streamed, synth):
+    """``rescue_stream_after_s``: the rescue of a warm streamed utterance is the second decoder
+    pair (wide beams) started from the cepstral mean of the utterance's own first second and
+    fed the rest as it arrived, not a whole re-decode after the end of speech."""
+    r = streamed(
+        stream_rescue_within=20.0, reject_below=0.5, margin_mid=10.0, rescue_stream_after_s=1.0
+    )
+    _stream(r, _padded(synth("i am in front of you", "en-us", 160), 4))  # cold start
+    second = _padded(synth("this is the library", "en-us+f2", 160), 5)
+    rec = _stream(r, second)
+    f = rec.features
+    assert rec.rejected == "low confidence"
+    assert f["rescue_tried"] == 1.0 and f["rescue_streamed"] == 1.0
+    # by hand, on a fresh pair (the front end keeps state between utterances): its live mean
+    # set to the estimate of the audio fed when 1 s had arrived (34 chunks of 30 ms), then
+    # the whole utterance fed in 30 ms chunks
+    fresh = streamed(rescue_stream_after_s=1.0)
+    g, ph = fresh._rs_pair("tour")
+    mean = fresh._cmn_estimate(second[: 34 * 480].astype("<i2").tobytes())
+    for dec in (g, ph):
+        dec.start_utt()
+        dec.set_cmn(mean)
+    for i in range(0, len(second), 480):
+        pcm = second[i : i + 480].astype("<i2").tobytes()
+        g.process_raw(pcm, False, False)
+        ph.process_raw(pcm, False, False)
+    g.end_utt()
+    ph.end_utt()
+    want = math.log(g.hyp().score)
+    assert f["rescue_grammar_ln"] == pytest.approx(want, abs=1e-3)
+    # the whole re-decode (batch CMN, main beams) scores it otherwise
+    whole = streamed(stream_rescue_within=20.0, reject_below=0.5, margin_mid=10.0)
+    _stream(whole, _padded(synth("i am in front of you", "en-us", 160), 4))
+    rec_w = _stream(whole, second)
+    assert rec_w.features["rescue_tried"] == 1.0 and "rescue_streamed" not in rec_w.features
+
+
+def test_streamed_rescue_leaves_short_utterances_to_the_whole_re_decode(streamed, synth):
+    r = streamed(
+        stream_rescue_within=20.0, reject_below=0.5, margin_mid=10.0, rescue_stream_after_s=5.0
+    )
+    _stream(r, _padded(synth("i am in front of you", "en-us", 160), 4))
+    rec = _stream(r, _padded(synth("this is the library", "en-us+f2", 160), 5))
+    assert rec.features["rescue_tried"] == 1.0 and "rescue_streamed" not in rec.features
+
+
+def test_backlog_is_the_streams_lag_behind_real_time(streamed, synth):
+    """``backlog_s``: how long after the last sample arrived (in real time) the decoders would
+    still have been busy: all of the decode when the utterance comes in one chunk, next to
+    nothing when it comes in 30 ms chunks."""
+    r = streamed(stream_rescue_within=0.0)
+    x = _padded(synth("i am in front of you", "en-us", 160), 4)
+    _stream(r, x)
+    r.start_stream()
+    r.feed(x)
+    rec = r.finish()
+    f = rec.features
+    assert f["backlog_s"] > 0.0
+    assert f["backlog_s"] == pytest.approx(f["decode_cpu_s"] - f["tail_cpu_s"], rel=1e-6)
+    chunked = _stream(r, x).features
+    assert chunked["backlog_s"] < 0.5 * f["backlog_s"]
