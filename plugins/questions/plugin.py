@@ -140,14 +140,21 @@ class QuestionsPlugin:
                     qe = dists.get(ids[e])
                     if qe is not None:
                         coupled[pi].append((mapped_pp[pi][ids[e]], ce, np.asarray(qe)))
+            # seed 000's γ_f per particle (Eqs. 2, 3, 9), when the value uses it
+            beta = prm.relation_weight if prm.value_over == "posterior" else 1.0
+            rel_pp = [
+                g.relation_distribution(regions, d.id) if beta > 0 else None
+                for regions, _ in per_particle
+            ]
             for c in cands:
                 q = 0.0
                 for pi, (w, (regions, dists), pm) in enumerate(
                     zip(weights, per_particle, mapped, strict=True)
                 ):
                     p = dists.get(d.id)
+                    p_rel = rel_pp[pi]
                     if prm.value_over == "relation":  # seed 000's γ_f (Eqs. 2, 3, 9)
-                        p = g.relation_distribution(regions, d.id)
+                        p = p_rel
                     value = 0.0
                     if c.relation == "in" and not settled[pi]:
                         p = None  # just entered: the guide may name the place first
@@ -172,6 +179,14 @@ class QuestionsPlugin:
                                 value = joint_expected_value(pa, lik, coupled[pi], prm.info_weight)
                             else:
                                 value = expected_value(pa, lik, prm.info_weight)
+                            if 0 < beta < 1 and p_rel is not None:
+                                # tenth pass: V = (1 − β) V_posterior + β V_γf
+                                pr, lr = with_unmapped(
+                                    p_rel, m[0], pm, g.answer_model, c.relation,
+                                    c.landmark, prm.unmapped_answers,
+                                )  # fmt: skip
+                                v_rel = expected_value(pr, lr, prm.info_weight)
+                                value = (1 - beta) * value + beta * v_rel
                             seen[c] = seen.get(c, 0.0) + w
                     q += w * (value - cost)  # Eqs. 4 and 7
                 totals[c] = q

@@ -20,6 +20,14 @@ For one particle (a semantic-graph sample) with grounding p(R_i) of the descript
 - Eq. 7, QMDP: Q̄(a) = Σ_particles w Q(a); A_F has Q̄ = −``follow_cost`` (no modelled
   information gain from exploring). The best action wins; a question only when it beats A_F.
 
+Which p Eqs. 8-11 use (``value_over``): "posterior", the plug-in's grounding (Eq. 3 × the
+tags' and types' compatibility, the joint "one place per region": the value then sums the
+entropy removed from every description through ``joint_expected_value``), or "relation",
+seed 000's γ_f (Eqs. 2, 3, 9 alone). With "posterior" and ``relation_weight`` β > 0 (tenth
+pass) a question's value is the mixture E[V] = (1 − β) E[V]_posterior + β E[V]_γf, each
+with its own Eq. 11 answer rates: the map seed 000 keeps (γ_f) and the belief the chair
+acts on (the posterior) are both worth informing.
+
 The *not yet mapped* hypothesis (``with_unmapped``): with probability 1 − m the figure is
 not among the particle's regions (m from ``grounding.mapped_probability``); it is appended
 to p before Eqs. 8-11 with the mapped regions' answer rate (``unmapped_answers`` "marginal")
@@ -102,6 +110,7 @@ class QuestionParams:
     region_relations: tuple[str, ...] = ("next_to", "across")
     unmapped_answers: str = "marginal"
     value_over: str = "posterior"
+    relation_weight: float = 0.0
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> QuestionParams:
@@ -129,6 +138,8 @@ class QuestionParams:
                 if f.type in ("bool", bool)
                 else (int(v) if f.type in ("int", int) else float(v))
             )
+        if not 0.0 <= out.get("relation_weight", 0.0) <= 1.0:
+            raise ValueError("[questions] relation_weight: between 0 and 1")
         return cls(**out)
 
 

@@ -151,3 +151,32 @@ def test_are_we_in_waits_until_the_chair_has_settled_in_the_region():
         )
         ranked = q.candidates(10.0, Pose2D(where, 0.0, 0.0))
         assert ("in" in {c.relation for c, _ in ranked}) is asked, (settle, where)
+
+
+def test_relation_weight_mixes_the_value_on_the_posterior_with_the_value_on_gamma_f():
+    """Tenth pass: V = (1 − β) V_posterior + β V_γf. The far room is tagged "kitchen", so
+    the posterior of "the lounge is away from me" holds it at 0.08 while seed 000's γ_f
+    (no tags) splits the two rooms evenly: "in front of me?" is worth little on the
+    posterior and ln 2-ish on γ_f. With one description the mixture is exactly linear,
+    and at a cost the posterior's value does not cover, β = 0.5 asks."""
+    g = _two_candidates()
+    g.add_tag("kitchen", 11.0, 0.0)
+    g.describe(SpatialDescription("lounge", "away", "robot", 0.0, Pose2D(0.0, 0.0, 0.0)))
+    here = Pose2D(0.0, 0.0, 0.0)
+
+    def values(extra):
+        q = QuestionsPlugin({"questions": {"non_situated": False, **extra}}, grounding=g)
+        return {c.relation: v for c, v in q.candidates(10.0, here)}
+
+    post, rel, mix = (
+        values({}),
+        values({"value_over": "relation"}),
+        values({"relation_weight": 0.5}),
+    )
+    assert rel["front"] > post["front"] + 0.1
+    for k in ("front", "behind"):
+        assert mix[k] == pytest.approx(0.5 * (post[k] + rel[k]), abs=1e-9)
+    dear = {"non_situated": False, "base_cost": 0.25}
+    assert QuestionsPlugin({"questions": dear}, grounding=g).select(10.0, here) is None
+    asked = QuestionsPlugin({"questions": {**dear, "relation_weight": 0.5}}, grounding=g)
+    assert asked.select(10.0, here) is not None
