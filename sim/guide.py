@@ -854,8 +854,15 @@ class Guide(Agent):
         shorter in ``BLOCKED_S`` s of walking; a guide shuffling beside the chair moves but
         gets nowhere) with the chair within 3 m: it stands where the guide's way goes."""
         path = self._path
+        if path is None:
+            # no way planned yet (a new stop, a detour just reached): no reference to measure
+            # progress from. (Taken as 0 m, every leg of 6 s walked with the chair following
+            # within 3 m counted as blocked: the care-home tour made way 63 times, eighth pass.)
+            self._stuck_ref = None
+            self._last_walk_t = t
+            return False
         rem = 0.0
-        if path is not None and len(path):
+        if len(path):
             rem = math.hypot(self.x - path[0][0], self.y - path[0][1])
             if len(path) > 1:
                 rem += float(np.sum(np.hypot(*np.diff(path, axis=0).T)))

@@ -396,3 +396,29 @@ def test_a_random_turn_back_does_not_replace_a_make_way_step(two_rooms):
     for _ in range(20):
         body.read()
     assert guide._detour == [(7.0, 7.5)] and guide._making_way
+
+
+def test_a_guide_followed_closely_does_not_make_way():
+    """Care-home tour, eighth pass: the stuck check took its reference before the way to a
+    new stop was planned (0 m left), so every 6 s of walking with the chair following within
+    3 m counted as "blocked by the chair" and the guide stepped aside and paused 3 s, 63
+    times in one tour (one of them led to a loss). A guide walking away from a chair that
+    follows 2 m behind never makes way."""
+    from tourguide.sim.floorplan import FloorPlan
+
+    plan = FloorPlan(30, 10, name="hall")
+    plan.corridor("hall", (0, 0, 30, 10))
+    world = plan.to_world(start=(2.0, 5.0, 0.0))
+    rng = np.random.default_rng(1)
+    stops = [
+        TourStop((12.0, 5.0), "", [Line("here")], pause=1.0),
+        TourStop((26.0, 5.0), "", [Line("there")], pause=1.0),
+    ]
+    guide = make_guide("guide", Pose2D(4.0, 5.0, 0.0), stops, GuideSettings(listen=False), rng)
+    body = SimBody(world, rng, SimSettings(), agents=[guide], pose=Pose2D(2.0, 5.0, 0.0))
+    for _ in range(40 * 45):
+        body.read()
+        h = math.atan2(guide.y - body.pose.y, guide.x - body.pose.x)
+        body.pose = Pose2D(guide.x - 2.0 * math.cos(h), guide.y - 2.0 * math.sin(h), h)
+    assert guide.phase == "done"  # walked the whole route
+    assert guide.make_way_count == 0
