@@ -93,7 +93,7 @@ class QuestionParams:
     enabled: bool = True
     info_weight: float = 1.0
     follow_cost: float = 0.0
-    base_cost: float = 0.12
+    base_cost: float = 0.14
     recent_weight: float = 0.2
     recent_tau: float = 15.0
     grounding_weight: float = 0.3
@@ -110,7 +110,7 @@ class QuestionParams:
     region_relations: tuple[str, ...] = ("next_to", "across")
     unmapped_answers: str = "marginal"
     value_over: str = "posterior"
-    relation_weight: float = 0.0
+    relation_weight: float = 0.5
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> QuestionParams:

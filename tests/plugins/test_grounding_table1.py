@@ -99,17 +99,37 @@ def test_value_over_is_checked():
 
 @pytest.mark.slow
 def test_the_oracle_names_the_question_row_one_misses_and_its_value_below_its_cost():
-    """Ninth pass: with the defaults, row 1 ("the lounge is down the hallway") asks two
+    """Ninth pass: with the ninth pass's valuation (on the posterior alone, base_cost 0.12),
+    row 1 ("the lounge is down the hallway") asks two
     questions; over the rest of the tour the question whose truthful answer would remove
     the most of γ_f is "Is the lounge next to the kitchen?" (the tagged kitchen keeps 0.41
     of γ_f), and its QMDP value stays below the follow action (Q̄ < 0): the posterior it is
     valued on gives the tagged kitchen only 0.06."""
     from tourguide.plugins.grounding.bench import table1_oracle
 
-    steps = table1_oracle(1)
+    steps = table1_oracle(1, NINTH_PASS_VALUE)
     late = [s for s in steps if s["t"] > 100]
     assert late
     best = [s["best"][0] for s in late]
     assert all(b[1:4] == ("next_to", "kitchen", "yes") for b in best)
     assert all(b[0] > 0.5 for b in best)  # nats of γ_f a truthful "yes" would remove
     assert all(b[4] < 0 for b in best)  # Q̄ below the follow action's (follow_cost 0)
+
+
+#: The ninth pass's valuation: questions valued on the posterior alone, base_cost 0.12.
+NINTH_PASS_VALUE = {"questions.relation_weight": 0.0, "questions.base_cost": 0.12}
+
+
+@pytest.mark.slow
+def test_table_one_reductions_of_gamma_f_at_least_the_papers_with_the_defaults():
+    """Tenth pass: with the defaults (a hallway piece beside no wall, questions valued on
+    γ_f and the posterior) every Table I row's γ_f reduction is at least seed 000's and the
+    described place is the top-1; with the ninth pass's valuation row 1 falls short."""
+    from tourguide.plugins.grounding.bench import table1
+
+    for r in table1():
+        assert r["reduction_eq3"] >= r["paper_reduction"], r
+        assert r["top1_q"] == 1.0
+        assert r["questions"] <= 3
+    row1 = table1(NINTH_PASS_VALUE)[0]
+    assert row1["reduction_eq3"] < row1["paper_reduction"]

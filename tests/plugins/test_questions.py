@@ -169,7 +169,7 @@ def test_relation_weight_mixes_the_value_on_the_posterior_with_the_value_on_gamm
         return {c.relation: v for c, v in q.candidates(10.0, here)}
 
     post, rel, mix = (
-        values({}),
+        values({"relation_weight": 0.0}),
         values({"value_over": "relation"}),
         values({"relation_weight": 0.5}),
     )
@@ -177,6 +177,7 @@ def test_relation_weight_mixes_the_value_on_the_posterior_with_the_value_on_gamm
     for k in ("front", "behind"):
         assert mix[k] == pytest.approx(0.5 * (post[k] + rel[k]), abs=1e-9)
     dear = {"non_situated": False, "base_cost": 0.25}
-    assert QuestionsPlugin({"questions": dear}, grounding=g).select(10.0, here) is None
+    alone = {**dear, "relation_weight": 0.0}
+    assert QuestionsPlugin({"questions": alone}, grounding=g).select(10.0, here) is None
     asked = QuestionsPlugin({"questions": {**dear, "relation_weight": 0.5}}, grounding=g)
     assert asked.select(10.0, here) is not None
