@@ -12,8 +12,10 @@ audio path (SAD + pocketsphinx + NLU, :class:`AudioPipelineSource`) clean, with 
 - ``asr_latency``: end of speech → intent (s; the SAD's offset hangover plus the decode time,
   measured on this machine) at the 50th/95th percentile and maximum, the same with the
   decode's CPU time instead of its wall time (``latency_cpu_*``: what an idle core takes; the
-  shared machine inflates wall time), and the recognizer's real-time factor (decode time /
-  audio duration).
+  shared machine inflates wall time) plus the stream's real-time backlog at the end
+  (``backlog_s``: work done while the speech went on that would not yet have been finished,
+  had the audio arrived in real time), and the recognizer's real-time factor (decode time /
+  audio duration; ``rtf_cpu_p95`` for the streamed decoders' load while the guide speaks).
 
 ``quick`` uses a third of the sentences. Results are cached per process so the three
 registered entries share one run.

@@ -134,7 +134,9 @@ def test_streamed_rescue_is_decoded_while_the_speech_goes_on(streamed, synth):
     want = math.log(g.hyp().score)
     assert f["rescue_grammar_ln"] == pytest.approx(want, abs=1e-3)
     # the whole re-decode (batch CMN, main beams) scores it otherwise
-    whole = streamed(stream_rescue_within=20.0, reject_below=0.5, margin_mid=10.0)
+    whole = streamed(
+        stream_rescue_within=20.0, reject_below=0.5, margin_mid=10.0, rescue_stream_after_s=0.0
+    )
     _stream(whole, _padded(synth("i am in front of you", "en-us", 160), 4))
     rec_w = _stream(whole, second)
     assert rec_w.features["rescue_tried"] == 1.0 and "rescue_streamed" not in rec_w.features
