@@ -140,7 +140,7 @@ class TrackingParams:
     guide_gate_growth: float = 0.0
     guide_max_gate: float = 1.2
     guide_occlusion: bool = False
-    guide_occluded_timeout_s: float = 4.0
+    guide_occluded_timeout_s: float = 7.0
     guide_coast_s: float = 2.0
     guide_coast_tau_s: float = 0.0
     guide_reacquire_new: bool = False

@@ -4,6 +4,7 @@ and the guide was lost turning through a door ahead of the chair)."""
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import math
 from pathlib import Path
@@ -125,7 +126,11 @@ def _turn_behind_a_door_frame(params: TrackingParams):
 
 
 def test_guide_turning_behind_a_door_frame_is_reacquired_within_reach():
-    base = dict(guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0)
+    # the 4 s hidden limit the scenario was built for (the default is 7 s since the eighth pass)
+    base = dict(
+        guide_occlusion=True, guide_gate_growth=0.5, guide_max_gate=1.0,
+        guide_occluded_timeout_s=4.0,
+    )  # fmt: skip
     events, _ = _turn_behind_a_door_frame(TrackingParams(**base))
     assert len(events) == 1  # the coast overshoots: lost (the fourth pass' door-turn loss)
     events, last = _turn_behind_a_door_frame(TrackingParams(guide_reach_speed=1.5, **base))
@@ -346,3 +351,38 @@ def test_a_second_filter_on_a_standing_guide_does_not_starve_the_guides_filter()
     events, last = _standing_guide_with_a_twin(TrackingParams(guide_twin_radius=0.35))
     assert events == [] and last is not None
     assert math.hypot(last.x - 2.0, last.y) < 0.15
+
+
+def _stand_behind_a_wall(params: TrackingParams, stand_s: float):
+    """As ``_turn_back_behind_a_wall``, but the guide stands behind the wall for ``stand_s``
+    s (a guide waiting round a door for the chair) before it comes out again. Returns the
+    loss events and the last guide estimate with the true position then."""
+    tracker = PeopleTracker(params, np.random.default_rng(6))
+    wall = [((1.5, 0.0), (1.5, 0.8))]
+    events, last = [], None
+    back = 2.0 + stand_s
+    for k in range(int((back + 2.0) / 0.025)):
+        t = k * 0.025
+        y = min(-1.0 + t, 1.0) if t < back else 1.0 - (t - back)
+        r = tracker.update(t, Pose2D(), (cast(person(2.5, y, 11 * t), wall, time=t),))
+        if k == 12:
+            assert tracker.lock_guide(t) is not None
+        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if r.guide is not None:
+            last = (r.guide, y)
+    return events, last
+
+
+def test_a_guide_waiting_hidden_round_a_wall_for_5_s_is_not_lost_with_the_defaults():
+    """Care-home tour, eighth pass: three of six losses were a guide hidden behind a wall
+    or door frame (a hairpin round it) for the whole 4 s the tracker allowed; the defaults
+    allow 7 s (``guide_occluded_timeout_s``). The guide stands hidden 4.5 s (unseen about
+    6 s) and comes out where it went in."""
+    params = TrackingParams.from_config(default_config())
+    events, last = _stand_behind_a_wall(params, 4.5)
+    assert events == []
+    g, y = last
+    assert math.hypot(g.x - 2.5, g.y - y) < 0.3 and y < 0.0  # out again, tracked
+    # the old 4 s limit loses it
+    events, _ = _stand_behind_a_wall(dataclasses.replace(params, guide_occluded_timeout_s=4.0), 4.5)
+    assert len(events) == 1
