@@ -2,6 +2,7 @@
 
 ``python -m tourguide.dialog.speech.calibrate [--quick] [--max-false-accept 0.03]
 [--streaming on|off] [--set KEY=VALUE ...] [--trials FILE] [--json FILE]``
+(``--word-margin-only --trials FILE [--wrong-cost 2]``: :func:`fit_word_margin`)
 
 1. runs the speech benchmark (:func:`tourguide.dialog.speech.bench.run_asr_bench`) with the
    rejection tests switched off (``reject_below = 0``, ``max_unmatched_s`` = 99 s), so every
@@ -32,7 +33,15 @@ import numpy as np
 
 from .asr import margin_midpoint
 
-__all__ = ["split_half", "apply_thresholds", "calibrate", "calibrate_regimes", "main"]
+__all__ = [
+    "split_half",
+    "apply_thresholds",
+    "calibrate",
+    "calibrate_regimes",
+    "word_margin_figures",
+    "fit_word_margin",
+    "main",
+]
 
 NO_REJECTION: tuple[tuple[str, Any], ...] = (
     ("reject_below", 0.0),
@@ -151,6 +160,77 @@ def calibrate(
         "calibration_half": apply_thresholds(cal, mid, per_s, unmatched, **kw),
         "held_out_half": apply_thresholds(test, mid, per_s, unmatched, **kw),
         "no_rejection_all": apply_thresholds(trials, -1e9, 0.0, 1e9, reject_below=0.0),
+    }
+
+
+def word_margin_figures(trials: list[dict[str, Any]], min_word_margin: float) -> dict[str, float]:
+    """The summary figures had ``min_word_margin`` been in force on top of the rejection the
+    trials were run with (their own ``accepted``; the run must have had ``word_check`` on,
+    so ``word_margin_content_min`` was recorded; 99 = not measured, never rejected). The
+    per-word test rejects after the confidence tests and triggers no rescue, so this is
+    exactly the recognizer's decision. Per condition: ``<cond>_semantic`` (intent+slots
+    right), ``<cond>_wrong`` (a wrong intent or slot accepted, a count) and ``oog_<cond>``
+    (out-of-grammar acceptance)."""
+    out: dict[str, float] = {}
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for t in trials:
+        groups.setdefault((t["kind"], t["cond"]), []).append(t)
+    for (kind, cond), rows in sorted(groups.items()):
+        kept = [
+            bool(t["accepted"]) and t.get("word_margin_content_min", 99.0) >= min_word_margin
+            for t in rows
+        ]
+        if kind == "ig":
+            out[f"{cond}_semantic"] = float(
+                np.mean([k and bool(t["semantic"]) for k, t in zip(kept, rows, strict=True)])
+            )
+            out[f"{cond}_wrong"] = float(
+                sum(k and not t["semantic"] for k, t in zip(kept, rows, strict=True))
+            )
+        else:
+            out[f"oog_{cond}"] = float(np.mean(kept))
+    return out
+
+
+def fit_word_margin(
+    trials: list[dict[str, Any]],
+    max_false_accept: float = 0.05,
+    wrong_cost: float = 2.0,
+    grid: tuple[float, ...] = tuple(float(v) for v in np.round(np.arange(-3.0, -0.45, 0.1), 2)),
+) -> dict[str, Any]:
+    """Fit ``min_word_margin`` alone on the calibration half of a run made with the other
+    thresholds in force and ``word_check`` on (``min_word_margin`` off): the value of
+    ``grid`` (or -99, off) with the best mean intent+slots accuracy over the conditions
+    minus ``wrong_cost`` x the wrong accepts (as a fraction of the in-grammar trials of one
+    condition, summed over the conditions, divided by their number: a wrong label costs
+    ``wrong_cost`` times what a rejection, which only asks again, costs), among those with
+    at most ``max_false_accept`` out-of-grammar acceptance in every condition (when none
+    has, the lowest acceptance); ties keep the lower threshold. Returns the chosen value and
+    the figures of both halves and of all trials."""
+    cal = [t for t in trials if split_half(t) == "cal"]
+
+    def key(wm: float) -> tuple[float, float]:
+        r = word_margin_figures(cal, wm)
+        acc = [v for k, v in r.items() if k.endswith("_semantic")]
+        n = max(1, sum(1 for t in cal if t["kind"] == "ig") // max(1, len(acc)))
+        wrong = sum(v for k, v in r.items() if k.endswith("_wrong")) / n
+        fa = max((v for k, v in r.items() if k.startswith("oog_")), default=0.0)
+        ok = fa <= max_false_accept + 1e-12
+        score = float(np.mean(acc)) - wrong_cost * wrong / max(1, len(acc)) if acc else 0.0
+        return (1.0 if ok else -fa, score)
+
+    best = -99.0
+    best_key = key(best)
+    for wm in grid:
+        k = key(wm)
+        if k > (best_key[0], best_key[1] + 1e-9):
+            best, best_key = float(wm), k
+    return {
+        "min_word_margin": best,
+        "calibration_half": word_margin_figures(cal, best),
+        "held_out_half": word_margin_figures([t for t in trials if split_half(t) == "test"], best),
+        "all": word_margin_figures(trials, best),
+        "off_all": word_margin_figures(trials, -99.0),
     }
 
 
@@ -282,7 +362,27 @@ def main(argv: list[str] | None = None) -> int:
         help="fit the clean trials' thresholds (margin_mid*) and the noisy trials' "
         "(noisy_margin_mid*, with speech.noisy_below_db telling them apart) separately",
     )
+    parser.add_argument(
+        "--word-margin-only",
+        action="store_true",
+        help="with --trials of a run made with the thresholds in force and word_check on: "
+        "fit min_word_margin alone (fit_word_margin)",
+    )
+    parser.add_argument(
+        "--wrong-cost",
+        type=float,
+        default=2.0,
+        help="--word-margin-only: a wrong accept costs this many rejections (default 2)",
+    )
     args = parser.parse_args(argv)
+    if args.word_margin_only:
+        if not args.trials:
+            parser.error("--word-margin-only needs --trials FILE")
+        with open(args.trials, encoding="utf-8") as fh:
+            recorded = json.load(fh)["trials"]
+        fit = fit_word_margin(recorded, args.max_false_accept, args.wrong_cost)
+        print(json.dumps(fit, indent=2))
+        return 0
     from .bench import parse_sets
 
     overrides = NO_REJECTION + parse_sets(parser, args.set)
