@@ -47,6 +47,11 @@ Per control cycle:
    wanted motion (wedged at a wall after a turn), or no bucket is free while something is
    within twice ``footprint_margin`` of the footprint, the chair backs straight out at
    ``escape_speed`` if the footprint swept backwards over ``escape_distance`` is free.
+   With ``escape_hold`` > 0 (off by default: tried, not adopted) it keeps backing for
+   ``escape_hold`` m (``escape_hold / escape_speed`` s) while the swept rear stays clear;
+   0 re-decides every cycle (procedural 16: a chair that overshot a door alternated backing
+   out and creeping at the wall every few cycles and backed 0.6 m in 8 s, docs/tracking.md
+   "Eighth pass, follow-up").
 10. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
    bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT. Each event is
    raised once when its condition begins (and again only after it has cleared).
@@ -122,6 +127,7 @@ class FollowingParams:
     walking_speed: float = 0.3
     escape_speed: float = 0.0
     escape_distance: float = 0.3
+    escape_hold: float = 0.0
     stop_notice_s: float = 0.0
     stop_rearm_s: float = 0.0
     prefer_open: bool = False
@@ -234,6 +240,7 @@ class Follower:
         self.trail: list[tuple[float, float]] = []  # the guide's path, odometry frame (m)
         self._trail_guide: int | None = None
         self._w_now = 0.0  # |odometry turn rate| of the current frame (rad/s)
+        self._backing_until: float | None = None  # backing out latched until (s)
         # safety-stop notice: start of the current blocked episode, last blocked frame (s),
         # and whether this episode has been announced
         self._block_since: float | None = None
@@ -524,6 +531,12 @@ class Follower:
             return ControlOutput(VelocityCommand.stop("no guide"), tuple(events))
         d = guide.distance
         bearing = guide.bearing
+        if self._backing_until is not None:
+            if t < self._backing_until and self._can_back_out(safety, self._v_now(frame)):
+                return ControlOutput(
+                    VelocityCommand(-p.escape_speed, 0.0, "backing out (held)"), tuple(events)
+                )
+            self._backing_until = None
         self._raise(EventKind.GUIDE_TOO_FAR, d > p.too_far, t, "Please slow down", events)
         target = self._target_bearing(frame, guide)
         # the guide's ground speed away from the chair (m/s; the tracker's velocity is
@@ -583,9 +596,7 @@ class Follower:
             near = len(points) and float(self._rect_distance(points).min()) < 2 * p.footprint_margin
             if p.escape_speed > 0 and near and self._can_back_out(safety, v_now):
                 # nose against a wall with no way toward the guide: back out to open one
-                return ControlOutput(
-                    VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events)
-                )
+                return self._back_out(t, events)
             return self._safe(frame, safety, 0.0, 0.0, "no path", events)
         heading = float(angles[best])
         if self.person_in_path(tracking, heading):
@@ -684,13 +695,25 @@ class Follower:
             if p.escape_speed > 0 and self._can_back_out(points, v_now):
                 # wedged (a turn in place would swing a corner into the wall, forward is
                 # blocked): back out slowly along a swept-free straight line
-                return ControlOutput(
-                    VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events)
-                )
+                return self._back_out(t, events)
             return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
         if blocked:
             reason = f"{reason} (slowed)"
         return ControlOutput(VelocityCommand(v, w, reason), tuple(events))
+
+    @staticmethod
+    def _v_now(frame: SensorFrame) -> float:
+        """|odometry speed| of ``frame`` (m/s; 0 without odometry)."""
+        return abs(frame.odometry.v) if frame.odometry is not None else 0.0
+
+    def _back_out(self, t: float, events: list[Event]) -> ControlOutput:
+        """Back straight out at ``escape_speed``; with ``escape_hold`` > 0 the command is
+        held for ``escape_hold / escape_speed`` s from ``t`` (s) while the rear stays clear
+        (checked again every cycle in :meth:`command`)."""
+        p = self.p
+        if p.escape_hold > 0 and self._backing_until is None:
+            self._backing_until = t + p.escape_hold / p.escape_speed
+        return ControlOutput(VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events))
 
     def _can_back_out(self, points: np.ndarray, v_now: float) -> bool:
         """Whether backing straight out at ``escape_speed`` is clear: the footprint swept

@@ -365,6 +365,40 @@ def test_wedged_chair_backs_out_when_the_rear_is_clear():
     assert plain.command.is_stop
 
 
+def test_backing_out_is_held_for_escape_hold_before_driving_at_the_wall_again():
+    """Procedural 16 (docs/tracking.md, "Eighth pass, follow-up"): a chair that overshot a
+    door, nose near the wall, alternated every few cycles between backing out and driving
+    at the wall again, backing 0.6 m in 8 s. Once it backs out it keeps backing for
+    ``escape_hold`` m (at ``escape_speed``) while the rear stays clear."""
+    fp = Footprint()
+    front = fp.center_x + fp.length / 2
+    back = fp.center_x - fp.length / 2
+    side = wall((-0.2, 0.38), (front, 0.38))
+
+    def wedge(gap):
+        return np.concatenate([wall((front + gap, -1.0), (front + gap, 1.0)), side])
+
+    def run(hold):
+        f = Follower(FollowingParams(goal="guide", escape_speed=0.15, escape_hold=hold), fp)
+        first = step(f, guide_at(3.0, -40), wedge(0.03), t=0.0)
+        assert first.command.v == pytest.approx(-0.15)
+        # a later cycle sees the way open (in procedural 16 the swept check let a forward
+        # creep through for a cycle or two, then blocked it again)
+        return f, step(f, guide_at(3.0, -40), (), t=1.0)
+
+    _, retry = run(0.0)  # off: the next cycle drives on at once
+    assert retry.command.v > 0.0
+    f, held = run(0.3)
+    assert held.command.v == pytest.approx(-0.15) and held.command.reason == "backing out (held)"
+    # something right behind the chair ends the hold at once
+    boxed = wall((back - 0.1, -1.0), (back - 0.1, 1.0))
+    assert step(f, guide_at(3.0, -40), boxed, t=1.2).command.v >= 0.0
+    # and the hold ends after escape_hold / escape_speed = 2 s
+    f, _ = run(0.3)
+    assert step(f, guide_at(3.0, -40), (), t=1.9).command.v == pytest.approx(-0.15)
+    assert step(f, guide_at(3.0, -40), (), t=2.1).command.v > 0.0
+
+
 def test_something_wedged_beside_the_chair_does_not_block_every_ray():
     """Another wheelchair's castor 8 cm beside the chair's right side (0.45 m from the axle,
     inside the 0.4 m expansion + thinning), a wall diagonal ahead-left, the guide down the
