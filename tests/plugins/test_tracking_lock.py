@@ -165,19 +165,7 @@ def _turn_back_behind_a_wall(params: TrackingParams):
     wall at x = 1.5 m, stands there 1.5 s, turns back and comes out where it went in (hidden
     for about 3.3 s). The straight coast leaves the wall's shadow and sits in plain view.
     Returns the loss events and the last guide estimate with the true position then."""
-    tracker = PeopleTracker(params, np.random.default_rng(6))
-    wall = [((1.5, 0.0), (1.5, 0.8))]
-    events, last = [], None
-    for k in range(int(5.5 / 0.025)):
-        t = k * 0.025
-        y = min(-1.0 + t, 1.0) if t < 3.5 else 1.0 - (t - 3.5)
-        r = tracker.update(t, Pose2D(), (cast(person(2.5, y, 11 * t), wall, time=t),))
-        if k == 12:
-            assert tracker.lock_guide(t) is not None
-        events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
-        if r.guide is not None:
-            last = (r.guide, y)
-    return events, last
+    return _stand_behind_a_wall(params, 1.5)
 
 
 def test_guide_turning_back_behind_a_wall_is_not_lost_while_it_could_be_there():
@@ -354,9 +342,10 @@ def test_a_second_filter_on_a_standing_guide_does_not_starve_the_guides_filter()
 
 
 def _stand_behind_a_wall(params: TrackingParams, stand_s: float):
-    """As ``_turn_back_behind_a_wall``, but the guide stands behind the wall for ``stand_s``
-    s (a guide waiting round a door for the chair) before it comes out again. Returns the
-    loss events and the last guide estimate with the true position then."""
+    """The guide walks across the chair's view at x = 2.5 m (+y, 1 m/s), goes behind a 0.8 m
+    wall at x = 1.5 m, stands there ``stand_s`` s (a guide waiting round a door for the
+    chair), turns back and comes out where it went in. Returns the loss events and the last
+    guide estimate with the true position then."""
     tracker = PeopleTracker(params, np.random.default_rng(6))
     wall = [((1.5, 0.0), (1.5, 0.8))]
     events, last = [], None
