@@ -337,23 +337,14 @@ class PocketsphinxRecognizer(Recognizer):
             raise SpeechError(f"speech.ps_topn must be >= 1, got {search['topn']}")
         self._hmm, self._dict = hmm, dic
         self._allphone = str(model / "en-us-phone.lm.bin")
-        self._decoder = pocketsphinx.Decoder(
-            **self._model, dict=dic, lm=None, loglevel="FATAL", **search
-        )
+        self._search = search
+        self._decoder = self._new_grammar_decoder(1.0)
         # The confidence's phone loop runs in a decoder of its own, fed the same audio at the
         # same time (pocketsphinx decodes one search per decoder and utterance), with the same
         # search settings (scores are only comparable between equal settings).
-        self._phone = pocketsphinx.Decoder(
-            **self._phone_model,
-            dict=dic,
-            lm=None,
-            allphone=str(model / "en-us-phone.lm.bin"),
-            loglevel="FATAL",
-            **search,
-        )
+        self._phone = self._new_phone_decoder()
         self._searches: dict[str, str] = {}
         self._jsgf: dict[str, str] = {}
-        self._search = search
         #: the rescue's grammar decoder with beams ``WIDE_BEAM_FACTOR`` times wider (lazy)
         self._wide: Any = None
         self._wide_searches: set[str] = set()
@@ -510,6 +501,32 @@ class PocketsphinxRecognizer(Recognizer):
         # (a chunk can be decoded once it has arrived and the previous ones are done)
         self._rt_done = max(self._rt_done, self._stream_n / 16000.0) + cpu
 
+    def _new_grammar_decoder(self, beam_factor: float) -> Any:
+        """A grammar decoder (no search yet) on the model and dictionary, with the search
+        settings' ``beam`` and ``pbeam`` times ``beam_factor`` (1: the main decoder's)."""
+        import pocketsphinx
+
+        search = dict(self._search)
+        search["beam"] *= beam_factor
+        search["pbeam"] *= beam_factor
+        return pocketsphinx.Decoder(
+            **self._model, dict=self._dict, lm=None, loglevel="FATAL", **search
+        )
+
+    def _new_phone_decoder(self) -> Any:
+        """A free phone-loop decoder (the confidence's reference) with the main search
+        settings, so its scores compare with the grammar decoder's."""
+        import pocketsphinx
+
+        return pocketsphinx.Decoder(
+            **self._phone_model,
+            dict=self._dict,
+            lm=None,
+            allphone=self._allphone,
+            loglevel="FATAL",
+            **self._search,
+        )
+
     #: chunk (samples) in which the streamed rescue catches up on the utterance's start: the
     #: pipeline's 30 ms, so its phone loop's partial scores are as dense as the main one's.
     RS_CHUNK = 480
@@ -518,28 +535,11 @@ class PocketsphinxRecognizer(Recognizer):
         """The streamed rescue's decoders with ``key``'s grammar active (created on first use:
         a grammar decoder with ``WIDE_BEAM_FACTOR`` wider beams and a phone loop with the
         main search settings, so its margins compare with the main pair's)."""
-        import pocketsphinx
-
         if self._rs is None:
-            wide = dict(self._search)
-            wide["beam"] *= self.WIDE_BEAM_FACTOR
-            wide["pbeam"] *= self.WIDE_BEAM_FACTOR
-            g = pocketsphinx.Decoder(
-                **self._model,
-                dict=self._dict,
-                lm=None,
-                loglevel="FATAL",
-                **wide,
+            self._rs = (
+                self._new_grammar_decoder(self.WIDE_BEAM_FACTOR),
+                self._new_phone_decoder(),
             )
-            ph = pocketsphinx.Decoder(
-                **self._phone_model,
-                dict=self._dict,
-                lm=None,
-                allphone=self._allphone,
-                loglevel="FATAL",
-                **self._search,
-            )
-            self._rs = (g, ph)
         g, ph = self._rs
         self._grammar_into(g, key, self._rs_words, self._rs_searches)
         return g, ph
@@ -906,15 +906,8 @@ class PocketsphinxRecognizer(Recognizer):
     def _wide_decoder(self, key: str) -> Any:
         """The rescue's grammar decoder with ``key``'s grammar active (created, and given the
         words and grammars it lacks, on first use)."""
-        import pocketsphinx
-
         if self._wide is None:
-            search = dict(self._search)
-            search["beam"] *= self.WIDE_BEAM_FACTOR
-            search["pbeam"] *= self.WIDE_BEAM_FACTOR
-            self._wide = pocketsphinx.Decoder(
-                **self._model, dict=self._dict, lm=None, loglevel="FATAL", **search
-            )
+            self._wide = self._new_grammar_decoder(self.WIDE_BEAM_FACTOR)
         self._grammar_into(self._wide, key, self._wide_words, self._wide_searches)
         return self._wide
 
