@@ -274,6 +274,25 @@ class PocketsphinxRecognizer(Recognizer):
         self._rs_wanted = False  # this utterance gets a streamed rescue once long enough
         self._rs_on = False  # ... and it has started
         self._rs_track: list[tuple[int, float]] = []
+        #: the streamed rescue's input is denoised (spectral subtraction with the noise
+        #: estimated from the first ``rescue_stream_after_s`` of the utterance) when that
+        #: start's SNR estimate is below this (dB); 0: never (``denoise_below_db`` is the
+        #: whole re-decodes' gate).
+        self.rescue_denoise_below_db = float(sc.get("rescue_denoise_below_db", 0.0))
+        self._rs_sub: Any = None  # this utterance's StreamingSubtractor, if denoised
+        self._rs_pcm: list[bytes] = []  # what the rescue pair was fed
+        self._rs_snr_db = 99.0
+        #: slot check (``slot_check``): each slot value of an accepted best path is aligned to
+        #: the other names of its slot (:mod:`.slotcheck`); the best hypothesis's confidence
+        #: is multiplied by ``logistic((slot_margin - slot_margin_mid) / margin_scale)``
+        #: (-99: recorded only), so a near tie goes to the dialog's question and a worse one
+        #: below ``reject_below`` is rejected.
+        self.slot_check = bool(sc.get("slot_check", False))
+        self.slot_margin_mid = float(sc.get("slot_margin_mid", -99.0))
+        self._slots: Any = None
+        self._slot_words: set[str] = set()
+        #: the worst slot of the last slot-checked result (a ``SlotMargin``), for inspection
+        self.last_slot: Any = None
         #: real-time model of the stream: when the decoders would have finished the audio fed
         #: so far (s from the utterance's first sample), had it arrived in real time
         self._rt_done = 0.0
@@ -423,6 +442,9 @@ class PocketsphinxRecognizer(Recognizer):
         )
         self._rs_on = False
         self._rs_track = []
+        self._rs_sub = None
+        self._rs_pcm = []
+        self._rs_snr_db = 99.0
         self._rt_done = 0.0
 
     def _cmn_estimate(self, pcm: bytes) -> str:
@@ -564,18 +586,41 @@ class PocketsphinxRecognizer(Recognizer):
         assert self._stream_key is not None
         g, ph = self._rs_pair(self._stream_key)
         pcm = b"".join(self._utt_pcm)
+        self._rs_sub, self._rs_snr_db = None, 99.0
+        if self.rescue_denoise_below_db > 0:
+            from .denoise import StreamingSubtractor, estimate_noise
+
+            x = np.frombuffer(pcm, dtype="<i2")
+            est = estimate_noise(x)
+            if est is not None:
+                self._rs_snr_db = est.snr_db
+                if est.snr_db < self.rescue_denoise_below_db:
+                    # the noise of the utterance's start, subtracted from all of it
+                    self._rs_sub = StreamingSubtractor(est)
+                    pcm = self._rs_sub.feed(x).astype("<i2").tobytes()
         mean = self._cmn_estimate(pcm)
         for dec in (g, ph):
             dec.start_utt()
             dec.set_cmn(mean)
         self._rs_on = True
         self._rs_track = []
+        self._rs_pcm = []
         step = 2 * self.RS_CHUNK
         for i in range(0, len(pcm), step):
-            self._rs_chunk(pcm[i : i + step])
+            self._rs_feed(pcm[i : i + step])
 
     def _rs_chunk(self, pcm: bytes) -> None:
+        """A chunk of the utterance for the streamed rescue (denoised first when its start
+        was noisy: the subtractor returns the samples it has finished, up to 32 ms late)."""
+        if self._rs_sub is not None:
+            pcm = self._rs_sub.feed(np.frombuffer(pcm, dtype="<i2")).astype("<i2").tobytes()
+        self._rs_feed(pcm)
+
+    def _rs_feed(self, pcm: bytes) -> None:
         assert self._rs is not None
+        if not pcm:
+            return
+        self._rs_pcm.append(pcm)
         g, ph = self._rs
         g.process_raw(pcm, False, False)
         ph.process_raw(pcm, False, False)
@@ -583,8 +628,11 @@ class PocketsphinxRecognizer(Recognizer):
         if h is not None:
             self._rs_track.append((ph.n_frames(), _ln(h.score) * 1000.0))
 
-    def _rs_end(self) -> None:
+    def _rs_end(self, flush: bool = False) -> None:
         if self._rs_on and self._rs is not None:
+            if flush and self._rs_sub is not None:
+                self._rs_feed(self._rs_sub.flush().astype("<i2").tobytes())
+            self._rs_sub = None
             for dec in self._rs:
                 dec.end_utt()
         self._rs_on = False
@@ -809,7 +857,7 @@ class PocketsphinxRecognizer(Recognizer):
         d.end_utt()
         self._phone.end_utt()
         rs_ready = self._rs_on
-        self._rs_end()
+        self._rs_end(flush=True)
         audio_s = self._stream_n / 16000.0
         self._utt_snr_db = self._utterance_snr()
         if not self.warm and self._cold_buf:
@@ -827,6 +875,8 @@ class PocketsphinxRecognizer(Recognizer):
             feats_cold = 0.0
         cold = feats_cold == 1.0
         self._cold_buf = []
+        # the decoder, samples and cepstral mean behind the result (for the slot check)
+        src: tuple[Any, list[bytes], str] = (d, self._utt_pcm, d.get_cmn(False))
         if audio_s >= self.WARM_AFTER_S:
             self.warm = True
         hyps, why, raw, feats = self._score(key, cold)
@@ -856,8 +906,11 @@ class PocketsphinxRecognizer(Recognizer):
             mean = ph.get_cmn(False)
             self._decoder.set_cmn(mean)
             self._phone.set_cmn(mean)
+            if self._rs_snr_db < 99.0:
+                r_feats["rescue_snr_db"] = self._rs_snr_db
             if not r_why:
                 hyps, why, raw, feats = r_hyps, r_why, r_raw, r_feats
+                src = (g, self._rs_pcm, g.get_cmn(False))
             else:
                 feats.update(rescue_tried=1.0, rescue_streamed=1.0)
         elif self._live and not cold and self.stream_rescue_within > 0 and lost:
@@ -880,8 +933,12 @@ class PocketsphinxRecognizer(Recognizer):
             r_feats["rescued"] = 1.0 if not r_why else 0.0
             if not r_why:
                 hyps, why, raw, feats = r_hyps, r_why, r_raw, r_feats
+                dec = wide if wide is not None else d
+                src = (dec, self._utt_pcm, dec.get_cmn(False))
             else:
                 feats["rescue_tried"] = 1.0
+        if self.slot_check and hyps and not why:
+            hyps, why = self._check_slots(key, hyps, feats, *src)
         if self._active != key:
             d.activate_search(self._searches[self._active])  # a grammar set mid-utterance
         tail_s, tail_cpu = time.perf_counter() - t0, time.thread_time() - c0
@@ -892,6 +949,51 @@ class PocketsphinxRecognizer(Recognizer):
         if self.denoise_below_db > 0:
             feats["snr_db"], self._snr_db = self._snr_db, 99.0
         return Recognition(hyps, why, raw, self._stream_wall + tail_s, audio_s, feats)
+
+    def _check_slots(
+        self,
+        key: str,
+        hyps: tuple[Hypothesis, ...],
+        feats: dict[str, float],
+        dec: Any,
+        pcm: list[bytes],
+        cmn: str,
+    ) -> tuple[tuple[Hypothesis, ...], str]:
+        """The slot check of an accepted result decoded by ``dec`` from samples ``pcm`` with
+        cepstral mean ``cmn``: ``slot_margin`` (the worst slot's, nats per frame; 99 when the
+        best path has no slot) goes to ``feats``, the best hypothesis's confidence is scaled
+        by its logistic (``slot_margin_mid``, ``margin_scale``) and below ``reject_below`` the
+        result is rejected. Returns the hypotheses and the rejection reason."""
+        from .slotcheck import SlotChecker
+
+        if self._slots is None:
+
+            def prepare(slot_dec: Any) -> None:
+                for w, phones in self.added_words.items():
+                    if w not in self._slot_words:
+                        slot_dec.add_word(w, " ".join(phones), True)
+                        self._slot_words.add(w)
+
+            self._slots = SlotChecker(lambda: self._new_grammar_decoder(1.0), prepare)
+        words = [(s.word.split("(")[0], s.start_frame, s.end_frame) for s in self._word_segs(dec)]
+        samples = np.frombuffer(b"".join(pcm), dtype="<i2")
+        found = self._slots.margins(words, self._jsgf[key], samples, cmn)
+        if not found:
+            feats["slot_margin"] = 99.0
+            return hyps, ""
+        worst = min(found, key=lambda m: m.margin)
+        feats.update(slot_margin=worst.margin, slot_frames=float(worst.frames))
+        self.last_slot = worst
+        if self.slot_margin_mid <= -99.0:
+            return hyps, ""  # recorded only
+        z = max(-60.0, min(60.0, -(worst.margin - self.slot_margin_mid) / self.margin_scale))
+        factor = 1.0 / (1.0 + math.exp(z))
+        feats["slot_factor"] = factor
+        best = hyps[0]
+        hyps = (Hypothesis(best.text, best.score, best.confidence * factor), *hyps[1:])
+        if hyps[0].confidence < self.reject_below:
+            return (), f"slot {worst.name!r} near {worst.runner_up!r} ({worst.margin:.2f})"
+        return hyps, ""
 
     #: beam and pbeam of the rescue's decoder for "no hypothesis"/"partial path" results:
     #: this much wider than ``ps_beam``/``ps_pbeam`` (1e-48 -> 1e-60). Measured: the CI voice

@@ -38,6 +38,8 @@ WORD_FEATURES = (
     "word_margin_content_min",
     "word_margin_first",
     "word_margin_content_mean",
+    "slot_margin",
+    "slot_factor",
 )
 
 #: ``[speech]`` overrides of the registered bench entries (``main --vocabulary`` sets them).

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["NoiseEstimate", "estimate_noise", "spectral_subtract"]
+__all__ = ["NoiseEstimate", "StreamingSubtractor", "estimate_noise", "spectral_subtract"]
 
 FRAME = 512
 HOP = 128
@@ -85,3 +85,88 @@ def spectral_subtract(
     if len(y) < len(x):
         y = np.concatenate([y, np.zeros(len(x) - len(y))])
     return np.clip(np.round(y), -32768, 32767).astype(np.int16), est.snr_db
+
+
+class StreamingSubtractor:
+    """Spectral subtraction of a stream with a fixed noise estimate (the streamed rescue's
+    input: the noise is estimated from the utterance's first second, :func:`estimate_noise`,
+    and subtracted from everything fed after it).
+
+    The same STFT as :func:`spectral_subtract` (512-sample periodic Hann frames, 128-sample
+    hop, scipy's scaling so ``noise.power`` applies as estimated) and the same gain,
+    ``max(1 - alpha N / P, floor)`` on the power, noisy phase; weighted overlap-add divided by
+    the summed squared windows (scipy's istft; exact at the stream's start too). ``feed`` returns the samples
+    that are final (every frame covering them has been processed): the output lags the input
+    by at most ``FRAME`` samples; ``flush`` returns the rest (the last frames zero-padded).
+    Output length equals input length over ``feed`` + ``flush``."""
+
+    def __init__(self, noise: NoiseEstimate, alpha: float = 2.0, floor: float = 0.05) -> None:
+        from scipy.signal import get_window
+
+        self.win = get_window("hann", FRAME)  # periodic, as scipy's stft
+        self.win2 = self.win**2
+        self.scale = 1.0 / float(self.win.sum())
+        self.noise_alpha = alpha * np.asarray(noise.power, dtype=float)
+        self.floor = floor
+        # samples not yet covered by all their frames, from stream index ``self._base``
+        self._buf = np.zeros(0)
+        self._out = np.zeros(0)
+        self._wsum = np.zeros(0)
+        self._n_in = 0
+        self._n_out = 0
+        self._next = -(FRAME - HOP)  # start (stream index) of the next frame to process
+
+    def _frames(self, end: int) -> None:
+        """Process every frame starting at ``self._next`` whose last sample is < ``end``
+        (stream indices; samples before 0 and at/after ``self._n_in`` are zeros)."""
+        starts = np.arange(self._next, end - FRAME + 1, HOP)
+        if len(starts) == 0:
+            return
+        base = self._n_out  # stream index of self._buf[0] and self._out[0]
+        lo = min(0, int(starts[0]) - base)
+        hi = int(starts[-1]) + FRAME - base
+        pad = np.zeros(hi - lo)
+        avail = self._buf[: max(0, min(len(self._buf), hi))]
+        pad[-lo : -lo + len(avail)] = avail
+        idx = (starts - base - lo)[:, None] + np.arange(FRAME)[None, :]
+        z = np.fft.rfft(pad[idx] * self.win, axis=1) * self.scale
+        p = np.abs(z) ** 2
+        gain = np.sqrt(
+            np.maximum(1.0 - self.noise_alpha[None, :] / np.maximum(p, 1e-9), self.floor)
+        )
+        # back to the windowed frame, windowed again for the overlap-add (as scipy's istft)
+        y = np.fft.irfft(z * gain, n=FRAME, axis=1) / self.scale * self.win
+        need = hi
+        if len(self._out) < need:
+            self._out = np.concatenate([self._out, np.zeros(need - len(self._out))])
+            self._wsum = np.concatenate([self._wsum, np.zeros(need - len(self._wsum))])
+        for k, s in enumerate(starts):
+            a = int(s) - base
+            seg = slice(max(0, a), a + FRAME)
+            off = max(0, -a)
+            self._out[seg] += y[k, off:]
+            self._wsum[seg] += self.win2[off:]
+        self._next = int(starts[-1]) + HOP
+
+    def _release(self, upto: int) -> np.ndarray:
+        """Samples of stream indices [n_out, upto) as int16, dropped from the buffers."""
+        k = max(0, min(upto, self._n_in) - self._n_out)
+        w = self._wsum[:k]
+        y = np.where(w > 1e-6, self._out[:k] / np.maximum(w, 1e-6), 0.0)
+        self._out, self._wsum, self._buf = self._out[k:], self._wsum[k:], self._buf[k:]
+        self._n_out += k
+        return np.clip(np.round(y), -32768, 32767).astype(np.int16)
+
+    def feed(self, samples: np.ndarray) -> np.ndarray:
+        """Add int16 samples; returns the denoised samples that are now final."""
+        x = np.asarray(samples, dtype=float)
+        self._buf = np.concatenate([self._buf, x])
+        self._n_in += len(x)
+        self._frames(self._n_in)
+        # a sample is final once no later frame covers it: before the next frame's start
+        return self._release(self._next)
+
+    def flush(self) -> np.ndarray:
+        """The remaining samples (frames past the end see zeros)."""
+        self._frames(self._n_in + FRAME - HOP)
+        return self._release(self._n_in)
