@@ -974,7 +974,11 @@ class PocketsphinxRecognizer(Recognizer):
                         slot_dec.add_word(w, " ".join(phones), True)
                         self._slot_words.add(w)
 
-            self._slots = SlotChecker(lambda: self._new_grammar_decoder(1.0), prepare)
+            # (wide beams: at the main ones the one-of-all-others search can end with no
+            # complete path on a clean, unambiguous name)
+            self._slots = SlotChecker(
+                lambda: self._new_grammar_decoder(self.WIDE_BEAM_FACTOR), prepare
+            )
         words = [(s.word.split("(")[0], s.start_frame, s.end_frame) for s in self._word_segs(dec)]
         samples = np.frombuffer(b"".join(pcm), dtype="<i2")
         found = self._slots.margins(words, self._jsgf[key], samples, cmn)

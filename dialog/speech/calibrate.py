@@ -2,7 +2,8 @@
 
 ``python -m tourguide.dialog.speech.calibrate [--quick] [--max-false-accept 0.03]
 [--streaming on|off] [--set KEY=VALUE ...] [--trials FILE] [--json FILE]``
-(``--word-margin-only --trials FILE [--wrong-cost 2]``: :func:`fit_word_margin`)
+(``--word-margin-only --trials FILE [--wrong-cost 2]``: :func:`fit_word_margin`;
+``--slot-margin-only --trials FILE [--wrong-cost 2]``: :func:`fit_slot_margin`)
 
 1. runs the speech benchmark (:func:`tourguide.dialog.speech.bench.run_asr_bench`) with the
    rejection tests switched off (``reject_below = 0``, ``max_unmatched_s`` = 99 s), so every
@@ -40,6 +41,9 @@ __all__ = [
     "calibrate_regimes",
     "word_margin_figures",
     "fit_word_margin",
+    "slot_factor",
+    "slot_margin_figures",
+    "fit_slot_margin",
     "main",
 ]
 
@@ -163,23 +167,17 @@ def calibrate(
     }
 
 
-def word_margin_figures(trials: list[dict[str, Any]], min_word_margin: float) -> dict[str, float]:
-    """The summary figures had ``min_word_margin`` been in force on top of the rejection the
-    trials were run with (their own ``accepted``; the run must have had ``word_check`` on,
-    so ``word_margin_content_min`` was recorded; 99 = not measured, never rejected). The
-    per-word test rejects after the confidence tests and triggers no rescue, so this is
-    exactly the recognizer's decision. Per condition: ``<cond>_semantic`` (intent+slots
-    right), ``<cond>_wrong`` (a wrong intent or slot accepted, a count) and ``oog_<cond>``
-    (out-of-grammar acceptance)."""
+def _kept_figures(trials: list[dict[str, Any]], keep: Any) -> dict[str, float]:
+    """The summary figures had only the trials for which ``keep(trial)`` is true stayed
+    accepted (on top of their own ``accepted``). Per condition: ``<cond>_semantic``
+    (intent+slots right), ``<cond>_wrong`` (a wrong intent or slot accepted, a count) and
+    ``oog_<cond>`` (out-of-grammar acceptance)."""
     out: dict[str, float] = {}
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for t in trials:
         groups.setdefault((t["kind"], t["cond"]), []).append(t)
     for (kind, cond), rows in sorted(groups.items()):
-        kept = [
-            bool(t["accepted"]) and t.get("word_margin_content_min", 99.0) >= min_word_margin
-            for t in rows
-        ]
+        kept = [bool(t["accepted"]) and bool(keep(t)) for t in rows]
         if kind == "ig":
             out[f"{cond}_semantic"] = float(
                 np.mean([k and bool(t["semantic"]) for k, t in zip(kept, rows, strict=True)])
@@ -190,6 +188,117 @@ def word_margin_figures(trials: list[dict[str, Any]], min_word_margin: float) ->
         else:
             out[f"oog_{cond}"] = float(np.mean(kept))
     return out
+
+
+def word_margin_figures(trials: list[dict[str, Any]], min_word_margin: float) -> dict[str, float]:
+    """The summary figures had ``min_word_margin`` been in force on top of the rejection the
+    trials were run with (their own ``accepted``; the run must have had ``word_check`` on,
+    so ``word_margin_content_min`` was recorded; 99 = not measured, never rejected). The
+    per-word test rejects after the confidence tests and triggers no rescue, so this is
+    exactly the recognizer's decision. Figures as :func:`_kept_figures`."""
+    return _kept_figures(
+        trials, lambda t: t.get("word_margin_content_min", 99.0) >= min_word_margin
+    )
+
+
+def slot_factor(slot_margin: float, slot_margin_mid: float, margin_scale: float) -> float:
+    """The factor the slot check multiplies the best hypothesis's confidence by (as
+    :meth:`~tourguide.dialog.speech.asr.PocketsphinxRecognizer._check_slots`): the logistic
+    of ``(slot_margin - slot_margin_mid) / margin_scale``; 1 when the best path has no slot
+    (``slot_margin`` 99) or the check is off (``slot_margin_mid`` -99)."""
+    if slot_margin >= 98.0 or slot_margin_mid <= -99.0:
+        return 1.0
+    z = max(-60.0, min(60.0, -(slot_margin - slot_margin_mid) / margin_scale))
+    return 1.0 / (1.0 + math.exp(z))
+
+
+def slot_margin_figures(
+    trials: list[dict[str, Any]],
+    slot_margin_mid: float,
+    margin_scale: float = 0.25,
+    reject_below: float = 0.3,
+) -> dict[str, float]:
+    """The summary figures had ``slot_margin_mid`` been in force on top of the decisions the
+    trials were run with (``slot_check`` on, ``slot_margin_mid`` -99: the ``slot_margin``
+    recorded, every ``confidence`` unscaled). The factor applies last, after the rescues, so
+    an accepted trial stays accepted when ``confidence x factor >= reject_below``: exactly
+    the recognizer's decision. Figures as :func:`_kept_figures`; also ``<cond>_asked``: right
+    lines whose scaled confidence falls below the dialog's 0.5 (asked back, a count)."""
+
+    def conf(t: dict[str, Any]) -> float:
+        f = slot_factor(float(t.get("slot_margin", 99.0)), slot_margin_mid, margin_scale)
+        return float(t.get("confidence", 0.0)) * f
+
+    out = _kept_figures(trials, lambda t: conf(t) >= reject_below)
+    for t in trials:
+        if t["kind"] == "ig":
+            key = f"{t['cond']}_asked"
+            out.setdefault(key, 0.0)
+            if t["accepted"] and t["semantic"] and reject_below <= conf(t) < 0.5:
+                out[key] += 1.0
+    return out
+
+
+def _fit_1d(
+    trials: list[dict[str, Any]],
+    figures: Any,
+    grid: tuple[float, ...],
+    off: float,
+    max_false_accept: float,
+    wrong_cost: float,
+) -> float:
+    """The value of ``grid`` (or ``off``) whose ``figures(cal_trials, value)`` on the
+    calibration half have the best mean intent+slots accuracy over the conditions minus
+    ``wrong_cost`` x the wrong accepts (as a fraction of one condition's in-grammar trials,
+    summed over the conditions and divided by their number), among those with at most
+    ``max_false_accept`` out-of-grammar acceptance in every condition (when none has, the
+    lowest acceptance); ties keep the earlier value (``off`` first, then ``grid`` in
+    order)."""
+    cal = [t for t in trials if split_half(t) == "cal"]
+
+    def key(v: float) -> tuple[float, float]:
+        r = figures(cal, v)
+        acc = [x for k, x in r.items() if k.endswith("_semantic")]
+        n = max(1, sum(1 for t in cal if t["kind"] == "ig") // max(1, len(acc)))
+        wrong = sum(x for k, x in r.items() if k.endswith("_wrong")) / n
+        fa = max((x for k, x in r.items() if k.startswith("oog_")), default=0.0)
+        ok = fa <= max_false_accept + 1e-12
+        score = float(np.mean(acc)) - wrong_cost * wrong / max(1, len(acc)) if acc else 0.0
+        return (1.0 if ok else -fa, score)
+
+    best, best_key = off, key(off)
+    for v in grid:
+        k = key(v)
+        if k > (best_key[0], best_key[1] + 1e-9):
+            best, best_key = float(v), k
+    return best
+
+
+def fit_slot_margin(
+    trials: list[dict[str, Any]],
+    max_false_accept: float = 0.05,
+    wrong_cost: float = 2.0,
+    margin_scale: float = 0.25,
+    reject_below: float = 0.3,
+    grid: tuple[float, ...] = tuple(float(v) for v in np.round(np.arange(-1.5, 1.55, 0.05), 2)),
+) -> dict[str, Any]:
+    """Fit ``slot_margin_mid`` alone on the calibration half of a run made with the other
+    thresholds in force and ``slot_check`` on (recorded only), with the objective of
+    :func:`_fit_1d` (a wrong accept costs ``wrong_cost`` rejections; the lowest midpoint
+    wins ties, -99 = off first). Returns the chosen value and the figures of both halves and
+    of all trials, and those without the check (``off_all``)."""
+
+    def figures(rows: list[dict[str, Any]], mid: float) -> dict[str, float]:
+        return slot_margin_figures(rows, mid, margin_scale, reject_below)
+
+    best = _fit_1d(trials, figures, grid, -99.0, max_false_accept, wrong_cost)
+    return {
+        "slot_margin_mid": best,
+        "calibration_half": figures([t for t in trials if split_half(t) == "cal"], best),
+        "held_out_half": figures([t for t in trials if split_half(t) == "test"], best),
+        "all": figures(trials, best),
+        "off_all": figures(trials, -99.0),
+    }
 
 
 def fit_word_margin(
@@ -208,23 +317,7 @@ def fit_word_margin(
     has, the lowest acceptance); ties keep the lower threshold. Returns the chosen value and
     the figures of both halves and of all trials."""
     cal = [t for t in trials if split_half(t) == "cal"]
-
-    def key(wm: float) -> tuple[float, float]:
-        r = word_margin_figures(cal, wm)
-        acc = [v for k, v in r.items() if k.endswith("_semantic")]
-        n = max(1, sum(1 for t in cal if t["kind"] == "ig") // max(1, len(acc)))
-        wrong = sum(v for k, v in r.items() if k.endswith("_wrong")) / n
-        fa = max((v for k, v in r.items() if k.startswith("oog_")), default=0.0)
-        ok = fa <= max_false_accept + 1e-12
-        score = float(np.mean(acc)) - wrong_cost * wrong / max(1, len(acc)) if acc else 0.0
-        return (1.0 if ok else -fa, score)
-
-    best = -99.0
-    best_key = key(best)
-    for wm in grid:
-        k = key(wm)
-        if k > (best_key[0], best_key[1] + 1e-9):
-            best, best_key = float(wm), k
+    best = _fit_1d(trials, word_margin_figures, grid, -99.0, max_false_accept, wrong_cost)
     return {
         "min_word_margin": best,
         "calibration_half": word_margin_figures(cal, best),
@@ -369,12 +462,36 @@ def main(argv: list[str] | None = None) -> int:
         "fit min_word_margin alone (fit_word_margin)",
     )
     parser.add_argument(
+        "--slot-margin-only",
+        action="store_true",
+        help="with --trials of a run made with the thresholds in force and slot_check on "
+        "(slot_margin_mid -99: recorded only): fit slot_margin_mid alone (fit_slot_margin)",
+    )
+    parser.add_argument(
         "--wrong-cost",
         type=float,
         default=2.0,
-        help="--word-margin-only: a wrong accept costs this many rejections (default 2)",
+        help="--word-margin-only / --slot-margin-only: a wrong accept costs this many "
+        "rejections (default 2)",
     )
     args = parser.parse_args(argv)
+    if args.slot_margin_only:
+        if not args.trials:
+            parser.error("--slot-margin-only needs --trials FILE")
+        with open(args.trials, encoding="utf-8") as fh:
+            recorded = json.load(fh)["trials"]
+        from ...config import default_config
+
+        sc = default_config()["speech"]
+        fit = fit_slot_margin(
+            recorded,
+            args.max_false_accept,
+            args.wrong_cost,
+            float(sc["margin_scale"]),
+            float(sc["reject_below"]),
+        )
+        print(json.dumps(fit, indent=2))
+        return 0
     if args.word_margin_only:
         if not args.trials:
             parser.error("--word-margin-only needs --trials FILE")

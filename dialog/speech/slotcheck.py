@@ -4,18 +4,19 @@ A grammar decoder can be sure of a sentence and wrong about its slot: the eighth
 test line "this is the lounge" (10 dB white) is decoded "this is the lobby" with one n-best
 entry and a confident margin against the phone loop, because the acoustic model prefers
 "lobby" there. The sentence frame is right; only the name is in doubt. This module measures
-that doubt directly: the frames the best path gives the name (plus ``PAD_FRAMES`` either
-side) are aligned once to the hypothesized name alone and once to every *other* name of the
-same slot rule (one small grammar: the best of them wins the alignment), with the same
-acoustic model, search settings and cepstral mean as the decode. The difference of the two
-total acoustic scores per frame (about nats per 10 ms frame, as the recognizer's margins) is
-the **slot margin**: large when no other name fits those frames nearly as well, near zero for
-a near tie, negative when another name fits better than the one decoded.
+that doubt directly: the utterance from the slot's determiner on is aligned to the best
+path's words from there with the decoded name, and with each runner-up name in its place
+(nominated by one search over every *other* name of the same slot rule, then aligned alone),
+with the same acoustic model and cepstral mean as the decode (wide beams). The difference of
+the two path scores per frame of the decoded name (about nats per 10 ms frame, as the
+recognizer's margins) is the **slot margin**: large when no other name fits nearly as well,
+near zero for a near tie, negative when another name fits better than the one decoded.
 
 The names come from the recognition JSGF's slot rules (``<place>``, ``<object>``, see
 :mod:`.speech_grammar`); a slot in the best path is the longest name that follows a
-determiner (every slot of the compact grammars does). Cost: two decodes of the slot's frames
-(~0.5-1 s of audio) with one-word grammars, per slot, after the end of speech.
+determiner (every slot of the compact grammars does). Cost, per slot after the end of
+speech: four decodes of the utterance from the determiner on (~0.7-1.5 s of audio; one-path
+grammars but one), about 0.05-0.07 s CPU here.
 """
 
 from __future__ import annotations
@@ -38,9 +39,10 @@ DETERMINERS = frozenset("the a an my our your".split())
 
 @dataclass(frozen=True)
 class SlotMargin:
-    """One slot of a best path: the name decoded, the other name that aligns best to its
-    frames, the margin (hypothesized minus runner-up total acoustic score over the aligned
-    frames, per frame; +99 when no other name has a path) and the frames aligned."""
+    """One slot of a best path: the name decoded, the other name that aligns best in its
+    place, the margin (decoded minus runner-up path score, per frame of the decoded name;
+    +99 when no other name completes a path, -99 when the decoded one does not) and the
+    decoded name's frames."""
 
     name: str
     runner_up: str
@@ -70,8 +72,8 @@ def find_slots(
 ) -> list[tuple[str, int, int, tuple[str, ...]]]:
     """The slots of a best path ``words`` ((word, first frame, last frame), fillers removed):
     after each determiner the longest run of words that is a name of some slot rule. Returns
-    (name, first frame, last frame, the competing names: every name of the rules that contain
-    it, except itself)."""
+    (name, index of its first word, index of its last word, the competing names: every name
+    of the rules that contain it, except itself)."""
     by_words: dict[tuple[str, ...], set[str]] = {}
     for rule, alts in names.items():
         for n in alts:
@@ -90,7 +92,7 @@ def find_slots(
                 rivals = tuple(
                     dict.fromkeys(n for r in sorted(by_words[key]) for n in names[r] if n != name)
                 )
-                out.append((name, words[i][1], words[i + k - 1][2], rivals))
+                out.append((name, i, i + k - 1, rivals))
                 i += k
                 break
         else:
@@ -107,9 +109,6 @@ class SlotChecker:
     grammar decoder with the main search settings and no search yet, created on first use).
     ``prepare(dec)`` is called before each alignment to give it the words it lacks."""
 
-    #: frames (10 ms) aligned either side of the slot's own: the name's boundaries in the best
-    #: path are the decode's, the alignment may move them (optional silence either side).
-    PAD_FRAMES = 10
     #: runner-up names (nominated by a one-of-all-others search) aligned alone
     NOMINEES = 2
 
@@ -119,53 +118,75 @@ class SlotChecker:
         self._dec: Any = None
         self._searches: dict[tuple[str, ...], str] = {}
 
-    def _search(self, names: tuple[str, ...]) -> str:
-        """The decoder's search for the grammar "one of ``names``" (compiled once)."""
-        key = tuple(sorted(names))
-        if key not in self._searches:
+    def _search(self, body: str) -> str:
+        """The decoder's search for the one-rule grammar ``body`` (compiled once)."""
+        if body not in self._searches:
             name = f"slot{len(self._searches)}"
-            jsgf = "#JSGF V1.0;\ngrammar slot;\npublic <s> = " + " | ".join(key) + ";\n"
+            jsgf = "#JSGF V1.0;\ngrammar slot;\npublic <s> = " + body + ";\n"
             self._dec.add_jsgf_string(name, jsgf)
-            self._searches[key] = name
-        return self._searches[key]
+            self._searches[body] = name
+        return self._searches[body]
 
-    def _align(
-        self, names: tuple[str, ...], pcm: bytes, cmn: str
-    ) -> tuple[float, str, list[str]] | None:
-        """(total acoustic score of the best alignment of ``pcm`` to one of ``names``, that
-        name, the names of the best path and of the n-best list in order), or None when the
-        search finds no complete path."""
+    def _align(self, body: str, pcm: bytes, cmn: str) -> tuple[float, str, list[str]] | None:
+        """(path score of the best alignment of ``pcm`` to the grammar ``body``, its text, the
+        texts of the best path and of the n-best list in order), or None when the search
+        finds no path. A body with alternatives ("(" in it) only nominates: when its search
+        ends with no complete path its best partial path is returned (score -1e9)."""
         dec = self._dec
-        dec.activate_search(self._search(names))
+        choice = "(" in body
+        dec.activate_search(self._search(body))
         # every alignment from the same front-end state: pocketsphinx's noise removal
         # otherwise carries its estimate from the previous decode
         dec.reinit_feat()
         dec.set_cmn(cmn)
         dec.start_utt()
         dec.process_raw(pcm, False, False)
+        partial = dec.hyp() if choice else None  # the best path so far, final or not
         dec.end_utt()
         hyp = dec.hyp()
         if hyp is None or not hyp.hypstr:
-            return None
-        # (the sentence markers: "<s>" scores nothing, "</s>" repeats the last segment's score)
-        segs = [s for s in (dec.seg() or ()) if s.word not in ("<s>", "</s>")]
-        if not segs:
+            if partial is not None and partial.hypstr:
+                return -1e9, "", [" ".join(partial.hypstr.split())]
             return None
         text = " ".join(hyp.hypstr.split())
+        # The path score (pocketsphinx's 10-bit shift undone): for a one-path body acoustic
+        # but for the fillers' penalties, and it does not underflow as a long word's
+        # density (``seg().ascore``) can.
         ranked = [text]
-        if len(names) > 1:
+        if choice:
             for i, nb in enumerate(dec.nbest()):
                 if i >= 10 or nb is None:
                     break
                 ranked.append(" ".join((nb.hypstr or "").split()))
-        return sum(_ln(s.ascore) for s in segs), text, ranked
+        return _ln(hyp.score) * 1000.0, text, ranked
+
+    def _nominees(self, ranked: list[str], rivals: tuple[str, ...]) -> list[str]:
+        """The first ``NOMINEES`` distinct rival names of the search's ranked texts. A text
+        may be a partial path (the search ends inside a long name when no name finishes
+        well: "assisted" of "assisted bathroom"); the names it begins are nominated."""
+        out: list[str] = []
+        for text in ranked:
+            for n in rivals:
+                if (n == text or n.startswith(text + " ")) and n not in out:
+                    out.append(n)
+                    if len(out) >= self.NOMINEES:
+                        return out
+        return out
 
     def margins(
         self, words: list[tuple[str, int, int]], jsgf: str, pcm: np.ndarray, cmn: str
     ) -> list[SlotMargin]:
         """The slot margin of every slot of the best path ``words`` (see :func:`find_slots`)
         over the utterance's samples ``pcm`` (int16, frame f = samples [160 f, 160 f + 400)),
-        decoded from the cepstral mean ``cmn`` (pocketsphinx's comma-separated form)."""
+        decoded from the cepstral mean ``cmn`` (pocketsphinx's comma-separated form).
+
+        Each slot is aligned *in its context*: the frames from its determiner's start to the
+        utterance's end, against "determiner NAME the-words-after-it" for the decoded name
+        and for each nominee, so the neighbours keep their own frames with exact cross-word
+        contexts (aligned alone over padded frames, a longer
+        rival absorbs the padding better: measured, right names in 10 dB noise then scored
+        below rivals). The margin is the difference of the two path scores per frame of
+        the decoded name (its frames in the best path)."""
         slots = find_slots(words, slot_names(jsgf))
         if not slots:
             return []
@@ -174,16 +195,25 @@ class SlotChecker:
         self._prepare(self._dec)
         out = []
         n_frames = max(0, (len(pcm) - 400) // 160 + 1)
-        for name, a, b, rivals in slots:
-            a0 = max(0, a - self.PAD_FRAMES)
-            b0 = min(n_frames - 1, b + self.PAD_FRAMES)
+        for name, i, j, rivals in slots:
+            prev = words[i - 1][0]
+            nxt = " ".join(w for w, _, _ in words[j + 1 :])
+            # (to the utterance's end: an alignment cut inside a word can end in a state
+            # that is not final, and pocketsphinx then scores a partial path, measured up to
+            # 80 nats too well)
+            a0, b0 = words[i - 1][1], n_frames - 1
             chunk = np.asarray(pcm[a0 * 160 : b0 * 160 + 400], dtype="<i2").tobytes()
-            n = max(1, b0 - a0 + 1)
-            own = self._align((name,), chunk, cmn)
+            n = max(1, words[j][2] - words[i][1] + 1)  # the name's own frames
+
+            def ctx(alts: tuple[str, ...], prev: str = prev, nxt: str = nxt) -> str:
+                core = alts[0] if len(alts) == 1 else "( " + " | ".join(alts) + " )"
+                return f"{prev} {core} {nxt}".strip()
+
+            own = self._align(ctx((name,)), chunk, cmn)
             if own is None:
                 out.append(SlotMargin(name, "", -99.0, n))
                 continue
-            found = self._align(rivals, chunk, cmn) if rivals else None
+            found = self._align(ctx(rivals), chunk, cmn) if rivals else None
             if found is None:
                 out.append(SlotMargin(name, "", 99.0, n))
                 continue
@@ -191,11 +221,11 @@ class SlotChecker:
             # have no exact context, so its scores are not comparable with a one-name
             # alignment (measured: the same "lounge" frames -199.6 in it, -102.1 alone).
             # Its best ``NOMINEES`` names (best path, then its n-best list) are each aligned
-            # alone, as the decoded name was.
-            nominees = list(dict.fromkeys(c for c in found[2] if c in rivals))[: self.NOMINEES]
+            # alone, as the decoded name was; none that completes a path: +99 (no rival).
+            ranked = [self._strip(t, prev, nxt) for t in found[2]]
             best: tuple[float, str] | None = None
-            for cand in nominees:
-                r = self._align((cand,), chunk, cmn)
+            for cand in self._nominees(ranked, rivals):
+                r = self._align(ctx((cand,)), chunk, cmn)
                 if r is not None and (best is None or r[0] > best[0]):
                     best = (r[0], cand)
             if best is None:
@@ -203,3 +233,13 @@ class SlotChecker:
                 continue
             out.append(SlotMargin(name, best[1], (own[0] - best[0]) / n, n))
         return out
+
+    @staticmethod
+    def _strip(text: str, prev: str, nxt: str) -> str:
+        """``text`` of a context alignment without its determiner and next word."""
+        w, tail = text.split(), nxt.split()
+        if w and w[0] == prev:
+            w = w[1:]
+        if tail and w[-len(tail) :] == tail:
+            w = w[: -len(tail)]
+        return " ".join(w)

@@ -1,0 +1,191 @@
+"""The slot check (the runner-up-name margin of a best path's place/object names), its
+one-dimensional fit (calibrate --slot-margin-only), and the streamed rescue's denoising."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tourguide.dialog.speech.audio import add_noise, to_int16
+from tourguide.dialog.speech.calibrate import fit_slot_margin, slot_factor, slot_margin_figures
+from tourguide.dialog.speech.corpus import IN_GRAMMAR, OUT_OF_GRAMMAR
+from tourguide.dialog.speech.denoise import (
+    NoiseEstimate,
+    StreamingSubtractor,
+    estimate_noise,
+    spectral_subtract,
+)
+from tourguide.dialog.speech.slotcheck import find_slots, slot_names
+
+JSGF = """#JSGF V1.0;
+grammar t;
+<det> = the | a;
+<place> = dining room | lobby | lounge | elevator lobby | room;
+<object> = piano | lobby;
+public <s> = this is <det> <place> | i am near <det> <object>;
+"""
+
+
+def test_slot_names_and_slots_of_a_best_path():
+    names = slot_names(JSGF)
+    assert names["place"] == ("dining room", "lobby", "lounge", "elevator lobby", "room")
+    assert names["object"] == ("piano", "lobby")
+    assert slot_names("<place> = <VOID>;") == {}
+    words = [("this", 0, 9), ("is", 10, 19), ("the", 20, 29), ("elevator", 30, 59)]
+    words += [("lobby", 60, 99)]
+    # the longest name after a determiner; its rivals are the other names of its rules
+    ((name, i, j, rivals),) = find_slots(words, names)
+    assert (name, i, j) == ("elevator lobby", 3, 4)
+    assert rivals == ("dining room", "lobby", "lounge", "room")
+    # a name in two rules competes with both rules' names
+    ((name, *_, rivals),) = find_slots([("the", 0, 9), ("lobby", 10, 50)], names)
+    assert name == "lobby" and set(rivals) == {"dining room", "lounge", "elevator lobby"} | {
+        "room",
+        "piano",
+    }
+    # no determiner before it: not a slot ("room" in "dining room" is not matched again)
+    assert find_slots([("lobby", 0, 9), ("yes", 10, 20)], names) == []
+    words = [("the", 0, 9), ("dining", 10, 30), ("room", 31, 50)]
+    assert [s[0] for s in find_slots(words, names)] == ["dining room"]
+
+
+def _t(kind, ref, conf, slot, semantic=True, accepted=True, cond="clean"):
+    return {
+        "kind": kind,
+        "cond": cond,
+        "ref": ref,
+        "accepted": accepted,
+        "semantic": semantic and accepted and kind == "ig",
+        "confidence": conf,
+        "slot_margin": slot,
+    }
+
+
+IG = [t for _, t in IN_GRAMMAR]
+
+
+def test_slot_factor_scales_the_confidence_and_the_fit_rejects_a_near_tie():
+    assert slot_factor(99.0, 0.2, 0.25) == 1.0  # no slot
+    assert slot_factor(0.0, -99.0, 0.25) == 1.0  # check off
+    assert slot_factor(0.2, 0.2, 0.25) == pytest.approx(0.5)
+    # calibration half (even indices): 8 right names with a clear margin, one right name at
+    # 0.3, one wrong name in a near tie (0.05); held out (odd): another near-tie wrong name
+    rows = [_t("ig", IG[2 * i], 0.9, 1.0) for i in range(8)]
+    rows += [_t("ig", IG[16], 0.9, 0.3), _t("ig", IG[18], 0.55, 0.05, semantic=False)]
+    rows += [_t("oog", OUT_OF_GRAMMAR[2 * i], 0.0, 99.0, accepted=False) for i in range(10)]
+    rows += [_t("ig", IG[1], 0.6, 0.0, semantic=False)]
+    off = slot_margin_figures(rows, -99.0)
+    assert off["clean_wrong"] == 2.0 and off["clean_semantic"] == pytest.approx(9 / 11)
+    fit = fit_slot_margin(rows, 0.05, 2.0)
+    mid = fit["slot_margin_mid"]
+    # rejects the near tie (0.55 x factor < 0.3) and keeps the right name at 0.3
+    assert 0.55 * slot_factor(0.05, mid, 0.25) < 0.3 <= 0.9 * slot_factor(0.3, mid, 0.25)
+    assert fit["calibration_half"]["clean_wrong"] == 0.0
+    assert fit["all"]["clean_semantic"] == pytest.approx(9 / 11)
+    assert fit["held_out_half"]["clean_wrong"] == 0.0
+    # a right name's confidence scaled below the dialog's 0.5 is counted as asked back
+    assert slot_margin_figures(rows, 0.3)["clean_asked"] >= 1.0
+    # with wrong accepts free, the check is not worth a right line: off
+    assert fit_slot_margin(rows, 0.05, 0.0)["slot_margin_mid"] == -99.0
+
+
+def test_streaming_subtraction_is_the_whole_subtraction_in_chunks():
+    rng = np.random.default_rng(3)
+    n = 16000
+    x = to_int16(rng.normal(0, 800, n) + 4000 * np.sin(np.arange(n) * 0.07))
+    # no noise: the stream comes back unchanged, sample for sample, whatever the chunks
+    s = StreamingSubtractor(NoiseEstimate(np.zeros(257), 0.0))
+    y = np.concatenate([s.feed(x[i : i + 333]) for i in range(0, n, 333)] + [s.flush()])
+    assert y.dtype == np.int16 and np.array_equal(y, x)
+    # with the noise estimate: away from the ends the same samples as the whole-utterance
+    # subtraction (same STFT, gain and overlap-add), released at most one frame late
+    est = estimate_noise(x)
+    whole, _ = spectral_subtract(x, 99.0)
+    s = StreamingSubtractor(est)
+    out = [s.feed(x[i : i + 480]) for i in range(0, n, 480)]
+    assert sum(len(o) for o in out) >= n - 512
+    y = np.concatenate(out + [s.flush()])
+    assert len(y) == n
+    assert np.abs(y[600:-600].astype(int) - whole[600:-600]).max() <= 1
+    assert np.std(y.astype(float) - x) > 100  # it did subtract
+
+
+@pytest.fixture(scope="module")
+def recognizer_with():
+    pytest.importorskip("pocketsphinx")
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+
+    def make(**over):
+        config = default_config()
+        config["speech"].update(over)
+        r = PocketsphinxRecognizer(config)
+        r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
+        return r
+
+    return make
+
+
+def _stream(r, x):
+    r.start_stream()
+    for i in range(0, len(x), 480):
+        r.feed(x[i : i + 480])
+    return r.finish()
+
+
+def _padded(x, rng, snr=None):
+    if snr is not None:
+        x = add_noise(x, snr, rng)
+    y = np.concatenate([np.zeros(4800), x, np.zeros(4800)])
+    return to_int16(y + rng.normal(0, 30, len(y)))
+
+
+def test_slot_check_measures_the_runner_up_name_and_rejects_below_its_midpoint(
+    synth, recognizer_with
+):
+    rng = np.random.default_rng(21)
+    x = _padded(synth("this is the kitchen", "en-us", 160), rng)
+    r = recognizer_with(slot_check=True)
+    rec = r.recognize(x)
+    assert rec.best is not None and rec.best.text == "this is the kitchen"
+    slot = r.last_slot
+    assert slot.name == "kitchen" and slot.runner_up and slot.runner_up != "kitchen"
+    assert rec.features["slot_margin"] == pytest.approx(slot.margin) and slot.margin > 0.0
+    # recorded only (midpoint -99): the confidence is the one without the check
+    plain = recognizer_with().recognize(x)
+    assert rec.best.confidence == pytest.approx(plain.best.confidence)
+    assert "slot_margin" not in plain.features
+    # a midpoint far above the margin scales the confidence below reject_below: rejected,
+    # naming the name and its runner-up
+    strict = recognizer_with(slot_check=True, slot_margin_mid=slot.margin + 2.0)
+    rec = strict.recognize(x)
+    assert rec.best is None and rec.rejected.startswith("slot 'kitchen' near ")
+    # a sentence without a slot is not touched
+    y = _padded(synth("follow me", "en-us", 160), rng)
+    rec = strict.recognize(y)
+    assert rec.best is not None and rec.features["slot_margin"] == 99.0
+
+
+def test_streamed_rescue_is_fed_denoised_audio_when_its_start_is_noisy(synth, recognizer_with):
+    rng = np.random.default_rng(22)
+    x = _padded(synth("we are now in the elevator lobby", "en-us+f2", 160), rng, snr=10.0)
+    fed = {}
+    r = recognizer_with(rescue_stream_after_s=1.0, rescue_denoise_below_db=16.5)
+    r.warm = True  # a warm utterance (the cold start is decoded again whole)
+    r.start_stream()
+    for i in range(0, len(x), 480):
+        r.feed(x[i : i + 480])
+        if r._rs_on and "sub" not in fed:
+            fed["sub"] = r._rs_sub
+    r.finish()
+    assert fed["sub"] is not None and r._rs_snr_db < 16.5
+    # every sample reached the rescue pair (the subtractor's last frame flushed at the end),
+    # and not the samples as heard
+    got = np.frombuffer(b"".join(r._rs_pcm), dtype="<i2")
+    assert len(got) == len(x) and not np.array_equal(got, x)
+    # off: the rescue pair hears the samples themselves
+    r = recognizer_with(rescue_stream_after_s=1.0)
+    r.warm = True
+    _stream(r, x)
+    assert np.array_equal(np.frombuffer(b"".join(r._rs_pcm), dtype="<i2"), x)
