@@ -161,6 +161,8 @@ class TrackingParams:
     guide_reach_max: float = 2.5
     guide_reach_min_s: float = 0.3
     guide_twin_radius: float = 0.0
+    guide_phantom_s: float = 0.0
+    guide_phantom_radius: float = 0.1
     removal_radius: float = 0.5
     static_evidence: bool = False
     static_cell: float = 0.1
@@ -370,6 +372,8 @@ class _Track:
     replaced: bool = False  # the guide's filter handed over to a new track (ends quietly)
     anchor: np.ndarray | None = None  # odometry-frame position when it last moved 0.3 m
     last_moved: float = -math.inf  # time (s) it last moved 0.3 m (from its creation on)
+    still_anchor: np.ndarray | None = None  # odometry-frame mean when it last moved (guide)
+    still_since: float = -math.inf  # time (s) since which the mean stayed near still_anchor
 
 
 def line_of_sight(
@@ -517,6 +521,8 @@ class PeopleTracker:
         self.odo = Pose2D()
         self.guide_hist: list[tuple[float, float, float]] = []
         self.guide_occluded = False
+        # guide_phantom_s: the unseen guide's estimate stands still in plain view
+        self.guide_phantom = False
         self._static_ok = False
         # guide_reacquire_new: the other leg observations (odometry frame) of the last frame
         # in which the guide was seen
@@ -747,13 +753,41 @@ class PeopleTracker:
                 ends = ends[(gap > 0.15).all(axis=1)]
         return any(line_of_sight(scans, q, p.guide_occlusion_margin) is False for q in ends)
 
-    def _reach_handover(self, gi: int, legs: np.ndarray, time: float, seen: set[int]) -> None:
+    def _phantom(self, t: _Track, m: np.ndarray, time: float, scans: tuple[LaserScan, ...]) -> bool:
+        """``guide_phantom_s`` (> 0): whether the unseen guide's estimate (track ``t``,
+        robot-frame mean ``m``, m) is a phantom, not a person hidden by a wall or door frame:
+        during the current unseen spell its mean (odometry frame) has stayed within
+        ``guide_phantom_radius`` of one spot for ``guide_phantom_s`` s (the coast is over),
+        and a lidar has a clear view of that spot (:func:`line_of_sight` True: a person
+        standing there would be seen). Then only the guide's reach can be hidden (it walked
+        on behind the wall while the estimate stayed at the jamb), and the chair, turning to
+        face an estimate 1-2 m away, will never come round to see it: the occlusion grace no
+        longer applies. A guide waiting hidden behind a wall keeps its grace (its estimate
+        is behind the wall too), and a guide standing in plain view is seen, so never
+        unseen for long."""
+        p = self.p
+        if p.guide_phantom_s <= 0 or t.still_anchor is None:
+            return False
+        if time - max(t.still_since, t.last_seen) < p.guide_phantom_s:
+            return False
+        return line_of_sight(scans, m, p.guide_occlusion_margin) is True
+
+    def _reach_handover(
+        self,
+        gi: int,
+        legs: np.ndarray,
+        time: float,
+        seen: set[int],
+        scans: tuple[LaserScan, ...] = (),
+    ) -> None:
         """``guide_reach_speed``: a track started since the guide was last seen (on one leg
         of the guide coming back into view, before both legs showed) that is seen now (its
         index in ``seen``: it got an observation this frame), has
         two legs (``legs``: this frame's leg observations) and lies within the guide's reach
         of its last-seen position (odometry frame) becomes the guide; the old filter ends
-        without a loss. The closest to the last-seen position wins."""
+        without a loss. The closest to the last-seen position wins. While the guide's
+        estimate is a phantom (:meth:`_phantom`, on ``scans``), any track that moved 0.3 m
+        within ``static_track_s`` qualifies too, not only those born since."""
         p = self.p
         g = self.tracks[gi]
         unseen = time - g.last_seen
@@ -763,10 +797,16 @@ class PeopleTracker:
         _, lx, ly = self.guide_hist[-1]
         last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
         means = self.means()
+        phantom = self._phantom(g, means[gi], time, scans)
         young = [
             i
             for i, t in enumerate(self.tracks)
-            if i != gi and t.created > g.last_seen and i in seen
+            if i != gi
+            and i in seen
+            and (
+                t.created > g.last_seen
+                or (phantom and t.confirmed and time - t.last_moved <= p.static_track_s)
+            )
         ]
         if not young:
             return
@@ -949,7 +989,7 @@ class PeopleTracker:
                     noise = self.rng.normal(0.0, p.observation_sigma, (p.particles, 2))
                     self.particles[gi, :, :2] = zs[c] + noise
                 else:
-                    self._reach_handover(gi, obs.legs, time, set(meas))
+                    self._reach_handover(gi, obs.legs, time, set(meas), scans)
             if p.guide_twin_radius > 0 and self._guide_index() is not None:
                 self._absorb_twins(self._guide_index(), meas, time)
             candidates = zs[unused & ~self._on_static(zs, time, reach=1)]
@@ -991,6 +1031,12 @@ class PeopleTracker:
             t.origin = delta.inverse_transform_points(t.origin[None, :])[0]
             t.last_mean = m.copy()
             w = self.odo.transform_points(m[None, :])[0]
+            if t.id == self.guide_id and (
+                t.still_anchor is None
+                or math.hypot(w[0] - t.still_anchor[0], w[1] - t.still_anchor[1])
+                > p.guide_phantom_radius
+            ):
+                t.still_anchor, t.still_since = w, time
             if t.anchor is None:
                 t.anchor = w
             elif math.hypot(w[0] - t.anchor[0], w[1] - t.anchor[1]) > 0.3:
@@ -1025,6 +1071,7 @@ class PeopleTracker:
                 if unseen <= 0.0:
                     t.occluded = 0.0
                     self.guide_occluded = False
+                    self.guide_phantom = False
                     w = self.odo.transform_points(m[None, :])[0]
                     self.guide_hist.append((time, float(w[0]), float(w[1])))
                     while (
@@ -1035,6 +1082,11 @@ class PeopleTracker:
                     # a hidden guide (wall or door frame between a lidar and the prediction)
                     # is not missing: only the time it should have been visible counts
                     self.guide_occluded = self._guide_hidden(scans, obs.points, m, unseen)
+                    self.guide_phantom = self._phantom(t, m, time, scans)
+                    if self.guide_phantom:
+                        # ... but an estimate that stands still in plain view is no person
+                        # walking round a door: its unseen time counts toward the 1 s loss
+                        self.guide_occluded = False
                     if self.guide_occluded:
                         t.occluded += dt
                     lost = unseen - t.occluded > timeout or unseen > p.guide_occluded_timeout_s
