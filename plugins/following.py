@@ -128,6 +128,7 @@ class FollowingParams:
     escape_speed: float = 0.0
     escape_distance: float = 0.3
     escape_hold: float = 0.0
+    escape_until_clear: bool = False
     stop_notice_s: float = 0.0
     stop_rearm_s: float = 0.0
     prefer_open: bool = False
@@ -241,6 +242,12 @@ class Follower:
         self._trail_guide: int | None = None
         self._w_now = 0.0  # |odometry turn rate| of the current frame (rad/s)
         self._backing_until: float | None = None  # backing out latched until (s)
+        # escape_until_clear: the backing-out hold ("back" or "turn", and until when, s)
+        self._hold: _Hold | None = None
+        # this cycle's follow-branch heading (rad; None outside the follow zone) and the
+        # safety checks' obstacle points, for the hold
+        self._cycle_heading: float | None = None
+        self._cycle_safety: np.ndarray = np.zeros((0, 2))
         # safety-stop notice: start of the current blocked episode, last blocked frame (s),
         # and whether this episode has been announced
         self._block_since: float | None = None
@@ -499,6 +506,15 @@ class Follower:
 
     # ---------------------------------------------------------------- control
     def command(self, frame: SensorFrame, tracking: TrackingResult) -> ControlOutput:
+        """One control cycle: the velocity command for ``frame`` and the events to say
+        (module docstring, steps 1-10)."""
+        self._cycle_heading = None
+        out = self._command(frame, tracking)
+        if self._hold is not None:
+            out = self._held(frame, out)
+        return out
+
+    def _command(self, frame: SensorFrame, tracking: TrackingResult) -> ControlOutput:
         p = self.p
         t = frame.time
         events: list[Event] = []
@@ -521,6 +537,7 @@ class Follower:
 
         hit = self.footprint_hit(points)
         safety = self._with_memory(frame, points)
+        self._cycle_safety = safety
         if hit:
             self._stop_notice(True, t, events, now=True)
             return ControlOutput(VelocityCommand.stop("collision stop"), tuple(events))
@@ -591,6 +608,7 @@ class Follower:
         no_path = not np.isfinite(avg[best]) or dcf_avg[best] <= 0.05
         self._raise(EventKind.NO_PATH, no_path, t, "I cannot find a way to follow you", events)
         if no_path:
+            self._cycle_heading = bearing  # no free bucket: the turn that matters is to the guide
             odo = frame.odometry
             v_now = abs(odo.v) if odo is not None else 0.0
             near = len(points) and float(self._rect_distance(points).min()) < 2 * p.footprint_margin
@@ -601,6 +619,7 @@ class Follower:
         heading = float(angles[best])
         if self.person_in_path(tracking, heading):
             return self._safe(frame, safety, 0.0, 0.0, "person in path", events)
+        self._cycle_heading = heading
 
         rv = self._rv(heading)
         aim = target if p.goal == "trail" else bearing
@@ -707,13 +726,78 @@ class Follower:
         return abs(frame.odometry.v) if frame.odometry is not None else 0.0
 
     def _back_out(self, t: float, events: list[Event]) -> ControlOutput:
-        """Back straight out at ``escape_speed``; with ``escape_hold`` > 0 the command is
-        held for ``escape_hold / escape_speed`` s from ``t`` (s) while the rear stays clear
-        (checked again every cycle in :meth:`command`)."""
+        """Back straight out at ``escape_speed``. With ``escape_hold`` > 0 the backing is
+        held: for ``escape_hold / escape_speed`` s from ``t`` (s) while the rear stays clear
+        (checked again every cycle in :meth:`command`), or, with ``escape_until_clear``,
+        by :meth:`_held` until the turn or the forward way is clear (at most that long)."""
         p = self.p
-        if p.escape_hold > 0 and self._backing_until is None:
+        if p.escape_hold > 0 and p.escape_until_clear:
+            if self._hold is None:
+                self._hold = _Hold("back", t + p.escape_hold / p.escape_speed)
+        elif p.escape_hold > 0 and self._backing_until is None:
             self._backing_until = t + p.escape_hold / p.escape_speed
         return ControlOutput(VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events))
+
+    def turn_clear(self, points: np.ndarray, heading: float) -> bool:
+        """Whether the footprint swept over the turn in place toward ``heading`` (rad,
+        robot frame; at most a quarter turn of it) stays beyond ``footprint_margin`` of
+        every point (the swept-turn check of ``turn_when_blocked``, over the whole turn
+        instead of the stopping distance). Headings within ``face_deadband_deg`` need no
+        turn: False."""
+        a = abs(heading)
+        if a <= math.radians(self.p.face_deadband_deg):
+            return False
+        a = min(a, math.pi / 2)
+        return self.swept_clearance(points, 0.0, math.copysign(1.0, heading), a) >= a - 1e-9
+
+    def _held(self, frame: SensorFrame, out: ControlOutput) -> ControlOutput:
+        """The backing-out hold of ``escape_until_clear`` applied to this cycle's command
+        ``out`` (hysteresis instead of re-deciding every cycle: procedural 16 alternated
+        backing out, creeping at the wall and stopping about 200 times in 9 s).
+
+        Phase "back": keep backing at ``escape_speed`` until the turn in place toward the
+        target heading is clear (:meth:`turn_clear`; then phase "turn") or the command is a
+        forward motion the swept check did not cut (the forward way is clear), for at most
+        ``escape_hold / escape_speed`` s; the hold ends at once when the swept rear is not
+        clear. Phase "turn": turn in place toward the heading (the swept check of every
+        cycle, :meth:`_safe`) instead of creeping forward along it, until the command is an
+        uncut forward motion or a thesis turn in place, the heading is within the dead
+        band, or the turn's time is up. Outside the follow zone (personal and intermediate
+        zones, no guide, a person in the path, contact) the hold ends and ``out`` stands."""
+        p = self.p
+        hold = self._hold
+        assert hold is not None
+        t = frame.time
+        heading = self._cycle_heading
+        reason = out.command.reason
+        forward_clear = (
+            out.command.v > 0.0 and reason.startswith("follow") and not reason.endswith("(slowed)")
+        )
+        if heading is None or t >= hold.until or forward_clear or reason == "turn in place":
+            self._hold = None
+            return out
+        events = list(out.events)
+        safety = self._cycle_safety
+        if hold.phase == "back":
+            if not self._can_back_out(safety, self._v_now(frame)):
+                self._hold = None
+                return out
+            if not self.turn_clear(safety, heading):
+                return ControlOutput(
+                    VelocityCommand(-p.escape_speed, 0.0, "backing out (held)"), tuple(events)
+                )
+            turn_s = min(abs(heading), math.pi / 2) / max(abs(self._rv(heading)), 1e-3)
+            self._hold = hold = _Hold("turn", t + turn_s + 1.0)
+        if abs(heading) <= math.radians(p.face_deadband_deg):
+            self._hold = None
+            return out
+        turned = self._safe(
+            frame, safety, 0.0, self._rv(heading), "turn (after backing out)", events=[]
+        )
+        if turned.command.v < 0.0:
+            # the turn was cut (something new within the swept turn): back out again
+            self._hold = _Hold("back", t + p.escape_hold / p.escape_speed)
+        return ControlOutput(turned.command, tuple(events) + turned.events)
 
     def _can_back_out(self, points: np.ndarray, v_now: float) -> bool:
         """Whether backing straight out at ``escape_speed`` is clear: the footprint swept
@@ -729,6 +813,16 @@ class Follower:
     def _rv(self, angle: float) -> float:
         q = math.pi / 4
         return min(max(angle, -q), q) / (math.pi / 2) * self.p.max_rot_vel
+
+
+@dataclass
+class _Hold:
+    """The backing-out hold of ``escape_until_clear``: its phase ("back": backing out,
+    "turn": turning in place toward the heading afterwards) and when it ends at the
+    latest (s, frame time)."""
+
+    phase: str
+    until: float
 
 
 def _stop_distance(speed: float, decel: float, latency: float) -> float:
