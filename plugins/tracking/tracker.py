@@ -817,6 +817,7 @@ class PeopleTracker:
             return
         j = young[int(np.argmin(np.where(ok, d, np.inf)))]
         g.replaced = True
+        self.guide_phantom = False
         self.guide_id = self.tracks[j].id
         self.tracks[j].confirmed = True
 
@@ -1104,6 +1105,7 @@ class PeopleTracker:
                     )
                     self.guide_id = None
                     self.guide_hist = []
+                    self.guide_phantom = False
         if not keep.all():
             self._remove(keep)
 
