@@ -206,13 +206,17 @@ def tour_metrics(run) -> dict[str, float]:
     out["collision_stops"] = float(stops)
     total, alone = guide_alone_time(run)
     out["tour_time_ratio"] = total / alone if alone > 1e-6 else float("nan")
-    following = _following_times(run)
+    # the follower's frame times are the raw sums of dt (5.800000000000015), the ground
+    # truth is keyed rounded: compare both rounded (raw against rounded matched 2 of 2248
+    # following frames in the care home's first 60 s)
+    following = {round(t, 4) for t in _following_times(run)}
     dists = [
         math.hypot(r["guide"]["x"] - r["x"], r["guide"]["y"] - r["y"])
         for r in gt
         if "guide" in r and round(r["t"], 4) in following and r["guide"]["phase"] == "lead"
     ]
     out["follow_distance_mean_m"] = float(np.mean(dists)) if dists else float("nan")
+    out["follow_distance_samples"] = float(len(dists))
     tp = _plugin(run, "tourguide.tracking")
     fp = _plugin(run, "tourguide.following")
     if tp is not None and fp is not None and tp.log.ms:

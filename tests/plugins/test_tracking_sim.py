@@ -103,6 +103,25 @@ def test_tour_metrics_keys_and_guide_alone_time(care_home_stretch):
     assert m["mota"] <= 1.0 and 0 < m["motp_m"] < 0.75
 
 
+def test_follow_distance_is_averaged_over_every_following_frame_of_the_lead(care_home_stretch):
+    """The mean follow distance counts every frame the follower ran while the guide led (the
+    follower's raw frame times against the rounded ground-truth times matched only a few
+    frames, so the figure was the distance at two or three instants)."""
+    from tourguide.plugins.tracking.simbench import _following_times
+
+    st = care_home_stretch
+    m = tour_metrics(st)
+    lead = [
+        r
+        for r in st.body.groundtruth
+        if "guide" in r and r["guide"]["phase"] == "lead" and r["t"] >= 6.0
+    ]
+    assert len(_following_times(st)) > 400
+    assert m["follow_distance_samples"] >= 0.8 * len(lead) > 300
+    dists = [math.hypot(r["guide"]["x"] - r["x"], r["guide"]["y"] - r["y"]) for r in lead]
+    assert m["follow_distance_mean_m"] == pytest.approx(float(np.mean(dists)), abs=0.15)
+
+
 def test_procedural_tour_with_pedestrians_cv():
     from tourguide.plugins.tracking.simbench import config_with
     from tourguide.sim.procedural import procedural_tour
