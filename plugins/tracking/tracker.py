@@ -65,6 +65,13 @@ Pipeline per frame (all in the **robot frame**: x forward, y left, origin at the
    (:meth:`PeopleTracker._was_there`): the guide coming out of hiding is new where it
    appears, a post, table leg or bystander seen all along is not.
 
+12. *Phantom guide* (``guide_phantom_s`` > 0, option; off = unchanged): an unseen guide
+   estimate whose odometry-frame mean stayed within ``guide_phantom_radius`` of one spot for
+   ``guide_phantom_s`` s of the unseen spell while a lidar sees that spot
+   (:meth:`PeopleTracker._phantom`) loses the occlusion grace, and any confirmed track that
+   moved within ``static_track_s`` may take over within reach
+   (:meth:`PeopleTracker._reach_handover`). Measured, not adopted (docs/tracking.md).
+
 Methods (``[tracking] method``):
 
 - ``thesis``: the baseline above, exactly as the thesis describes it.
