@@ -76,6 +76,7 @@ from ..robot.messages import (
     SensorFrame,
     TrackingResult,
     VelocityCommand,
+    wrap_angle,
 )
 from . import hookimpl
 from .tracking.tracker import scan_points
@@ -242,11 +243,14 @@ class Follower:
         self._trail_guide: int | None = None
         self._w_now = 0.0  # |odometry turn rate| of the current frame (rad/s)
         self._backing_until: float | None = None  # backing out latched until (s)
-        # escape_until_clear: the backing-out hold ("back" or "turn", and until when, s)
+        # escape_until_clear: the backing-out hold (None when not holding)
         self._hold: _Hold | None = None
-        # this cycle's follow-branch heading (rad; None outside the follow zone) and the
-        # safety checks' obstacle points, for the hold
+        # this cycle's follow-branch heading (rad, robot frame; None outside the follow
+        # zone), whether a person in the path paused the chair, the chair's odometry heading
+        # (rad) and the safety checks' obstacle points, for the hold
         self._cycle_heading: float | None = None
+        self._cycle_person = False
+        self._theta_now = 0.0
         self._cycle_safety: np.ndarray = np.zeros((0, 2))
         # safety-stop notice: start of the current blocked episode, last blocked frame (s),
         # and whether this episode has been announced
@@ -509,6 +513,8 @@ class Follower:
         """One control cycle: the velocity command for ``frame`` and the events to say
         (module docstring, steps 1-10)."""
         self._cycle_heading = None
+        self._cycle_person = False
+        self._theta_now = frame.odometry.pose.theta if frame.odometry is not None else 0.0
         out = self._command(frame, tracking)
         if self._hold is not None:
             out = self._held(frame, out)
@@ -618,6 +624,7 @@ class Follower:
             return self._safe(frame, safety, 0.0, 0.0, "no path", events)
         heading = float(angles[best])
         if self.person_in_path(tracking, heading):
+            self._cycle_person = True
             return self._safe(frame, safety, 0.0, 0.0, "person in path", events)
         self._cycle_heading = heading
 
@@ -729,11 +736,19 @@ class Follower:
         """Back straight out at ``escape_speed``. With ``escape_hold`` > 0 the backing is
         held: for ``escape_hold / escape_speed`` s from ``t`` (s) while the rear stays clear
         (checked again every cycle in :meth:`command`), or, with ``escape_until_clear``,
-        by :meth:`_held` until the turn or the forward way is clear (at most that long)."""
+        by :meth:`_held` until the turn or the forward way is clear (at most that long).
+        With ``escape_until_clear`` a back-out in the follow zone starts the hold, or, while
+        it is backing, makes this cycle's (blocked) heading the one to face."""
         p = self.p
         if p.escape_hold > 0 and p.escape_until_clear:
-            if self._hold is None:
-                self._hold = _Hold("back", t + p.escape_hold / p.escape_speed)
+            heading = self._cycle_heading
+            if heading is not None:
+                target = wrap_angle(self._theta_now + heading)
+                if self._hold is None:
+                    until = t + p.escape_hold / p.escape_speed
+                    self._hold = _Hold("back", until, until, target)
+                elif self._hold.phase == "back":
+                    self._hold.target = target
         elif p.escape_hold > 0 and self._backing_until is None:
             self._backing_until = t + p.escape_hold / p.escape_speed
         return ControlOutput(VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events))
@@ -750,53 +765,82 @@ class Follower:
         a = min(a, math.pi / 2)
         return self.swept_clearance(points, 0.0, math.copysign(1.0, heading), a) >= a - 1e-9
 
+    def forward_clear(
+        self, points: np.ndarray, out: ControlOutput, want: float, v_now: float = 0.0
+    ) -> bool:
+        """Whether ``out`` is a plain forward follow (reason "follow": within
+        ``turn_in_place_deg`` of its heading, not cut by the swept check) toward ``want``
+        (rad, robot frame: this cycle's heading within ``turn_in_place_deg`` of it) whose arc
+        is swept clear over the stopping distance plus ``escape_distance`` (m), not only
+        over the stopping distance of a slow creep. A creep toward the wall 5 cm beyond its
+        stopping distance, or the other of two headings the buckets alternate between,
+        is not a clear way (procedural 16)."""
+        c = out.command
+        heading = self._cycle_heading
+        if c.v <= 0.0 or c.reason != "follow" or heading is None:
+            return False
+        if abs(wrap_angle(heading - want)) > math.radians(self.p.turn_in_place_deg):
+            return False
+        horizon = self.stop_horizon(c.v, c.w, v_now, self._w_now) + self.p.escape_distance
+        return self.swept_clearance(points, c.v, c.w, horizon) >= horizon - 1e-9
+
     def _held(self, frame: SensorFrame, out: ControlOutput) -> ControlOutput:
         """The backing-out hold of ``escape_until_clear`` applied to this cycle's command
         ``out`` (hysteresis instead of re-deciding every cycle: procedural 16 alternated
         backing out, creeping at the wall and stopping about 200 times in 9 s).
 
-        Phase "back": keep backing at ``escape_speed`` until the turn in place toward the
-        target heading is clear (:meth:`turn_clear`; then phase "turn") or the command is a
-        forward motion the swept check did not cut (the forward way is clear), for at most
-        ``escape_hold / escape_speed`` s; the hold ends at once when the swept rear is not
-        clear. Phase "turn": turn in place toward the heading (the swept check of every
-        cycle, :meth:`_safe`) instead of creeping forward along it, until the command is an
-        uncut forward motion or a thesis turn in place, the heading is within the dead
-        band, or the turn's time is up. Outside the follow zone (personal and intermediate
-        zones, no guide, a person in the path, contact) the hold ends and ``out`` stands."""
+        The hold faces a fixed heading (odometry frame): the follow heading of the latest
+        cycle whose own command was a back-out (the blocked one; the buckets may alternate
+        between two headings meanwhile). Phase "back": keep backing at ``escape_speed``
+        until the turn in place toward it is clear (:meth:`turn_clear`; then phase "turn")
+        or the forward way toward it is (:meth:`forward_clear`), for at most
+        ``escape_hold / escape_speed`` s from the first back-out; the hold ends at once when
+        the swept rear is not clear. Phase "turn": turn in place (the swept check of every
+        cycle, :meth:`_safe`) through the part of the turn that was checked clear (at most a
+        quarter turn, fixed when the phase starts), until within ``face_deadband_deg``, the
+        forward way is clear, or the turn's time is up; a turn cut by the swept check backs
+        out again within the same time limit (the hold always ends). The thesis' turn in
+        place (nothing within the radius) ends the hold. A person in the path pauses the
+        chair (the hold stays, its time runs); outside the follow zone (personal and
+        intermediate zones, no guide, contact, scan timeout) the hold ends; in both cases
+        ``out`` stands."""
         p = self.p
         hold = self._hold
         assert hold is not None
+        if self._cycle_person:
+            return out
         t = frame.time
         heading = self._cycle_heading
-        reason = out.command.reason
-        forward_clear = (
-            out.command.v > 0.0 and reason.startswith("follow") and not reason.endswith("(slowed)")
-        )
-        if heading is None or t >= hold.until or forward_clear or reason == "turn in place":
+        if heading is None or t >= hold.until or out.command.reason == "turn in place":
+            self._hold = None
+            return out
+        v_now = self._v_now(frame)
+        safety = self._cycle_safety
+        want = wrap_angle(hold.target - self._theta_now)  # the heading to face, robot frame
+        if self.forward_clear(safety, out, want, v_now):
             self._hold = None
             return out
         events = list(out.events)
-        safety = self._cycle_safety
         if hold.phase == "back":
-            if not self._can_back_out(safety, self._v_now(frame)):
+            if not self._can_back_out(safety, v_now):
                 self._hold = None
                 return out
-            if not self.turn_clear(safety, heading):
+            if not self.turn_clear(safety, want):
                 return ControlOutput(
                     VelocityCommand(-p.escape_speed, 0.0, "backing out (held)"), tuple(events)
                 )
-            turn_s = min(abs(heading), math.pi / 2) / max(abs(self._rv(heading)), 1e-3)
-            self._hold = hold = _Hold("turn", t + turn_s + 1.0)
-        if abs(heading) <= math.radians(p.face_deadband_deg):
+            want = math.copysign(min(abs(want), math.pi / 2), want)
+            turn_s = abs(want) / max(abs(self._rv(want)), 1e-3)
+            hold.phase, hold.until = "turn", t + turn_s + 1.0
+            hold.target = wrap_angle(self._theta_now + want)
+        if abs(want) <= math.radians(p.face_deadband_deg):
             self._hold = None
             return out
-        turned = self._safe(
-            frame, safety, 0.0, self._rv(heading), "turn (after backing out)", events=[]
-        )
+        turned = self._safe(frame, safety, 0.0, self._rv(want), "turn (after backing out)", [])
         if turned.command.v < 0.0:
-            # the turn was cut (something new within the swept turn): back out again
-            self._hold = _Hold("back", t + p.escape_hold / p.escape_speed)
+            # the turn was cut (something new within the swept turn) and the chair backs out:
+            # back to backing, within the hold's first time limit (no endless back-and-turn)
+            hold.phase, hold.until = "back", hold.back_until
         return ControlOutput(turned.command, tuple(events) + turned.events)
 
     def _can_back_out(self, points: np.ndarray, v_now: float) -> bool:
@@ -818,11 +862,14 @@ class Follower:
 @dataclass
 class _Hold:
     """The backing-out hold of ``escape_until_clear``: its phase ("back": backing out,
-    "turn": turning in place toward the heading afterwards) and when it ends at the
-    latest (s, frame time)."""
+    "turn": turning in place toward the heading afterwards), when the phase ends at the
+    latest and when the backing does (s, frame time; ``back_until`` is fixed when the hold
+    starts), and the heading to face (rad, odometry frame)."""
 
     phase: str
     until: float
+    back_until: float
+    target: float
 
 
 def _stop_distance(speed: float, decel: float, latency: float) -> float:
