@@ -822,7 +822,10 @@ class Follower:
             return out
         events = list(out.events)
         if hold.phase == "back":
-            if not self._can_back_out(safety, v_now):
+            # (the held back-out commands no turn: a residual or noisy odometry turn rate
+            # is swept along, not a reason to end the hold; proc16 ended it ~40 times so)
+            w_odo = frame.odometry.w if frame.odometry is not None else 0.0
+            if not self._can_back_out(safety, v_now, w_odo):
                 self._hold = None
                 return out
             if not self.turn_clear(safety, want):
@@ -843,15 +846,24 @@ class Follower:
             hold.phase, hold.until = "back", hold.back_until
         return ControlOutput(turned.command, tuple(events) + turned.events)
 
-    def _can_back_out(self, points: np.ndarray, v_now: float) -> bool:
+    def _can_back_out(
+        self, points: np.ndarray, v_now: float, w_arc: float | None = None
+    ) -> bool:
         """Whether backing straight out at ``escape_speed`` is clear: the footprint swept
         backwards over the braking distance plus ``escape_distance`` stays beyond the margin
-        (the rear lidar sees behind the chair)."""
+        (the rear lidar sees behind the chair). While the chair turns (odometry above
+        0.05 rad/s) a straight sweep is not the motion it gets: refused, unless ``w_arc``
+        (rad/s, signed: the odometry's turn rate while a held back-out commands none) is
+        given, and then the sweep along the arc of that turn must be clear as well (the
+        real path lies between the straight line and that arc as the turn decays)."""
         p = self.p
-        if self._w_now > 0.05:
-            return False  # still turning: a straight sweep would not be the motion we get
         speed = max(p.escape_speed, v_now)
         need = speed * speed / (2 * p.max_decel) + speed * p.latency_s + p.escape_distance
+        if self._w_now > 0.05:
+            if w_arc is None:
+                return False  # still turning: a straight sweep would not be the motion we get
+            if self.swept_clearance(points, -p.escape_speed, w_arc, need) < need - 1e-9:
+                return False
         return self.swept_clearance(points, -p.escape_speed, 0.0, need) >= need - 1e-9
 
     def _rv(self, angle: float) -> float:
