@@ -766,18 +766,22 @@ class Follower:
         return self.swept_clearance(points, 0.0, math.copysign(1.0, heading), a) >= a - 1e-9
 
     def forward_clear(
-        self, points: np.ndarray, out: ControlOutput, want: float, v_now: float = 0.0
+        self,
+        points: np.ndarray,
+        out: ControlOutput,
+        heading: float,
+        want: float,
+        v_now: float = 0.0,
     ) -> bool:
         """Whether ``out`` is a plain forward follow (reason "follow": within
-        ``turn_in_place_deg`` of its heading, not cut by the swept check) toward ``want``
-        (rad, robot frame: this cycle's heading within ``turn_in_place_deg`` of it) whose arc
-        is swept clear over the stopping distance plus ``escape_distance`` (m), not only
+        ``turn_in_place_deg`` of its ``heading``, not cut by the swept check) toward
+        ``want`` (rad, robot frame: ``heading`` within ``turn_in_place_deg`` of it) whose
+        arc is swept clear over the stopping distance plus ``escape_distance`` (m), not only
         over the stopping distance of a slow creep. A creep toward the wall 5 cm beyond its
         stopping distance, or the other of two headings the buckets alternate between,
         is not a clear way (procedural 16)."""
         c = out.command
-        heading = self._cycle_heading
-        if c.v <= 0.0 or c.reason != "follow" or heading is None:
+        if c.v <= 0.0 or c.reason != "follow":
             return False
         if abs(wrap_angle(heading - want)) > math.radians(self.p.turn_in_place_deg):
             return False
@@ -817,7 +821,7 @@ class Follower:
         v_now = self._v_now(frame)
         safety = self._cycle_safety
         want = wrap_angle(hold.target - self._theta_now)  # the heading to face, robot frame
-        if self.forward_clear(safety, out, want, v_now):
+        if self.forward_clear(safety, out, heading, want, v_now):
             self._hold = None
             return out
         events = list(out.events)

@@ -11,6 +11,7 @@ import pytest
 from tourguide.plugins.following import Follower, FollowingParams, bucket_scores
 from tourguide.robot.body import Footprint
 from tourguide.robot.messages import (
+    ControlOutput,
     EventKind,
     LaserScan,
     Odometry,
@@ -18,6 +19,7 @@ from tourguide.robot.messages import (
     Pose2D,
     SensorFrame,
     TrackingResult,
+    VelocityCommand,
 )
 
 
@@ -397,6 +399,179 @@ def test_backing_out_is_held_for_escape_hold_before_driving_at_the_wall_again():
     f, _ = run(0.3)
     assert step(f, guide_at(3.0, -40), (), t=1.9).command.v == pytest.approx(-0.15)
     assert step(f, guide_at(3.0, -40), (), t=2.1).command.v > 0.0
+
+
+# ------------------------------------------------ backing-out hold (escape_until_clear)
+
+
+def _until_clear(hold: float = 0.3, **kw) -> FollowingParams:
+    return FollowingParams(
+        goal="guide", escape_speed=0.15, escape_hold=hold, escape_until_clear=True, **kw
+    )
+
+
+def _nose_at_wall(gap: float, behind: bool = False) -> np.ndarray:
+    """A wall across ``gap`` m in front of the chair's front (the chair backs by moving it
+    away), a post behind-left within the footprint radius (so the thesis' radius check
+    refuses a turn in place, but a right turn's swept footprint misses it) and, with
+    ``behind``, a wall 10 cm behind the chair."""
+    fp = Footprint()
+    front = fp.center_x + fp.length / 2
+    parts = [wall((front + gap, -1.0), (front + gap, 1.0)), np.array([[-0.4, 0.6]])]
+    if behind:
+        back = fp.center_x - fp.length / 2
+        parts.append(wall((back - 0.1, -1.0), (back - 0.1, 1.0)))
+    return np.concatenate(parts)
+
+
+def step_at(f: Follower, guide, points, t=0.0, theta=0.0, w_odo=0.0):
+    """:func:`step` with the chair's odometry heading ``theta`` (rad) and turn rate
+    ``w_odo`` (rad/s); ``points`` and ``guide`` are in the robot frame."""
+    scan = scan_of_points(points, t)
+    frame = SensorFrame(t, Odometry(t, Pose2D(0.0, 0.0, theta), 0.0, w_odo), (scan,))
+    return f.command(frame, TrackingResult(t, (guide,), guide, (scan,)))
+
+
+def test_escape_until_clear_backs_while_the_turn_is_blocked_then_turns():
+    """Nose 3 cm from a wall, the guide ahead-right: the chair backs out and keeps backing
+    while the footprint swept over the turn toward the heading would touch the wall
+    (the front-left corner swings 7 cm forward), then turns in place toward it."""
+    f = Follower(_until_clear(), Footprint())
+    g = guide_at(3.0, -40)
+    for t, gap in [(0.0, 0.03), (0.3, 0.06), (0.6, 0.10)]:
+        c = step(f, g, _nose_at_wall(gap), t=t).command
+        assert c.v == pytest.approx(-0.15) and c.w == 0.0 and c.reason == "backing out (held)"
+    turn = step(f, g, _nose_at_wall(0.13), t=0.9).command
+    assert turn.reason == "turn (after backing out)"
+    assert turn.v == 0.0 and turn.w < 0.0  # toward the heading, on the right
+    # the same frames without the hold: every cycle re-decides (here: backs out again)
+    plain = Follower(FollowingParams(goal="guide", escape_speed=0.15), Footprint())
+    assert step(plain, g, _nose_at_wall(0.13), t=0.9).command.reason == "backing out"
+
+
+def test_escape_until_clear_ends_at_its_time_limits():
+    """The backing ends after escape_hold / escape_speed (0.3 / 0.15 = 2 s) even while the
+    turn stays blocked; the held turn ends after its own time (here the odometry never
+    turns, so the turn is never done)."""
+    g = guide_at(3.0, -40)
+    f = Follower(_until_clear(), Footprint())
+    step(f, g, _nose_at_wall(0.03), t=0.0)
+    assert step(f, g, _nose_at_wall(0.06), t=1.9).command.reason == "backing out (held)"
+    ended = step(f, g, _nose_at_wall(0.06), t=2.0).command
+    assert ended.reason == "backing out"  # this cycle's own decision, not the hold's
+    # a longer hold (0.6 m: 4 s) is still backing at 2 s
+    f = Follower(_until_clear(0.6), Footprint())
+    step(f, g, _nose_at_wall(0.03), t=0.0)
+    assert step(f, g, _nose_at_wall(0.06), t=2.0).command.reason == "backing out (held)"
+    # the turn: a quarter turn at most (about 1.35 rad at 0.6 rad/s) plus 1 s
+    f = Follower(_until_clear(), Footprint())
+    step(f, g, _nose_at_wall(0.03), t=0.0)
+    assert step(f, g, _nose_at_wall(0.13), t=0.9).command.reason == "turn (after backing out)"
+    assert step(f, g, _nose_at_wall(0.13), t=3.9).command.reason == "turn (after backing out)"
+    assert step(f, g, _nose_at_wall(0.13), t=4.3).command.reason != "turn (after backing out)"
+
+
+def test_escape_until_clear_ends_when_the_rear_is_blocked():
+    g = guide_at(3.0, -40)
+    f = Follower(_until_clear(), Footprint())
+    assert step(f, g, _nose_at_wall(0.03), t=0.0).command.v < 0.0
+    boxed = step(f, g, _nose_at_wall(0.06, behind=True), t=0.3).command
+    assert boxed.v >= 0.0 and "held" not in boxed.reason
+    # and the way behind opening again is a new decision of the cycle, not the old hold
+    assert step(f, g, _nose_at_wall(0.06), t=0.4).command.reason == "backing out (held)"
+
+
+def test_escape_until_clear_is_inert_when_off():
+    """Off (the default) the time hold of escape_hold is unchanged: a later cycle that sees
+    the way open still backs (escape_hold m). On, the open forward way ends the hold. Without
+    escape_hold the option does nothing."""
+    fp = Footprint()
+    front = fp.center_x + fp.length / 2
+    wedge = np.concatenate(
+        [wall((front + 0.03, -1.0), (front + 0.03, 1.0)), wall((-0.2, 0.38), (front, 0.38))]
+    )
+    g = guide_at(3.0, -40)
+
+    def run(params):
+        f = Follower(params, fp)
+        return [step(f, g, pts, t=t).command for t, pts in [(0.0, wedge), (1.0, ())]]
+
+    off = run(replace(_until_clear(), escape_until_clear=False))
+    assert [c.reason for c in off] == ["backing out", "backing out (held)"]
+    on = run(_until_clear())
+    assert on[1].v > 0.0 and on[1].reason == "follow"
+    no_hold = FollowingParams(goal="guide", escape_speed=0.15)
+    assert run(replace(no_hold, escape_until_clear=True)) == run(no_hold)
+
+
+def test_forward_clear_needs_room_beyond_the_stopping_distance():
+    """A slow uncut creep is no clear way when the wall lies within escape_distance beyond
+    its stopping distance (procedural 16: such creeps ended the hold and the dither went
+    on); nor is a slowed command, a turn, or the other of two alternating headings."""
+    fp = Footprint()
+    front = fp.center_x + fp.length / 2
+    f = Follower(_until_clear(), fp)
+    creep = ControlOutput(VelocityCommand(0.05, 0.0, "follow"))
+    near = wall((front + 0.2, -1.0), (front + 0.2, 1.0))
+    far = wall((front + 0.6, -1.0), (front + 0.6, 1.0))
+    h = f.stop_horizon(0.05, 0.0)
+    assert f.swept_clearance(near, 0.05, 0.0, h) == h  # the creep's own check: uncut
+    assert not f.forward_clear(near, creep, 0.0, 0.0)
+    assert f.forward_clear(far, creep, 0.0, 0.0)
+    slowed = ControlOutput(VelocityCommand(0.05, 0.0, "follow (slowed)"))
+    assert not f.forward_clear(far, slowed, 0.0, 0.0)
+    assert not f.forward_clear(far, ControlOutput(VelocityCommand(0.0, 0.5, "follow")), 0.0, 0.0)
+    assert not f.forward_clear(far, creep, 0.0, -2.5)  # the hold faces 143° to the right
+
+
+def test_escape_until_clear_a_cut_turn_does_not_renew_the_time_limit():
+    """Back, turn, turn cut (the wall is close again), back: within the first 2 s, so the
+    hold always ends (it used to restart its limit at every cut turn)."""
+    g = guide_at(3.0, -40)
+    f = Follower(_until_clear(), Footprint())
+    step(f, g, _nose_at_wall(0.03), t=0.0)
+    assert step(f, g, _nose_at_wall(0.13), t=0.9).command.reason == "turn (after backing out)"
+    cut = step(f, g, _nose_at_wall(0.06), t=1.5).command
+    assert cut.v == pytest.approx(-0.15)
+    assert step(f, g, _nose_at_wall(0.06), t=2.1).command.reason == "backing out"
+
+
+def test_escape_until_clear_held_turn_keeps_its_direction_and_extent():
+    """The held turn goes the way that was checked clear, through that part of the turn
+    only (odometry frame), even when the buckets' heading flips to the other side."""
+    f = Follower(_until_clear(), Footprint())
+    right = guide_at(3.0, -40)
+    step_at(f, right, _nose_at_wall(0.03), t=0.0)
+    first = step_at(f, right, _nose_at_wall(0.13), t=0.9).command
+    assert first.reason == "turn (after backing out)" and first.w < 0.0
+    # the guide now left of the chair: the cycle's heading is on the left, the turn goes on
+    left = guide_at(3.0, 60)
+    on = step_at(f, left, _nose_at_wall(0.13), t=1.2, theta=-0.3).command
+    assert on.reason == "turn (after backing out)" and on.w < 0.0
+    # turned through the checked part (to within the dead band): the hold ends
+    done = step_at(f, right, _nose_at_wall(0.13), t=1.5, theta=-1.3).command
+    assert done.reason != "turn (after backing out)"
+
+
+def test_escape_until_clear_backing_survives_odometry_turn_noise():
+    """Procedural 16: the odometry's turn rate read 0.05-0.1 rad/s now and then while the
+    chair backed straight, and each such cycle ended the hold ("still turning"). The held
+    back-out now sweeps that arc as well; a real obstacle on it still ends the hold."""
+    g = guide_at(3.0, -40)
+    f = Follower(_until_clear(), Footprint())
+    step_at(f, g, _nose_at_wall(0.03), t=0.0)
+    noisy = step_at(f, g, _nose_at_wall(0.06), t=0.3, w_odo=0.08).command
+    assert noisy.reason == "backing out (held)"
+    # not a held back-out: the plain escape still refuses to back out while turning
+    plain = Follower(FollowingParams(goal="guide", escape_speed=0.15), Footprint())
+    assert step_at(plain, g, _nose_at_wall(0.03), w_odo=0.08).command.reason != "backing out"
+    # an obstacle the arc (turning left while backing) would sweep into ends the hold
+    fp = Footprint()
+    back = fp.center_x - fp.length / 2
+    post = np.array([[back - 0.3, -0.42]])  # behind-right, clear of the straight sweep
+    assert f.swept_clearance(post, -0.15, 0.0, 0.33) >= 0.33
+    arc = step_at(f, g, np.concatenate([_nose_at_wall(0.06), post]), t=0.6, w_odo=0.6)
+    assert "held" not in arc.command.reason
 
 
 def test_something_wedged_beside_the_chair_does_not_block_every_ray():
