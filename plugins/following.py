@@ -51,7 +51,11 @@ Per control cycle:
    ``escape_hold`` m (``escape_hold / escape_speed`` s) while the swept rear stays clear;
    0 re-decides every cycle (procedural 16: a chair that overshot a door alternated backing
    out and creeping at the wall every few cycles and backed 0.6 m in 8 s, docs/tracking.md
-   "Eighth pass, follow-up").
+   "Eighth pass, follow-up"). With ``escape_until_clear`` (off) the hold lasts until the
+   swept turn in place toward the blocked heading is clear (then a held turn in place
+   through that part of the turn) or the forward way toward it is clear beyond the
+   stopping distance plus ``escape_distance``, at most that long (:meth:`Follower._held`;
+   docs/tracking.md, "Backing-out hold until clear").
 10. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
    bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT. Each event is
    raised once when its condition begins (and again only after it has cleared).
