@@ -357,6 +357,11 @@ class PocketsphinxRecognizer(Recognizer):
         self._hmm, self._dict = hmm, dic
         self._allphone = str(model / "en-us-phone.lm.bin")
         self._search = search
+        #: word-exit beam of the rescues' grammar decoders (the streamed rescue pair's and the
+        #: whole re-decode's wide one); 0: ``ps_wbeam``. A tight ``ps_wbeam`` keeps the main
+        #: lattice cheap but can prune every complete path of a noisy utterance; the rescue
+        #: decoders' lattices are built only for the utterances they rescue.
+        self.rescue_wbeam = float(sc.get("rescue_wbeam", 0.0))
         self._decoder = self._new_grammar_decoder(1.0)
         # The confidence's phone loop runs in a decoder of its own, fed the same audio at the
         # same time (pocketsphinx decodes one search per decoder and utterance), with the same
@@ -523,14 +528,17 @@ class PocketsphinxRecognizer(Recognizer):
         # (a chunk can be decoded once it has arrived and the previous ones are done)
         self._rt_done = max(self._rt_done, self._stream_n / 16000.0) + cpu
 
-    def _new_grammar_decoder(self, beam_factor: float) -> Any:
+    def _new_grammar_decoder(self, beam_factor: float, rescue: bool = False) -> Any:
         """A grammar decoder (no search yet) on the model and dictionary, with the search
-        settings' ``beam`` and ``pbeam`` times ``beam_factor`` (1: the main decoder's)."""
+        settings' ``beam`` and ``pbeam`` times ``beam_factor`` (1: the main decoder's) and, for
+        a rescue decoder (``rescue``), the word-exit beam ``rescue_wbeam`` when that is set."""
         import pocketsphinx
 
         search = dict(self._search)
         search["beam"] *= beam_factor
         search["pbeam"] *= beam_factor
+        if rescue and self.rescue_wbeam > 0:
+            search["wbeam"] = self.rescue_wbeam
         return pocketsphinx.Decoder(
             **self._model, dict=self._dict, lm=None, loglevel="FATAL", **search
         )
@@ -559,7 +567,7 @@ class PocketsphinxRecognizer(Recognizer):
         main search settings, so its margins compare with the main pair's)."""
         if self._rs is None:
             self._rs = (
-                self._new_grammar_decoder(self.WIDE_BEAM_FACTOR),
+                self._new_grammar_decoder(self.WIDE_BEAM_FACTOR, rescue=True),
                 self._new_phone_decoder(),
             )
         g, ph = self._rs
@@ -1013,7 +1021,7 @@ class PocketsphinxRecognizer(Recognizer):
         """The rescue's grammar decoder with ``key``'s grammar active (created, and given the
         words and grammars it lacks, on first use)."""
         if self._wide is None:
-            self._wide = self._new_grammar_decoder(self.WIDE_BEAM_FACTOR)
+            self._wide = self._new_grammar_decoder(self.WIDE_BEAM_FACTOR, rescue=True)
         self._grammar_into(self._wide, key, self._wide_words, self._wide_searches)
         return self._wide
 

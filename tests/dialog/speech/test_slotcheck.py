@@ -1,5 +1,6 @@
 """The slot check (the runner-up-name margin of a best path's place/object names), its
-one-dimensional fit (calibrate --slot-margin-only), and the streamed rescue's denoising."""
+one-dimensional fit (calibrate --slot-margin-only), the streamed rescue's denoising and the
+rescues' word-exit beam."""
 
 from __future__ import annotations
 
@@ -189,3 +190,19 @@ def test_streamed_rescue_is_fed_denoised_audio_when_its_start_is_noisy(synth, re
     r.warm = True
     _stream(r, x)
     assert np.array_equal(np.frombuffer(b"".join(r._rs_pcm), dtype="<i2"), x)
+
+
+def test_rescue_wbeam_sets_only_the_rescue_decoders_word_exit_beam(recognizer_with):
+    def _exactly(v):  # (pytest.approx's default absolute tolerance 1e-12 would equate beams)
+        return pytest.approx(v, rel=1e-9, abs=0.0)
+
+    r = recognizer_with(ps_wbeam=1e-18, rescue_wbeam=1e-30)
+    g, ph = r._rs_pair("tour")
+    assert g.config["wbeam"] == _exactly(1e-30)
+    assert r._wide_decoder("tour").config["wbeam"] == _exactly(1e-30)
+    # the main pair and the rescue's phone loop keep ps_wbeam (margins stay comparable)
+    assert r._decoder.config["wbeam"] == _exactly(1e-18)
+    assert ph.config["wbeam"] == _exactly(1e-18)
+    # off (0): the rescue decoders use ps_wbeam too
+    r = recognizer_with(ps_wbeam=1e-18)
+    assert r._rs_pair("tour")[0].config["wbeam"] == _exactly(1e-18)
