@@ -147,14 +147,14 @@ def test_slot_check_measures_the_runner_up_name_and_rejects_below_its_midpoint(
 ):
     rng = np.random.default_rng(21)
     x = _padded(synth("this is the kitchen", "en-us", 160), rng)
-    r = recognizer_with(slot_check=True)
+    r = recognizer_with(slot_check=True, slot_margin_mid=-99.0)
     rec = r.recognize(x)
     assert rec.best is not None and rec.best.text == "this is the kitchen"
     slot = r.last_slot
     assert slot.name == "kitchen" and slot.runner_up and slot.runner_up != "kitchen"
     assert rec.features["slot_margin"] == pytest.approx(slot.margin) and slot.margin > 0.0
     # recorded only (midpoint -99): the confidence is the one without the check
-    plain = recognizer_with().recognize(x)
+    plain = recognizer_with(slot_check=False).recognize(x)
     assert rec.best.confidence == pytest.approx(plain.best.confidence)
     assert "slot_margin" not in plain.features
     # a midpoint far above the margin scales the confidence below reject_below: rejected,
@@ -186,7 +186,7 @@ def test_streamed_rescue_is_fed_denoised_audio_when_its_start_is_noisy(synth, re
     got = np.frombuffer(b"".join(r._rs_pcm), dtype="<i2")
     assert len(got) == len(x) and not np.array_equal(got, x)
     # off: the rescue pair hears the samples themselves
-    r = recognizer_with(rescue_stream_after_s=1.0)
+    r = recognizer_with(rescue_stream_after_s=1.0, rescue_denoise_below_db=0.0)
     r.warm = True
     _stream(r, x)
     assert np.array_equal(np.frombuffer(b"".join(r._rs_pcm), dtype="<i2"), x)
