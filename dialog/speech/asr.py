@@ -289,6 +289,9 @@ class PocketsphinxRecognizer(Recognizer):
         #: below ``reject_below`` is rejected.
         self.slot_check = bool(sc.get("slot_check", False))
         self.slot_margin_mid = float(sc.get("slot_margin_mid", -99.0))
+        #: when no nominated runner-up completes an alignment (the one-of-all-others search
+        #: ended inside a longer name), nominate again without them, at most this many times
+        self.slot_renominate = int(sc.get("slot_renominate", 0))
         self._slots: Any = None
         self._slot_words: set[str] = set()
         #: the worst slot of the last slot-checked result (a ``SlotMargin``), for inspection
@@ -985,7 +988,9 @@ class PocketsphinxRecognizer(Recognizer):
             # (wide beams: at the main ones the one-of-all-others search can end with no
             # complete path on a clean, unambiguous name)
             self._slots = SlotChecker(
-                lambda: self._new_grammar_decoder(self.WIDE_BEAM_FACTOR), prepare
+                lambda: self._new_grammar_decoder(self.WIDE_BEAM_FACTOR),
+                prepare,
+                self.slot_renominate,
             )
         words = [(s.word.split("(")[0], s.start_frame, s.end_frame) for s in self._word_segs(dec)]
         samples = np.frombuffer(b"".join(pcm), dtype="<i2")

@@ -112,9 +112,14 @@ class SlotChecker:
     #: runner-up names (nominated by a one-of-all-others search) aligned alone
     NOMINEES = 2
 
-    def __init__(self, make_decoder: Callable[[], Any], prepare: Callable[[Any], None]) -> None:
+    def __init__(
+        self, make_decoder: Callable[[], Any], prepare: Callable[[Any], None], renominate: int = 0
+    ) -> None:
         self._make = make_decoder
         self._prepare = prepare
+        #: searches again (at most this many times) without the nominees when none of them
+        #: completes a path; 0: such a slot has no rival (margin +99)
+        self.renominate = renominate
         self._dec: Any = None
         self._searches: dict[tuple[str, ...], str] = {}
 
@@ -224,10 +229,23 @@ class SlotChecker:
             # alone, as the decoded name was; none that completes a path: +99 (no rival).
             ranked = [self._strip(t, prev, nxt) for t in found[2]]
             best: tuple[float, str] | None = None
-            for cand in self._nominees(ranked, rivals):
-                r = self._align(ctx((cand,)), chunk, cmn)
-                if r is not None and (best is None or r[0] > best[0]):
-                    best = (r[0], cand)
+            tried: list[str] = []
+            for _ in range(1 + self.renominate):
+                cands = self._nominees(ranked, rivals)
+                for cand in cands:
+                    r = self._align(ctx((cand,)), chunk, cmn)
+                    if r is not None and (best is None or r[0] > best[0]):
+                        best = (r[0], cand)
+                tried += cands
+                left = tuple(n for n in rivals if n not in tried)
+                if best is not None or not cands or not left:
+                    break
+                # No nominee completes a path (the search ended inside a longer name:
+                # "the elevator" -> "elevator lobby"): nominate again without them.
+                again = self._align(ctx(left), chunk, cmn)
+                if again is None:
+                    break
+                ranked = [self._strip(t, prev, nxt) for t in again[2]]
             if best is None:
                 out.append(SlotMargin(name, "", 99.0, n))
                 continue

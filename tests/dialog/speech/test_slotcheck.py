@@ -206,3 +206,20 @@ def test_rescue_wbeam_sets_only_the_rescue_decoders_word_exit_beam(recognizer_wi
     # off (0): the rescue decoders use ps_wbeam too
     r = recognizer_with(ps_wbeam=1e-18)
     assert r._rs_pair("tour")[0].config["wbeam"] == _exactly(1e-18)
+
+
+def test_slot_renominate_finds_a_rival_when_the_nominees_complete_no_path(synth, recognizer_with):
+    # "the elevator" at the utterance's end: the one-of-all-others search ends inside
+    # "elevator lobby", which then completes no alignment, so without renominating the slot
+    # has no rival (+99)
+    rng = np.random.default_rng(23)
+    x = _padded(synth("we are at the elevator", "en-us", 160), rng)
+    plain = recognizer_with(slot_check=True, slot_margin_mid=-99.0, slot_renominate=0)
+    rec = plain.recognize(x)
+    assert rec.best is not None and rec.best.text == "we are at the elevator"
+    assert rec.features["slot_margin"] == 99.0 and plain.last_slot.runner_up == ""
+    again = recognizer_with(slot_check=True, slot_margin_mid=-99.0, slot_renominate=2)
+    rec = again.recognize(x)
+    slot = again.last_slot
+    assert slot.name == "elevator" and slot.runner_up not in ("", "elevator lobby")
+    assert slot.margin < 99.0 and rec.features["slot_margin"] == pytest.approx(slot.margin)
