@@ -45,6 +45,25 @@ def recognizer():
     return PocketsphinxRecognizer(None)
 
 
+@pytest.fixture(scope="session")
+def tour_recognizer():
+    """``tour_recognizer(**speech_overrides)``: a new pocketsphinx recognizer on the
+    defaults with those ``[speech]`` keys replaced, the compact tour grammar set."""
+    pytest.importorskip("pocketsphinx")
+    from tourguide.config import default_config
+    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
+    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+
+    def make(**over):
+        config = default_config()
+        config["speech"].update(over)
+        r = PocketsphinxRecognizer(config)
+        r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
+        return r
+
+    return make
+
+
 def continuous_recording(pieces, rng, gap_s=1.0, noise=30.0):
     """Concatenate speech pieces with ``gap_s`` of faint noise between them; returns
     (samples, [(start_s, end_s)]) with the times of each piece's speech."""

@@ -45,18 +45,12 @@ def test_spectral_subtraction_only_below_the_gate(synth):
 
 
 @pytest.fixture(scope="module")
-def streamed():
-    pytest.importorskip("pocketsphinx")
-    from tourguide.config import default_config
-    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
-    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
+def streamed(tour_recognizer):
+    """A tour recognizer that accepts whatever it decodes (no confidence rejection, any
+    unmatched speech) unless the overrides say otherwise."""
 
     def make(**over):
-        config = default_config()
-        config["speech"].update({"reject_below": 0.0, "max_unmatched_s": 99.0, **over})
-        r = PocketsphinxRecognizer(config)
-        r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
-        return r
+        return tour_recognizer(**{"reject_below": 0.0, "max_unmatched_s": 99.0, **over})
 
     return make
 

@@ -111,23 +111,6 @@ def test_streaming_subtraction_is_the_whole_subtraction_in_chunks():
     assert np.std(y.astype(float) - x) > 100  # it did subtract
 
 
-@pytest.fixture(scope="module")
-def recognizer_with():
-    pytest.importorskip("pocketsphinx")
-    from tourguide.config import default_config
-    from tourguide.dialog.speech.asr import PocketsphinxRecognizer
-    from tourguide.dialog.speech.speech_grammar import compact_grammar_provider
-
-    def make(**over):
-        config = default_config()
-        config["speech"].update(over)
-        r = PocketsphinxRecognizer(config)
-        r.set_grammar("tour", compact_grammar_provider("tour", (), ()))
-        return r
-
-    return make
-
-
 def _stream(r, x):
     r.start_stream()
     for i in range(0, len(x), 480):
@@ -143,23 +126,23 @@ def _padded(x, rng, snr=None):
 
 
 def test_slot_check_measures_the_runner_up_name_and_rejects_below_its_midpoint(
-    synth, recognizer_with
+    synth, tour_recognizer
 ):
     rng = np.random.default_rng(21)
     x = _padded(synth("this is the kitchen", "en-us", 160), rng)
-    r = recognizer_with(slot_check=True, slot_margin_mid=-99.0)
+    r = tour_recognizer(slot_check=True, slot_margin_mid=-99.0)
     rec = r.recognize(x)
     assert rec.best is not None and rec.best.text == "this is the kitchen"
     slot = r.last_slot
     assert slot.name == "kitchen" and slot.runner_up and slot.runner_up != "kitchen"
     assert rec.features["slot_margin"] == pytest.approx(slot.margin) and slot.margin > 0.0
     # recorded only (midpoint -99): the confidence is the one without the check
-    plain = recognizer_with(slot_check=False).recognize(x)
+    plain = tour_recognizer(slot_check=False).recognize(x)
     assert rec.best.confidence == pytest.approx(plain.best.confidence)
     assert "slot_margin" not in plain.features
     # a midpoint far above the margin scales the confidence below reject_below: rejected,
     # naming the name and its runner-up
-    strict = recognizer_with(slot_check=True, slot_margin_mid=slot.margin + 2.0)
+    strict = tour_recognizer(slot_check=True, slot_margin_mid=slot.margin + 2.0)
     rec = strict.recognize(x)
     assert rec.best is None and rec.rejected.startswith("slot 'kitchen' near ")
     # a sentence without a slot is not touched
@@ -168,11 +151,11 @@ def test_slot_check_measures_the_runner_up_name_and_rejects_below_its_midpoint(
     assert rec.best is not None and rec.features["slot_margin"] == 99.0
 
 
-def test_streamed_rescue_is_fed_denoised_audio_when_its_start_is_noisy(synth, recognizer_with):
+def test_streamed_rescue_is_fed_denoised_audio_when_its_start_is_noisy(synth, tour_recognizer):
     rng = np.random.default_rng(22)
     x = _padded(synth("we are now in the elevator lobby", "en-us+f2", 160), rng, snr=10.0)
     fed = {}
-    r = recognizer_with(rescue_stream_after_s=1.0, rescue_denoise_below_db=16.5)
+    r = tour_recognizer(rescue_stream_after_s=1.0, rescue_denoise_below_db=16.5)
     r.warm = True  # a warm utterance (the cold start is decoded again whole)
     r.start_stream()
     for i in range(0, len(x), 480):
@@ -186,17 +169,17 @@ def test_streamed_rescue_is_fed_denoised_audio_when_its_start_is_noisy(synth, re
     got = np.frombuffer(b"".join(r._rs_pcm), dtype="<i2")
     assert len(got) == len(x) and not np.array_equal(got, x)
     # off: the rescue pair hears the samples themselves
-    r = recognizer_with(rescue_stream_after_s=1.0, rescue_denoise_below_db=0.0)
+    r = tour_recognizer(rescue_stream_after_s=1.0, rescue_denoise_below_db=0.0)
     r.warm = True
     _stream(r, x)
     assert np.array_equal(np.frombuffer(b"".join(r._rs_pcm), dtype="<i2"), x)
 
 
-def test_rescue_wbeam_sets_only_the_rescue_decoders_word_exit_beam(recognizer_with):
+def test_rescue_wbeam_sets_only_the_rescue_decoders_word_exit_beam(tour_recognizer):
     def _exactly(v):  # (pytest.approx's default absolute tolerance 1e-12 would equate beams)
         return pytest.approx(v, rel=1e-9, abs=0.0)
 
-    r = recognizer_with(ps_wbeam=1e-18, rescue_wbeam=1e-30)
+    r = tour_recognizer(ps_wbeam=1e-18, rescue_wbeam=1e-30)
     g, ph = r._rs_pair("tour")
     assert g.config["wbeam"] == _exactly(1e-30)
     assert r._wide_decoder("tour").config["wbeam"] == _exactly(1e-30)
@@ -204,21 +187,21 @@ def test_rescue_wbeam_sets_only_the_rescue_decoders_word_exit_beam(recognizer_wi
     assert r._decoder.config["wbeam"] == _exactly(1e-18)
     assert ph.config["wbeam"] == _exactly(1e-18)
     # off (0): the rescue decoders use ps_wbeam too
-    r = recognizer_with(ps_wbeam=1e-18)
+    r = tour_recognizer(ps_wbeam=1e-18)
     assert r._rs_pair("tour")[0].config["wbeam"] == _exactly(1e-18)
 
 
-def test_slot_renominate_finds_a_rival_when_the_nominees_complete_no_path(synth, recognizer_with):
+def test_slot_renominate_finds_a_rival_when_the_nominees_complete_no_path(synth, tour_recognizer):
     # "the elevator" at the utterance's end: the one-of-all-others search ends inside
     # "elevator lobby", which then completes no alignment, so without renominating the slot
     # has no rival (+99)
     rng = np.random.default_rng(23)
     x = _padded(synth("we are at the elevator", "en-us", 160), rng)
-    plain = recognizer_with(slot_check=True, slot_margin_mid=-99.0, slot_renominate=0)
+    plain = tour_recognizer(slot_check=True, slot_margin_mid=-99.0, slot_renominate=0)
     rec = plain.recognize(x)
     assert rec.best is not None and rec.best.text == "we are at the elevator"
     assert rec.features["slot_margin"] == 99.0 and plain.last_slot.runner_up == ""
-    again = recognizer_with(slot_check=True, slot_margin_mid=-99.0, slot_renominate=2)
+    again = tour_recognizer(slot_check=True, slot_margin_mid=-99.0, slot_renominate=2)
     rec = again.recognize(x)
     slot = again.last_slot
     assert slot.name == "elevator" and slot.runner_up not in ("", "elevator lobby")
