@@ -1,6 +1,6 @@
-"""The slot check (the runner-up-name margin of a best path's place/object names), its
-one-dimensional fit (calibrate --slot-margin-only), the streamed rescue's denoising and the
-rescues' word-exit beam."""
+"""The slot check (the runner-up-name margin of a best path's place/object names; its fit:
+test_calibrate_margins.py), the streamed rescue's denoising and the rescues' word-exit
+beam."""
 
 from __future__ import annotations
 
@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 
 from tourguide.dialog.speech.audio import add_noise, to_int16
-from tourguide.dialog.speech.calibrate import fit_slot_margin, slot_factor, slot_margin_figures
-from tourguide.dialog.speech.corpus import IN_GRAMMAR, OUT_OF_GRAMMAR
 from tourguide.dialog.speech.denoise import (
     NoiseEstimate,
     StreamingSubtractor,
@@ -48,46 +46,6 @@ def test_slot_names_and_slots_of_a_best_path():
     assert find_slots([("lobby", 0, 9), ("yes", 10, 20)], names) == []
     words = [("the", 0, 9), ("dining", 10, 30), ("room", 31, 50)]
     assert [s[0] for s in find_slots(words, names)] == ["dining room"]
-
-
-def _t(kind, ref, conf, slot, semantic=True, accepted=True, cond="clean"):
-    return {
-        "kind": kind,
-        "cond": cond,
-        "ref": ref,
-        "accepted": accepted,
-        "semantic": semantic and accepted and kind == "ig",
-        "confidence": conf,
-        "slot_margin": slot,
-    }
-
-
-IG = [t for _, t in IN_GRAMMAR]
-
-
-def test_slot_factor_scales_the_confidence_and_the_fit_rejects_a_near_tie():
-    assert slot_factor(99.0, 0.2, 0.25) == 1.0  # no slot
-    assert slot_factor(0.0, -99.0, 0.25) == 1.0  # check off
-    assert slot_factor(0.2, 0.2, 0.25) == pytest.approx(0.5)
-    # calibration half (even indices): 8 right names with a clear margin, one right name at
-    # 0.3, one wrong name in a near tie (0.05); held out (odd): another near-tie wrong name
-    rows = [_t("ig", IG[2 * i], 0.9, 1.0) for i in range(8)]
-    rows += [_t("ig", IG[16], 0.9, 0.3), _t("ig", IG[18], 0.55, 0.05, semantic=False)]
-    rows += [_t("oog", OUT_OF_GRAMMAR[2 * i], 0.0, 99.0, accepted=False) for i in range(10)]
-    rows += [_t("ig", IG[1], 0.6, 0.0, semantic=False)]
-    off = slot_margin_figures(rows, -99.0)
-    assert off["clean_wrong"] == 2.0 and off["clean_semantic"] == pytest.approx(9 / 11)
-    fit = fit_slot_margin(rows, 0.05, 2.0)
-    mid = fit["slot_margin_mid"]
-    # rejects the near tie (0.55 x factor < 0.3) and keeps the right name at 0.3
-    assert 0.55 * slot_factor(0.05, mid, 0.25) < 0.3 <= 0.9 * slot_factor(0.3, mid, 0.25)
-    assert fit["calibration_half"]["clean_wrong"] == 0.0
-    assert fit["all"]["clean_semantic"] == pytest.approx(9 / 11)
-    assert fit["held_out_half"]["clean_wrong"] == 0.0
-    # a right name's confidence scaled below the dialog's 0.5 is counted as asked back
-    assert slot_margin_figures(rows, 0.3)["clean_asked"] >= 1.0
-    # with wrong accepts free, the check is not worth a right line: off
-    assert fit_slot_margin(rows, 0.05, 0.0)["slot_margin_mid"] == -99.0
 
 
 def test_streaming_subtraction_is_the_whole_subtraction_in_chunks():
