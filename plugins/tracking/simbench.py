@@ -586,15 +586,24 @@ def run_stretch_metrics(
     overrides: dict[str, dict[str, Any]],
     diagnose: bool = False,
     guide: dict[str, Any] | None = None,
+    sim_seed: int = 0,
 ) -> dict:
     """:func:`tour_metrics` of one stretch under a configuration, plus the distance the chair
     travelled (m), the guide-alone and chair tour times (s) for pooling, the process CPU time
     of the stretch (s) and, with ``diagnose``, :func:`loss_diagnosis` under ``diagnosis``.
-    ``guide``: guide settings replaced in the tour (:func:`with_guide`)."""
+    ``guide``: guide settings replaced in the tour (:func:`with_guide`). ``sim_seed``: added
+    to the tour's seed (0: the tour's own run; others: the same tour and configuration with
+    other sensor noise, pedestrians' choices and particle draws)."""
+    from ...sim.tour import TourScript, load_tour
+
     c0 = _time.process_time()
     tour = with_guide(tour, **(guide or {}))
+    if not isinstance(tour, TourScript):
+        tour = load_tour(tour)
     cfg = config_with(overrides)
-    st = record_stretch(tour, seconds, cfg["tracking"]["method"], config=cfg)
+    st = record_stretch(
+        tour, seconds, cfg["tracking"]["method"], config=cfg, seed=tour.seed + int(sim_seed)
+    )
     m = tour_metrics(st)
     total, alone = guide_alone_time(st)
     m.update(
@@ -719,6 +728,18 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="the simulated guide's leading pace (m/s) in every tour (default: the tour's)",
     )
+    ap.add_argument(
+        "--sim-seeds",
+        type=int,
+        default=1,
+        help="run every stretch under this many simulation seeds (tour seed + k)",
+    )
+    ap.add_argument(
+        "--first-sim-seed",
+        type=int,
+        default=0,
+        help="the first k of --sim-seeds (0: the tour's own seed; split a run over processes)",
+    )
     args = ap.parse_args(argv)
     extra = _parse_sets(args.set)
     guide = {"speed": args.guide_speed} if args.guide_speed is not None else None
@@ -727,14 +748,20 @@ def main(argv: list[str] | None = None) -> int:
         stretches = [s for s in stretches if s[0] in set(args.only)]
     pooled: dict[str, list[dict]] = {c: [] for c in args.configs}
     for cname in args.configs:
-        for name, tour, seconds in stretches:
+        runs = [
+            (name, tour, seconds, k)
+            for name, tour, seconds in stretches
+            for k in range(args.first_sim_seed, args.first_sim_seed + args.sim_seeds)
+        ]
+        for name, tour, seconds, k in runs:
             secs = args.seconds if args.seconds is not None else seconds
             m = run_stretch_metrics(
-                tour, secs, _merge(CONFIGS[cname], extra), args.diagnose, guide=guide
+                tour, secs, _merge(CONFIGS[cname], extra), args.diagnose, guide=guide, sim_seed=k
             )
             m.update(
                 config=cname,
                 stretch=name,
+                sim_seed=k,
                 seconds=secs,
                 overrides=args.set,
                 guide_speed=args.guide_speed,
@@ -749,6 +776,7 @@ def main(argv: list[str] | None = None) -> int:
                         for k in (
                             "config",
                             "stretch",
+                            "sim_seed",
                             "guide_losses",
                             "collisions",
                             "tour_time_ratio",

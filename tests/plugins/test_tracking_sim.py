@@ -19,6 +19,7 @@ from tourguide.plugins.tracking.simbench import (
     guide_alone_time,
     loss_diagnosis,
     record_stretch,
+    run_stretch_metrics,
     tour_metrics,
 )
 from tourguide.robot.body import Footprint
@@ -120,6 +121,18 @@ def test_follow_distance_is_averaged_over_every_following_frame_of_the_lead(care
     assert m["follow_distance_samples"] >= 0.8 * len(lead) > 300
     dists = [math.hypot(r["guide"]["x"] - r["x"], r["guide"]["y"] - r["y"]) for r in lead]
     assert m["follow_distance_mean_m"] == pytest.approx(float(np.mean(dists)), abs=0.15)
+
+
+def test_sim_seed_replays_the_same_tour_under_other_noise():
+    """simbench ``--sim-seeds``: seed offset 0 is the tour's own (deterministic) run; another
+    offset plays the same tour and configuration with other sensor noise and particle draws,
+    so one configuration can be measured over several realizations."""
+    a = run_stretch_metrics("care_home", 12.0, {}, sim_seed=0)
+    b = run_stretch_metrics("care_home", 12.0, {}, sim_seed=0)
+    c = run_stretch_metrics("care_home", 12.0, {}, sim_seed=1)
+    assert a["distance_m"] > 1.0
+    assert a["distance_m"] == b["distance_m"] and a["tour_time_s"] == b["tour_time_s"]
+    assert c["distance_m"] != a["distance_m"]
 
 
 def test_procedural_tour_with_pedestrians_cv():
