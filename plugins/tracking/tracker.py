@@ -170,6 +170,8 @@ class TrackingParams:
     guide_twin_radius: float = 0.0
     guide_phantom_s: float = 0.0
     guide_phantom_radius: float = 0.1
+    guide_phantom_ends_grace: bool = True
+    guide_phantom_reach: float = 0.0
     removal_radius: float = 0.5
     static_evidence: bool = False
     static_cell: float = 0.1
@@ -685,6 +687,7 @@ class PeopleTracker:
         legs: np.ndarray,
         delta: Pose2D,
         time: float,
+        phantom: bool = False,
     ) -> int | None:
         """``guide_reach_speed``: the observation that may re-acquire the unseen guide
         beyond its gate, or None. The guide walks at most ``guide_reach_speed`` m/s, so while
@@ -696,14 +699,15 @@ class PeopleTracker:
         observations, see :meth:`_two_legs`), not on static evidence, with no static
         structure of the previous scan within ``init_structure_radius``, not within
         ``association_gate`` of another estimate; the one nearest the last-seen position
-        wins (the coast may have gone the wrong way)."""
+        wins (the coast may have gone the wrong way). While the estimate is a ``phantom``
+        the reach is capped by :meth:`_reach_cap` instead."""
         p = self.p
         if not self.guide_hist:
             return None
         unseen = time - self.tracks[gi].last_seen
         if unseen < p.guide_reach_min_s:
             return None
-        reach = min(p.guide_reach_max, p.association_gate + p.guide_reach_speed * unseen)
+        reach = min(self._reach_cap(phantom), p.association_gate + p.guide_reach_speed * unseen)
         _, lx, ly = self.guide_hist[-1]
         last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
         ok = unused & ~static_z & (np.hypot(*(zs - last).T) <= reach)
@@ -760,6 +764,18 @@ class PeopleTracker:
                 ends = ends[(gap > 0.15).all(axis=1)]
         return any(line_of_sight(scans, q, p.guide_occlusion_margin) is False for q in ends)
 
+    def _reach_cap(self, phantom: bool) -> float:
+        """The largest distance (m) from the guide's last-seen position at which the unseen
+        guide may be re-acquired on an observation no filter took (:meth:`_reach_candidate`):
+        ``guide_reach_max``, or while its estimate is a phantom (:meth:`_phantom`)
+        ``guide_phantom_reach`` when that is larger (tenth pass: the guide walked on and
+        waits, standing still, 3-4 m beyond the stale estimate in plain view). Hand-overs to
+        tracks (:meth:`_reach_handover`) keep ``guide_reach_max``: a walker's track is not
+        the waiting guide."""
+        if phantom:
+            return max(self.p.guide_reach_max, self.p.guide_phantom_reach)
+        return self.p.guide_reach_max
+
     def _phantom(self, t: _Track, m: np.ndarray, time: float, scans: tuple[LaserScan, ...]) -> bool:
         """``guide_phantom_s`` (> 0): whether the unseen guide's estimate (track ``t``,
         robot-frame mean ``m``, m) is a phantom, not a person hidden by a wall or door frame:
@@ -800,11 +816,11 @@ class PeopleTracker:
         unseen = time - g.last_seen
         if unseen < p.guide_reach_min_s or not self.guide_hist:
             return
+        means = self.means()
+        phantom = self._phantom(g, means[gi], time, scans)
         reach = min(p.guide_reach_max, p.association_gate + p.guide_reach_speed * unseen)
         _, lx, ly = self.guide_hist[-1]
         last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
-        means = self.means()
-        phantom = self._phantom(g, means[gi], time, scans)
         young = [
             i
             for i, t in enumerate(self.tracks)
@@ -988,7 +1004,10 @@ class PeopleTracker:
             for _, c in pairs:
                 unused[c] = False
             if gi is not None and gi not in meas and p.guide_reach_speed > 0:
-                c = self._reach_candidate(gi, zs, unused, static_z, obs.legs, delta, time)
+                phantom = self._phantom(self.tracks[gi], means[gi], time, scans)
+                c = self._reach_candidate(
+                    gi, zs, unused, static_z, obs.legs, delta, time, phantom
+                )
                 if c is not None:
                     # the guide reappeared where it could have walked (round a door frame)
                     # but far from the coast: restart its cloud on the observation
@@ -1091,7 +1110,7 @@ class PeopleTracker:
                     # is not missing: only the time it should have been visible counts
                     self.guide_occluded = self._guide_hidden(scans, obs.points, m, unseen)
                     self.guide_phantom = self._phantom(t, m, time, scans)
-                    if self.guide_phantom:
+                    if self.guide_phantom and p.guide_phantom_ends_grace:
                         # ... but an estimate that stands still in plain view is no person
                         # walking round a door: its unseen time counts toward the 1 s loss
                         self.guide_occluded = False

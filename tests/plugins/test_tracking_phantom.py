@@ -159,3 +159,51 @@ def test_a_phantom_hands_the_guide_to_a_recently_moving_track_within_reach():
     assert abs(g.y + 1.2) < 0.3 and 1.6 <= g.x <= 2.8  # the pacer
     # the old filter ended quietly
     assert all(t.id != first for t in tracker.tracks)
+
+
+def _vanish_then_wait_in_view(params: TrackingParams, seconds: float = 6.0):
+    """:func:`_vanish_at_the_door`'s guide, then from t = 3.5 s a person standing still in
+    plain view at (1.4, 2.6), 3.0 m from where the guide was last seen (beyond
+    ``guide_reach_max``): the guide walked on out of sight and waits for the chair. Returns
+    the tracker, the loss times and the guide's id per frame."""
+    tracker = PeopleTracker(params, np.random.default_rng(0))
+    lost, ids = [], []
+    for k in range(int(seconds / DT)):
+        t = k * DT
+        if t < 1.0:
+            c = person(1.5 + 1.4 * t, 0.0, 11 * t)
+        elif t < 2.0:
+            c = person(2.9, 0.0)
+        elif t < 3.5:
+            c = []
+        else:
+            c = person(1.4, 2.6)
+        r = tracker.update(t, Pose2D(), (cast(c, DOOR, time=t),))
+        if k == 20:
+            assert tracker.lock_guide(t) is not None
+        lost += [t for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        ids.append(tracker.guide_id)
+    return tracker, lost, ids
+
+
+def test_a_phantom_widens_the_reach_to_a_guide_waiting_in_view():
+    """``guide_phantom_reach`` (tenth pass): while the stale estimate stands at the door, a
+    two-legged observation no filter took up to this far from the last-seen position
+    re-acquires the guide (same id, no loss); with the reach of ``guide_reach_max`` the
+    waiting guide 3 m away is never taken and the estimate stays at the door."""
+    on = TrackingParams(
+        guide_phantom_s=0.5, guide_phantom_ends_grace=False, guide_phantom_reach=4.0, **BASE
+    )
+    tracker, lost, ids = _vanish_then_wait_in_view(on)
+    first = ids[int(1.5 / DT)]
+    assert lost == [] and ids[-1] == first
+    g = tracker.last_result.guide
+    assert g is not None and math.hypot(g.x - 1.4, g.y - 2.6) < 0.3
+    off = dataclasses.replace(on, guide_phantom_reach=0.0)
+    tracker, lost, ids = _vanish_then_wait_in_view(off)
+    assert lost == [] and ids[-1] == first  # the grace holds (ends_grace off) ...
+    g = next(e for e in tracker.last_result.people if e.is_guide)
+    assert math.hypot(g.x - 2.9, g.y) < 0.5  # ... on the stale estimate at the door
+    # the defaults: both off
+    d = TrackingParams.from_config(default_config())
+    assert d.guide_phantom_reach == 0.0 and d.guide_phantom_ends_grace is True
