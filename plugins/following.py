@@ -854,9 +854,7 @@ class Follower:
             hold.phase, hold.until = "back", hold.back_until
         return ControlOutput(turned.command, tuple(events) + turned.events)
 
-    def _can_back_out(
-        self, points: np.ndarray, v_now: float, w_arc: float | None = None
-    ) -> bool:
+    def _can_back_out(self, points: np.ndarray, v_now: float, w_arc: float | None = None) -> bool:
         """Whether backing straight out at ``escape_speed`` is clear: the footprint swept
         backwards over the braking distance plus ``escape_distance`` stays beyond the margin
         (the rear lidar sees behind the chair). While the chair turns (odometry above

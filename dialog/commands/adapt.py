@@ -74,7 +74,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.generated:
         hmm = build_generated_model(args.generated, force=True)
-        print(json.dumps({"hmm": str(hmm), "use": f"--set speech.pocketsphinx_hmm=generated:{args.generated}"}))
+        print(
+            json.dumps(
+                {
+                    "hmm": str(hmm),
+                    "use": f"--set speech.pocketsphinx_hmm=generated:{args.generated}",
+                }
+            )
+        )
         return 0
     if not args.out:
         raise SpeechError("adapt: -o/--out DIR is required with --wav-dir or --synth")
@@ -88,7 +95,9 @@ def run(args: argparse.Namespace) -> int:
         try:
             snrs = tuple(float(v) for v in str(args.snr).split(",") if v.strip())
         except ValueError:
-            raise SpeechError(f"--snr {args.snr!r}: expected dB values like 10 or 5,10,15") from None
+            raise SpeechError(
+                f"--snr {args.snr!r}: expected dB values like 10 or 5,10,15"
+            ) from None
         enrollment = synthesize_enrollment(
             out / "enrollment", args.synth, args.seed, voices, noise=args.noise, snr_db=snrs
         )

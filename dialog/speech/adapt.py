@@ -448,7 +448,9 @@ def adapt_model(
             [_tool("pocketsphinx_mdef_convert"), "-text", str(hmm / "mdef"), str(mdef_txt)],
             logs, "pocketsphinx_mdef_convert",
         )  # fmt: skip
-        n_sen = int(re.search(r"(\d+) n_tied_state", mdef_txt.read_text(errors="replace")[:2000])[1])
+        n_sen = int(
+            re.search(r"(\d+) n_tied_state", mdef_txt.read_text(errors="replace")[:2000])[1]
+        )
         mixw = hmm / "mixture_weights"
         if not mixw.exists():
             mixw = work / "mixture_weights"
@@ -457,7 +459,10 @@ def adapt_model(
             {w for t in enrollment.texts for w in t.split()}, dictionary, work / "enroll.dict"
         )
         (work / "lsn").write_text(
-            "".join(f"<s> {t} </s> ({i})\n" for i, t in zip(enrollment.ids, enrollment.texts, strict=True))
+            "".join(
+                f"<s> {t} </s> ({i})\n"
+                for i, t in zip(enrollment.ids, enrollment.texts, strict=True)
+            )
         )
         accum = work / "accum"
         accum.mkdir(exist_ok=True)
@@ -474,8 +479,12 @@ def adapt_model(
              "-accumdir", str(accum)],
             logs, "bw",
         )  # fmt: skip
-        failed = len(re.findall(r"(?i)final state not reached|failed to align|utterance.*skip", log))
-        result = AdaptResult(out, method, len(enrollment.ids), len(enrollment.ids) - failed, logs=logs)
+        failed = len(
+            re.findall(r"(?i)final state not reached|failed to align|utterance.*skip", log)
+        )
+        result = AdaptResult(
+            out, method, len(enrollment.ids), len(enrollment.ids) - failed, logs=logs
+        )
         if method in ("mllr", "both"):
             mllr = out / "mllr_matrix"
             _run(
@@ -501,9 +510,7 @@ def adapt_model(
                 logs, "map_adapt",
             )  # fmt: skip
             result.hmm = mdir
-        (out / "adapt.log").write_text(
-            "".join(f"==== {k}\n{v}\n" for k, v in logs.items())
-        )
+        (out / "adapt.log").write_text("".join(f"==== {k}\n{v}\n" for k, v in logs.items()))
         return result
     finally:
         if tmp_ctx is not None:
@@ -553,7 +560,11 @@ RECIPES: dict[str, ModelRecipe] = {
         ModelRecipe("espeak-map", 120, ENROLL_VOICES),
         ModelRecipe("espeak-map-mixed", 480, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0)),
         ModelRecipe(
-            "espeak-map-mixed-b8", 480, ENROLL_VOICES, "mixed", (5.0, 10.0, 15.0, 20.0),
+            "espeak-map-mixed-b8",
+            480,
+            ENROLL_VOICES,
+            "mixed",
+            (5.0, 10.0, 15.0, 20.0),
             babble_tracks=8,
         ),  # fmt: skip
     )
@@ -613,7 +624,11 @@ def resolve_generated(setting: str, build: bool = True) -> str:
     name = setting[len(GENERATED_PREFIX) :]
     hmm = generated_model_dir(name) / "hmm"
     stamp = hmm.parent / "recipe.txt"
-    if (hmm / "means").exists() and stamp.exists() and stamp.read_text().strip() == RECIPES[name].key():
+    if (
+        (hmm / "means").exists()
+        and stamp.exists()
+        and stamp.read_text().strip() == RECIPES[name].key()
+    ):
         return str(hmm)
     if not build:
         raise SpeechError(

@@ -346,9 +346,7 @@ class PocketsphinxRecognizer(Recognizer):
         #: the confidence's phone loop loads the transform too (``mllr_phone_loop``, default)
         #: or keeps the unadapted model (the margin then compares the adapted grammar path
         #: with the unadapted free phone loop).
-        self._phone_model = (
-            self._model if bool(sc.get("mllr_phone_loop", True)) else {"hmm": hmm}
-        )
+        self._phone_model = self._model if bool(sc.get("mllr_phone_loop", True)) else {"hmm": hmm}
         search = {
             "beam": float(sc.get("ps_beam", 1e-30)),
             "pbeam": float(sc.get("ps_pbeam", 1e-30)),

@@ -232,7 +232,9 @@ class AnswerModel:
             r = calibrate(r, relation, landmark, self.calibration)
         return self._likelihood(answer, r, error_rate)
 
-    def _likelihood(self, answer: str, r: np.ndarray, error_rate: float | None = None) -> np.ndarray:
+    def _likelihood(
+        self, answer: str, r: np.ndarray, error_rate: float | None = None
+    ) -> np.ndarray:
         e = self.error_rate if error_rate is None else float(error_rate)
         inv = self.invalid_rate
         if answer == "yes":

@@ -645,9 +645,10 @@ class NavigationPlugin:
         stop = math.radians(p.vertex_stop_deg)
         sharp = turns > stop
         d0 = path[1] - path[0]
-        sharp[0] = bool(np.hypot(*d0) > 1e-9) and abs(
-            wrap_angle(math.atan2(float(d0[1]), float(d0[0])) - theta0)
-        ) > stop
+        sharp[0] = (
+            bool(np.hypot(*d0) > 1e-9)
+            and abs(wrap_angle(math.atan2(float(d0[1]), float(d0[0])) - theta0)) > stop
+        )
         sharp[-1] = False
         if not sharp.any():
             return piv

@@ -1005,9 +1005,7 @@ class PeopleTracker:
                 unused[c] = False
             if gi is not None and gi not in meas and p.guide_reach_speed > 0:
                 phantom = self._phantom(self.tracks[gi], means[gi], time, scans)
-                c = self._reach_candidate(
-                    gi, zs, unused, static_z, obs.legs, delta, time, phantom
-                )
+                c = self._reach_candidate(gi, zs, unused, static_z, obs.legs, delta, time, phantom)
                 if c is not None:
                     # the guide reappeared where it could have walked (round a door frame)
                     # but far from the coast: restart its cloud on the observation

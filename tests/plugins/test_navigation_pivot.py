@@ -77,10 +77,14 @@ def _drive(pivot_clearance: float, seconds: float = 60.0, start_y: float = 2.05)
     for k in range(1, int(seconds / dt)):
         t = k * dt
         th = pose.theta + w * dt
-        pose = Pose2D(pose.x + v * dt * math.cos(pose.theta), pose.y + v * dt * math.sin(pose.theta), th)
+        pose = Pose2D(
+            pose.x + v * dt * math.cos(pose.theta), pose.y + v * dt * math.sin(pose.theta), th
+        )
         near = walls[np.hypot(walls[:, 0] - pose.x, walls[:, 1] - pose.y) < 1.5]
         if len(near):
-            closest = min(closest, float(fol._rect_distance(pose.inverse_transform_points(near)).min()))
+            closest = min(
+                closest, float(fol._rect_distance(pose.inverse_transform_points(near)).min())
+            )
         odo = Odometry(t, start.inverse().compose(pose), v, w)
         out = nav.tourguide_navigation_command(
             SensorFrame(t, odo, (scan(pose),)), TrackingResult(t, ())

@@ -215,7 +215,9 @@ def test_generated_model_names_are_checked():
 def test_generated_model_is_built_once_and_rebuilt_when_its_recipe_changes(tmp_path, monkeypatch):
     from tourguide.dialog.speech import adapt
 
-    monkeypatch.setitem(adapt.RECIPES, "tiny", adapt.ModelRecipe("tiny", 4, ("en-us+f1", "en-us+m2")))
+    monkeypatch.setitem(
+        adapt.RECIPES, "tiny", adapt.ModelRecipe("tiny", 4, ("en-us+f1", "en-us+m2"))
+    )
     hmm = adapt.build_generated_model("tiny", root=tmp_path)
     assert hmm == tmp_path / "tiny" / "hmm"
     for name in ("means", "variances", "mixture_weights", "mdef", "feat.params", "noisedict"):
@@ -226,7 +228,9 @@ def test_generated_model_is_built_once_and_rebuilt_when_its_recipe_changes(tmp_p
     mtime = (hmm / "means").stat().st_mtime_ns
     assert adapt.build_generated_model("tiny", root=tmp_path) == hmm  # up to date: kept
     assert (hmm / "means").stat().st_mtime_ns == mtime
-    monkeypatch.setitem(adapt.RECIPES, "tiny", adapt.ModelRecipe("tiny", 4, ("en-us+f3", "en-us+m2")))
+    monkeypatch.setitem(
+        adapt.RECIPES, "tiny", adapt.ModelRecipe("tiny", 4, ("en-us+f3", "en-us+m2"))
+    )
     adapt.build_generated_model("tiny", root=tmp_path)  # another recipe: rebuilt
     assert stamp.read_text().strip() == adapt.RECIPES["tiny"].key()
     assert (hmm / "means").read_bytes() != means
