@@ -43,6 +43,10 @@ Per control cycle:
    ``unseen_sigma`` (seventh pass): while the guide's estimate is uncertain (its ``sigma``
    above this, m: a prediction while the guide is hidden) the follow zone starts, and the
    standoff is, ``unseen_standoff``: the chair goes on to where the guide was going.
+   ``look_after_s`` (tenth pass, option): once the guide has been unseen for more than this
+   while its estimate is inside the intermediate zone, the chair drives (reason ``look``) to
+   ``look_standoff`` of the place where the guide was last seen, with no zones and the
+   buckets steering round obstacles (door hairpins: the estimate stands at the jamb).
 9. *Backing out* (``escape_speed`` > 0, our extension): when the swept check blocks every
    wanted motion (wedged at a wall after a turn), or no bucket is free while something is
    within twice ``footprint_margin`` of the footprint, the chair backs straight out at
@@ -144,6 +148,8 @@ class FollowingParams:
     ratio_cap: bool = False
     unseen_sigma: float = 0.0
     unseen_standoff: float = 1.0
+    look_after_s: float = 0.0
+    look_standoff: float = 0.3
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -245,6 +251,8 @@ class Follower:
         self.last_debug: dict[str, float] = {}
         self.trail: list[tuple[float, float]] = []  # the guide's path, odometry frame (m)
         self._trail_guide: int | None = None
+        # look_after_s: (guide id, odometry-frame position, m) where the guide was last seen
+        self._seen: tuple[int, np.ndarray] | None = None
         self._w_now = 0.0  # |odometry turn rate| of the current frame (rad/s)
         self._backing_until: float | None = None  # backing out latched until (s)
         # escape_until_clear: the backing-out hold (None when not holding)
@@ -475,6 +483,32 @@ class Follower:
                 return True
         return False
 
+    def _look_point(self, frame: SensorFrame, guide) -> tuple[float, float] | None:
+        """``look_after_s`` (tenth pass, option): (distance m, bearing rad, robot frame) of
+        the place where the guide was last seen (its estimate in the last frame it took an
+        observation, kept in the odometry frame) while the guide has been unseen for more
+        than ``look_after_s`` s, its estimate lies inside the intermediate zone (where the
+        thesis' chair only turns to face it) and that place is more than ``look_standoff`` m
+        away; else None. The guide that turned round a door jamb is hidden behind the wall
+        while its estimate stands at the jamb 1-2 m away: the chair goes to the door and
+        looks instead of turning in place until the guide is lost."""
+        p = self.p
+        if p.look_after_s <= 0 or frame.odometry is None:
+            return None
+        pose = frame.odometry.pose
+        if guide.unseen_s <= 0.0:
+            self._seen = (guide.id, pose.transform_points(np.array([[guide.x, guide.y]]))[0])
+            return None
+        if self._seen is None or self._seen[0] != guide.id:
+            return None
+        if guide.unseen_s <= p.look_after_s or guide.distance >= p.intermediate_zone:
+            return None
+        local = pose.inverse_transform_points(self._seen[1][None, :])[0]
+        dist = float(np.hypot(*local))
+        if dist <= p.look_standoff:
+            return None
+        return dist, math.atan2(float(local[1]), float(local[0]))
+
     def _target_bearing(self, frame: SensorFrame, guide) -> float:
         """Bearing (rad, robot frame) of the point the chair steers for: the guide itself
         (``goal = "guide"``, thesis) or, with ``goal = "trail"``, the first point of the
@@ -558,6 +592,9 @@ class Follower:
             return ControlOutput(VelocityCommand.stop("no guide"), tuple(events))
         d = guide.distance
         bearing = guide.bearing
+        look = self._look_point(frame, guide)
+        if look is not None:
+            d, bearing = look  # go to where the guide was last seen (look_after_s)
         if self._backing_until is not None:
             if t < self._backing_until and self._can_back_out(safety, self._v_now(frame)):
                 return ControlOutput(
@@ -565,11 +602,15 @@ class Follower:
                 )
             self._backing_until = None
         self._raise(EventKind.GUIDE_TOO_FAR, d > p.too_far, t, "Please slow down", events)
-        target = self._target_bearing(frame, guide)
+        target = self._target_bearing(frame, guide) if look is None else bearing
         # the guide's ground speed away from the chair (m/s; the tracker's velocity is
         # odometry compensated)
         v_guide = max(0.0, (guide.vx * guide.x + guide.vy * guide.y) / max(d, 1e-6))
         standoff, follow_from = p.standoff, p.intermediate_zone
+        personal = p.personal_zone
+        if look is not None:
+            # nobody stands there: no zones, drive up to look_standoff of the place
+            v_guide, standoff, follow_from, personal = 0.0, p.look_standoff, 0.0, 0.0
         if p.standoff_narrow > 0 and math.hypot(guide.vx, guide.vy) >= p.walking_speed:
             # a walking guide near a door frame or a corner: close up so the legs stay in
             # sight (the follow zone starts at the narrow standoff while the guide walks)
@@ -585,7 +626,7 @@ class Follower:
             follow_from = min(follow_from, p.unseen_standoff)
             standoff = min(standoff, p.unseen_standoff)
 
-        if d < p.personal_zone:
+        if d < personal:
             return self._safe(frame, safety, 0.0, 0.0, "personal zone", events)
         if d < follow_from:
             if abs(bearing) < math.radians(p.face_deadband_deg):
@@ -662,11 +703,12 @@ class Follower:
             "standoff": standoff,
             "v_guide": v_guide,
         }
+        follow = "follow" if look is None else "look"
         if abs(heading) > math.radians(p.turn_in_place_deg):
             if not self.radius_hit(points):
                 return self._safe(frame, safety, 0.0, rv, "turn in place", events)
-            return self._safe(frame, safety, tv, rv, "follow (no room to turn)", events)
-        return self._safe(frame, safety, tv, rv, "follow", events)
+            return self._safe(frame, safety, tv, rv, f"{follow} (no room to turn)", events)
+        return self._safe(frame, safety, tv, rv, follow, events)
 
     def _safe(
         self,

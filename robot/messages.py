@@ -184,7 +184,9 @@ class SensorFrame:
 class PersonEstimate:
     """A tracked person at ``time``: position ``x``, ``y`` (m, robot frame), velocity
     ``vx``, ``vy`` (m/s, robot frame; 0 when the tracker keeps no velocity), the positional
-    standard deviation ``sigma`` (m), and whether this track is the locked guide."""
+    standard deviation ``sigma`` (m), whether this track is the locked guide, and ``unseen_s``:
+    the time (s) since the track last took an observation (0: seen in this frame; above 0 the
+    position is a prediction)."""
 
     id: int
     time: float
@@ -194,6 +196,7 @@ class PersonEstimate:
     vy: float = 0.0
     sigma: float = 0.0
     is_guide: bool = False
+    unseen_s: float = 0.0
 
     @property
     def distance(self) -> float:

@@ -1213,6 +1213,7 @@ class PeopleTracker:
                 vy=float(vel[1]),
                 sigma=sig,
                 is_guide=t.id == self.guide_id,
+                unseen_s=max(0.0, time - t.last_seen),
             )
             people.append(est)
             if est.is_guide:

@@ -311,6 +311,36 @@ def test_an_unseen_guides_prediction_is_a_place_to_go_not_a_person_to_face():
     assert step(Follower(params, Footprint()), close).command.reason == "personal zone"
 
 
+def test_a_guide_unseen_in_the_intermediate_zone_is_looked_for_where_it_was_last_seen():
+    """Tenth pass (door hairpins): the guide went through a door and turned behind the
+    wall; its estimate stood at the jamb 1.5 m from the chair and the chair only turned to
+    face it until the guide was lost. With ``look_after_s`` the chair drives (reason
+    "look") to where the guide was last seen once it has been unseen that long; seen, or
+    unseen briefly, the thesis zones hold."""
+    params = FollowingParams(goal="guide", speed_match=True, look_after_s=1.0)
+    f = Follower(params, Footprint())
+    b = math.radians(25)
+    seen = PersonEstimate(1, 0.0, 1.6 * math.cos(b), 1.6 * math.sin(b), is_guide=True)
+    assert step(f, seen).command.reason == "rotate"  # seen in the intermediate zone
+    stale = replace(seen, time=0.5, x=1.2, y=0.9, unseen_s=0.5)
+    assert step(f, stale, t=0.5).command.reason == "rotate"  # not unseen long enough
+    long_ = replace(stale, time=1.5, unseen_s=1.5)
+    c = step(f, long_, t=1.5).command
+    assert c.reason == "look" and c.v > 0.05
+    assert c.w * b >= 0.0  # turning toward the last-seen place (ahead-left), not away
+    # the personal zone does not apply to a place where nobody is seen
+    near = replace(long_, x=0.6, y=0.3)
+    assert step(f, near, t=1.6).command.reason == "look"
+    # another guide's id: nothing known of where it was seen
+    other = replace(long_, id=2)
+    assert step(Follower(params, Footprint()), other, t=1.5).command.reason == "rotate"
+    # off (the default): only faced
+    off = Follower(replace(params, look_after_s=0.0), Footprint())
+    step(off, seen)
+    assert step(off, long_, t=1.5).command.reason == "rotate"
+    assert FollowingParams().look_after_s == 0.0
+
+
 def test_sight_clearance_measures_the_line_to_the_guide():
     f = Follower(FollowingParams(), Footprint())
     frame_pts = np.array([[1.2, 0.3], [1.2, -0.45]])  # a door frame 1.2 m ahead

@@ -256,15 +256,21 @@ def test_filter_ends_after_one_second_and_guide_lost_is_reported():
     walk(tracker, 40, start=(1.5, 0.5), vel=(0.0, -0.5))
     locked = tracker.lock_guide(1.0)
     assert locked is not None and locked.is_guide
+    assert locked.unseen_s == 0.0  # seen in the frame it was locked on
     lost_events = []
     empty_scan_time = None
+    unseen = []
     for k in range(60):  # the person vanishes
         t = 1.0 + k * 0.025
         r = tracker.update(t, Pose2D(), (cast(time=t),))
         lost_events += [e for e in r.events if e.kind == EventKind.GUIDE_LOST]
+        if r.people:
+            unseen.append((t, r.people[0].unseen_s))
         if not r.people and empty_scan_time is None:
             empty_scan_time = t
     assert len(lost_events) == 1
+    # the estimate reports the time since its last observation (t ~ 0.975 s)
+    assert unseen and all(u == pytest.approx(t - 0.975, abs=0.03) for t, u in unseen)
     # the last observation was at t ~ 0.975 s: the filter ends after 1 s (40 scans)
     assert empty_scan_time == pytest.approx(0.975 + 1.0, abs=0.06)
     assert tracker.guide() is None
