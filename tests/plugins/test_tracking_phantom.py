@@ -45,11 +45,19 @@ def _pacer(t: float) -> list:
     return person(x, -1.2, 11 * t + 1)
 
 
-def _vanish_at_the_door(params: TrackingParams, seconds: float, pacer: bool = False):
+def _vanish_at_the_door(
+    params: TrackingParams,
+    seconds: float,
+    pacer: bool = False,
+    waits_in_view: bool = False,
+):
     """The guide walks up to the door (+x, 1.4 m/s; locked at 2 m), stands 1 s at
     (2.9, 0), then is gone (it stepped round the jamb: nothing of it is seen from t = 2 s on).
     Its estimate stays at the door, where the lidar sees nothing; places the guide could
     have walked to since (behind the wall) are hidden, so the occlusion grace applies.
+    ``waits_in_view``: from t = 3.5 s a person stands still in plain view at (1.4, 2.6),
+    3.0 m from where the guide was last seen (beyond ``guide_reach_max``): the guide walked
+    on out of sight and waits for the chair.
     Returns the tracker, the times (s) of the loss events and the guide's id per frame."""
     tracker = PeopleTracker(params, np.random.default_rng(0))
     lost, ids = [], []
@@ -59,6 +67,8 @@ def _vanish_at_the_door(params: TrackingParams, seconds: float, pacer: bool = Fa
             c = person(1.5 + 1.4 * t, 0.0, 11 * t)
         elif t < 2.0:
             c = person(2.9, 0.0)
+        elif waits_in_view and t >= 3.5:
+            c = person(1.4, 2.6)
         else:
             c = []
         if pacer:
@@ -161,31 +171,6 @@ def test_a_phantom_hands_the_guide_to_a_recently_moving_track_within_reach():
     assert all(t.id != first for t in tracker.tracks)
 
 
-def _vanish_then_wait_in_view(params: TrackingParams, seconds: float = 6.0):
-    """:func:`_vanish_at_the_door`'s guide, then from t = 3.5 s a person standing still in
-    plain view at (1.4, 2.6), 3.0 m from where the guide was last seen (beyond
-    ``guide_reach_max``): the guide walked on out of sight and waits for the chair. Returns
-    the tracker, the loss times and the guide's id per frame."""
-    tracker = PeopleTracker(params, np.random.default_rng(0))
-    lost, ids = [], []
-    for k in range(int(seconds / DT)):
-        t = k * DT
-        if t < 1.0:
-            c = person(1.5 + 1.4 * t, 0.0, 11 * t)
-        elif t < 2.0:
-            c = person(2.9, 0.0)
-        elif t < 3.5:
-            c = []
-        else:
-            c = person(1.4, 2.6)
-        r = tracker.update(t, Pose2D(), (cast(c, DOOR, time=t),))
-        if k == 20:
-            assert tracker.lock_guide(t) is not None
-        lost += [t for e in r.events if e.kind == EventKind.GUIDE_LOST]
-        ids.append(tracker.guide_id)
-    return tracker, lost, ids
-
-
 def test_a_phantom_widens_the_reach_to_a_guide_waiting_in_view():
     """``guide_phantom_reach`` (tenth pass): while the stale estimate stands at the door, a
     two-legged observation no filter took up to this far from the last-seen position
@@ -194,13 +179,13 @@ def test_a_phantom_widens_the_reach_to_a_guide_waiting_in_view():
     on = TrackingParams(
         guide_phantom_s=0.5, guide_phantom_ends_grace=False, guide_phantom_reach=4.0, **BASE
     )
-    tracker, lost, ids = _vanish_then_wait_in_view(on)
+    tracker, lost, ids = _vanish_at_the_door(on, 6.0, waits_in_view=True)
     first = ids[int(1.5 / DT)]
     assert lost == [] and ids[-1] == first
     g = tracker.last_result.guide
     assert g is not None and math.hypot(g.x - 1.4, g.y - 2.6) < 0.3
     off = dataclasses.replace(on, guide_phantom_reach=0.0)
-    tracker, lost, ids = _vanish_then_wait_in_view(off)
+    tracker, lost, ids = _vanish_at_the_door(off, 6.0, waits_in_view=True)
     assert lost == [] and ids[-1] == first  # the grace holds (ends_grace off) ...
     g = next(e for e in tracker.last_result.people if e.is_guide)
     assert math.hypot(g.x - 2.9, g.y) < 0.5  # ... on the stale estimate at the door
