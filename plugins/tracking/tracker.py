@@ -801,7 +801,7 @@ class PeopleTracker:
         legs: np.ndarray,
         time: float,
         seen: set[int],
-        scans: tuple[LaserScan, ...] = (),
+        phantom: bool = False,
     ) -> None:
         """``guide_reach_speed``: a track started since the guide was last seen (on one leg
         of the guide coming back into view, before both legs showed) that is seen now (its
@@ -809,18 +809,18 @@ class PeopleTracker:
         two legs (``legs``: this frame's leg observations) and lies within the guide's reach
         of its last-seen position (odometry frame) becomes the guide; the old filter ends
         without a loss. The closest to the last-seen position wins. While the guide's
-        estimate is a phantom (:meth:`_phantom`, on ``scans``), any track that moved 0.3 m
-        within ``static_track_s`` qualifies too, not only those born since."""
+        estimate is a ``phantom`` (:meth:`_phantom`, decided by the caller for this frame),
+        any track that moved 0.3 m within ``static_track_s`` qualifies too, not only those
+        born since."""
         p = self.p
         g = self.tracks[gi]
         unseen = time - g.last_seen
         if unseen < p.guide_reach_min_s or not self.guide_hist:
             return
-        means = self.means()
-        phantom = self._phantom(g, means[gi], time, scans)
         reach = min(p.guide_reach_max, p.association_gate + p.guide_reach_speed * unseen)
         _, lx, ly = self.guide_hist[-1]
         last = self.odo.inverse_transform_points(np.array([[lx, ly]]))[0]
+        means = self.means()
         young = [
             i
             for i, t in enumerate(self.tracks)
@@ -1014,7 +1014,7 @@ class PeopleTracker:
                     noise = self.rng.normal(0.0, p.observation_sigma, (p.particles, 2))
                     self.particles[gi, :, :2] = zs[c] + noise
                 else:
-                    self._reach_handover(gi, obs.legs, time, set(meas), scans)
+                    self._reach_handover(gi, obs.legs, time, set(meas), phantom)
             if p.guide_twin_radius > 0 and self._guide_index() is not None:
                 self._absorb_twins(self._guide_index(), meas, time)
             candidates = zs[unused & ~self._on_static(zs, time, reach=1)]
