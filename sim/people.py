@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -138,6 +138,13 @@ class Agent:
     #: without it the same code completes (mechanism not traced further).
     slides_along_walls = False
 
+    #: The discs (forward, left, radius; m, body frame) of a rigid body whose every step and
+    #: turn is checked against the chair's footprint (``_keep_discs_off_chair``); empty: a
+    #: person, whose body circle ``_keep_off_chair`` keeps off.
+    _RIGID: ClassVar[tuple[tuple[float, float, float], ...]] = ()
+    #: How near (m) a rigid body's disc may come to the chair's footprint.
+    DISC_KEEP = 0.05
+
     @property
     def position(self) -> np.ndarray:
         return np.array([self.x, self.y])
@@ -207,12 +214,18 @@ class Agent:
             nx, ny = self._keep_off_chair(px, py, nx, ny, ctx)
             sp = math.hypot(nx - px, ny - py) / dt
         moved = math.hypot(nx - px, ny - py)
+        heading = self.heading
         if moved > 1e-6:
             target_heading = math.atan2(ny - py, nx - px)
             dh = math.atan2(
                 math.sin(target_heading - self.heading), math.cos(target_heading - self.heading)
             )
-            self.heading += max(-4.0 * dt, min(4.0 * dt, dh))  # turn at most 4 rad/s
+            heading += max(-4.0 * dt, min(4.0 * dt, dh))  # turn at most 4 rad/s
+        if avoid and self._RIGID:
+            nx, ny, heading = self._keep_discs_off_chair(px, py, nx, ny, heading, ctx)
+            moved = math.hypot(nx - px, ny - py)
+            sp = moved / dt
+        self.heading = heading
         self.x, self.y = nx, ny
         self.speed = sp
         self.gait.advance(moved)
@@ -341,6 +354,30 @@ class Agent:
             ):
                 return sx, sy
         return px, py
+
+    def _discs_gap(self, x: float, y: float, heading: float, ctx: SimContext) -> float:
+        """The smallest distance (m) from the edge of any of ``_RIGID``'s discs, placed at
+        (x, y) facing ``heading`` (map frame), to the chair's footprint (< 0: inside it)."""
+        c, s = math.cos(heading), math.sin(heading)
+        return min(
+            ctx.chair_gap(x + c * u - s * v, y + s * u + c * v)[0] - r for u, v, r in self._RIGID
+        )
+
+    def _keep_discs_off_chair(
+        self, px: float, py: float, nx: float, ny: float, heading: float, ctx: SimContext
+    ) -> tuple[float, float, float]:
+        """For a rigid body (``_RIGID``): the step to (nx, ny) facing ``heading`` unless it
+        brings a disc within ``DISC_KEEP`` m of the chair's footprint, and closer than now;
+        then the step without the turn; else no step and no turn. ``_keep_off_chair`` keeps
+        the body circle off the chair, but a wheelchair's castors reach beyond its body
+        radius and swing with every turn: the office tour's other wheelchair pressed one
+        into the chair's side and both stood for good (tenth pass, follow-up)."""
+        gap0 = self._discs_gap(px, py, self.heading, ctx)
+        for x, y, h in ((nx, ny, heading), (nx, ny, self.heading)):
+            gap = self._discs_gap(x, y, h, ctx)
+            if gap >= self.DISC_KEEP or gap >= gap0:
+                return x, y, h
+        return px, py, self.heading
 
     def _repulsion(self, ctx: SimContext) -> tuple[float, float]:
         """Social-force repulsion (m/s) from the chair and the other agents: 0.8 e^(-gap/0.4)
@@ -493,6 +530,7 @@ class OtherWheelchair(Walker):
     walk_speed: float = 0.6
 
     _DISCS = ((0.55, 0.3, 0.05), (0.55, -0.3, 0.05), (-0.3, 0.3, 0.17), (-0.3, -0.3, 0.17))
+    _RIGID = _DISCS  # the castors reach 0.68 m from the centre, beyond body_radius
 
     def circle_list(self) -> list[tuple[float, float, float]]:
         c, s = math.cos(self.heading), math.sin(self.heading)

@@ -6,12 +6,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from tourguide.dialog import replies
 from tourguide.robot.messages import Pose2D, VelocityCommand
 from tourguide.sim.body import SimBody, SimSettings
 from tourguide.sim.guide import Guide
-from tourguide.sim.people import Walker
+from tourguide.sim.people import OtherWheelchair, SimContext, Walker
 from tourguide.sim.raycast import cast_circles, cast_rays, cast_scans, compact_distance
 from tourguide.sim.scenario import OracleFollower
 
@@ -23,6 +24,17 @@ def quiet(**kw) -> SimSettings:
     for k, v in kw.items():
         setattr(s, k, v)
     return s
+
+
+def _hallway(width: float):
+    """A 14 m hallway ``width`` m wide: free x in [0, 14), y in [0, width) (0.05 m cells)."""
+    from tourguide.robot.mapio import OccupancyGrid
+    from tourguide.sim.world import World
+
+    res = 0.05
+    data = np.ones((int((width + 2) / res), int(16 / res)))
+    data[int(1 / res) : int((width + 1) / res), int(1 / res) : int(15 / res)] = 0.0
+    return World("hall", OccupancyGrid(data, res, Pose2D(-1.0, -1.0, 0.0)), start=Pose2D(5, 1, 0))
 
 
 def test_fused_scans_match_the_reference_casts(box_world):
@@ -140,14 +152,7 @@ def test_a_walker_that_cannot_get_past_the_chair_steps_back():
     # other wheelchair parked beside it; the walker squeezing past on the other side gets
     # no closer to its goal. It steps back 1.2 m (so the chair, which waits for people in
     # its path, can go on) instead of pressing on for good.
-    from tourguide.robot.mapio import OccupancyGrid
-    from tourguide.sim.people import OtherWheelchair
-    from tourguide.sim.world import World
-
-    res = 0.05
-    data = np.ones((int(4.3 / res), int(16 / res)))
-    data[int(1 / res) : int(3.3 / res), int(1 / res) : int(15 / res)] = 0.0  # y 0..2.3
-    hall = World("hall", OccupancyGrid(data, res, Pose2D(-1.0, -1.0, 0.0)), start=Pose2D(5, 1, 0))
+    hall = _hallway(2.3)
     parked = OtherWheelchair("wc", 6.7, 0.55, 0.0)
     walker = Walker("p", 7.1, 2.0, math.pi, goals=[(0.5, 1.2)], walk_speed=1.0, loop=False)
     chair = Pose2D(5.9, 1.3, 0.97)
@@ -159,3 +164,23 @@ def test_a_walker_that_cannot_get_past_the_chair_steps_back():
         longest = max(longest, away)
     assert longest >= 2.5  # it stood back, 2 m or more from the chair, letting it go first
     assert body.people_contacts == [] and body.collisions == []
+
+
+@pytest.mark.parametrize(
+    "chair", [Pose2D(6.0, 0.9, 1.2), Pose2D(6.0, 1.2, 0.0), Pose2D(6.0, 1.5, 0.0)]
+)
+def test_another_wheelchair_keeps_its_castors_off_the_chair(chair):
+    # the office tour's stall: the other wheelchair, squeezing past the chair in a 2.4 m
+    # hallway, pressed a castor (0.68 m from its centre, beyond its 0.6 m body radius) into
+    # the chair's side; the chair saw a point inside its footprint and stood for good
+    wc = OtherWheelchair("wc", 1.0, 0.6, 0.0, goals=[(13.0, 1.8)], loop=False)
+    walker = Walker("p", 12.0, 1.2, math.pi, goals=[(1.0, 1.2)], walk_speed=1.0, loop=False)
+    body = SimBody(_hallway(2.4), np.random.default_rng(0), quiet(), agents=[wc, walker],
+                   pose=chair)  # fmt: skip
+    ctx = SimContext(body.world, chair, body._fp_radius, body.agents, None, body._fp_rect)
+    gaps = []
+    for _ in range(40 * 30):
+        body.read()
+        gaps.append(min(ctx.chair_gap(x, y)[0] - r for x, y, r in wc.circle_list()))
+    assert [c.what for c in body.people_contacts] == []
+    assert min(gaps) >= 0.0
