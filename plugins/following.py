@@ -150,7 +150,6 @@ class FollowingParams:
     unseen_standoff: float = 1.0
     look_after_s: float = 0.0
     look_standoff: float = 0.3
-    turn_swept: bool = False
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -265,9 +264,6 @@ class Follower:
         self._cycle_person = False
         self._theta_now = 0.0
         self._cycle_safety: np.ndarray = np.zeros((0, 2))
-        # turn_swept: the direction (+1 left, -1 right) of the intermediate zone's swept
-        # turn under way (None when none is)
-        self._turn_dir: int | None = None
         # safety-stop notice: start of the current blocked episode, last blocked frame (s),
         # and whether this episode has been announced
         self._block_since: float | None = None
@@ -630,29 +626,14 @@ class Follower:
             follow_from = min(follow_from, p.unseen_standoff)
             standoff = min(standoff, p.unseen_standoff)
 
-        turn_dir, self._turn_dir = self._turn_dir, None
         if d < personal:
             return self._safe(frame, safety, 0.0, 0.0, "personal zone", events)
         if d < follow_from:
             if abs(bearing) < math.radians(p.face_deadband_deg):
                 return self._safe(frame, safety, 0.0, 0.0, "facing guide", events)
             if self.radius_hit(points):
-                if p.turn_swept:
-                    heading = self._swept_turn(safety, bearing, turn_dir)
-                    if heading is not None:
-                        self._turn_dir = 1 if heading > 0 else -1
-                        return self._safe(
-                            frame, safety, 0.0, self._rv(heading), "rotate (swept clear)", events
-                        )
                 return self._safe(frame, safety, 0.0, 0.0, "no room to turn", events)
-            heading = bearing
-            if turn_dir is not None:
-                # a swept turn under way goes on the same way round once the radius is clear
-                # (the guide straight behind: the short way flips side from cycle to cycle)
-                self._turn_dir = turn_dir
-                if (bearing > 0) != (turn_dir > 0):
-                    heading = bearing - math.copysign(2 * math.pi, bearing)
-            return self._safe(frame, safety, 0.0, self._rv(heading), "rotate", events)
+            return self._safe(frame, safety, 0.0, self._rv(bearing), "rotate", events)
 
         goal = p.lookahead * np.array([math.cos(target), math.sin(target)])
         n = len(self.angles)
@@ -817,25 +798,6 @@ class Follower:
         elif p.escape_hold > 0 and self._backing_until is None:
             self._backing_until = t + p.escape_hold / p.escape_speed
         return ControlOutput(VelocityCommand(-p.escape_speed, 0.0, "backing out"), tuple(events))
-
-    def _swept_turn(self, points: np.ndarray, bearing: float, turn_dir: int | None) -> float | None:
-        """``turn_swept``: the heading (rad, robot frame) to turn in place toward the guide
-        at ``bearing`` when the thesis' radius check refuses the turn: the short way when
-        the footprint swept over (a quarter of) that turn is clear (:meth:`turn_clear`),
-        else the long way round (``bearing`` ∓ 2π) when that is; the direction of the turn
-        under way (``turn_dir``, ±1) is tried first, so that a long turn is not reversed
-        halfway. None when neither is clear. The office tour's stall (tenth pass): a
-        wheelchair beside the chair's left, the guide to the left, the short turn blocked
-        and the long one clear, and the chair stood "no room to turn" for 100 s."""
-        short = bearing
-        long = bearing - math.copysign(2 * math.pi, bearing)
-        order = (short, long)
-        if turn_dir is not None and (long > 0) == (turn_dir > 0):
-            order = (long, short)
-        for heading in order:
-            if self.turn_clear(points, heading):
-                return heading
-        return None
 
     def turn_clear(self, points: np.ndarray, heading: float) -> bool:
         """Whether the footprint swept over the turn in place toward ``heading`` (rad,

@@ -130,38 +130,6 @@ def test_intermediate_zone_radius_check_blocks_rotation(follower):
     assert out.command.is_stop and out.command.reason == "no room to turn"
 
 
-CASTOR = [(0.3, 0.45), (0.35, 0.45), (0.4, 0.46)]  # something small at the chair's left side
-
-
-def test_turn_swept_takes_the_long_way_round_when_the_short_turn_is_blocked():
-    # the office tour's stall: the guide (estimate) to the left at 1.3 m, another wheelchair's
-    # castor at the chair's left side; turning left swings the side into it, turning right
-    # does not
-    off = Follower(FollowingParams(goal="guide"), Footprint())
-    assert step(off, guide_at(1.3, 90), CASTOR).command.reason == "no room to turn"
-    on = Follower(FollowingParams(goal="guide", turn_swept=True), Footprint())
-    out = step(on, guide_at(1.3, 90), CASTOR)
-    assert out.command.v == 0.0 and out.command.w < 0.0
-    assert out.command.reason == "rotate (swept clear)"
-    # a wall all along the left side blocks both ways round
-    side = Follower(FollowingParams(goal="guide", turn_swept=True), Footprint())
-    blocked = step(side, guide_at(1.3, 90), wall((0.2, 0.45), (0.7, 0.45)))
-    assert blocked.command.is_stop and blocked.command.reason == "no room to turn"
-
-
-def test_a_swept_turn_goes_on_the_same_way_round_until_the_guide_is_faced():
-    f = Follower(FollowingParams(goal="guide", turn_swept=True), Footprint())
-    assert step(f, guide_at(1.3, 90), CASTOR).command.w < 0.0
-    # turned right past the castor: the guide now straight behind, a little to the left,
-    # where the short way round would be a left turn; the chair goes on turning right
-    out = step(f, guide_at(1.3, 175), t=0.025)
-    assert out.command.reason == "rotate" and out.command.w < 0.0
-    assert step(f, guide_at(1.3, -100), t=0.05).command.w < 0.0
-    assert step(f, guide_at(1.3, 5), t=0.075).command.reason == "facing guide"
-    # faced: the next turn takes the short way again
-    assert step(f, guide_at(1.3, 60), t=0.1).command.w > 0.0
-
-
 def test_followable_zone_drives_toward_guide(follower):
     out = step(follower, guide_at(3.5, 0))
     assert out.command.v == pytest.approx(FollowingParams().max_trans_vel)
