@@ -112,9 +112,19 @@ def _front_candidates() -> np.ndarray:
 
 
 _FRONT_CANDIDATES = _front_candidates()
-#: (distance m, bearing rad) of the spots beside the chair (``Guide._beside_spot``), in
+#: (distance m, bearing rad) of the spots beside the chair (``Guide._near_spot``), in
 #: order of preference
 _BESIDE = np.array([(d, sgn * b) for b in (1.2, 1.4, 1.6) for d in (1.1, 1.3) for sgn in (1, -1)])
+#: (distance m, bearing rad) of the spots behind the chair (``Guide._near_spot``), in order
+#: of preference, after ``_BESIDE``
+_BEHIND = np.array(
+    [(d, sgn * b) for b in (2.2, 2.6, math.pi) for d in (1.1, 1.3) for sgn in (1, -1)]
+)
+_NEAR = np.vstack([_BESIDE, _BEHIND])
+#: Where the simulated chair's lidars stand (robot frame, m): front, rear (``SimBody``'s
+#: default mounts)
+_FRONT_LIDAR = (0.75, 0.0)
+_REAR_LIDAR = (-0.05, 0.0)
 _FRONT_SAMPLES = np.linspace(0.1, 1.0, 10)
 
 
@@ -525,7 +535,7 @@ class Guide(Agent):
         world = ctx.world
         room = world.clearance(pts) >= 0.3
         if room.any():
-            lidar = ctx.chair.transform_points(np.array([[0.75, 0.0]]))[0]
+            lidar = ctx.chair.transform_points(np.array([_FRONT_LIDAR]))[0]
             k = _FRONT_SAMPLES[None, :, None]
             line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
             seen = (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
@@ -541,38 +551,61 @@ class Guide(Agent):
                     if len(same):
                         good = same
                     else:
-                        beside = self._beside_spot(ctx, int(ids[0]), lidar)
+                        beside = self._near_spot(ctx, _BESIDE, (lidar,), int(ids[0]))
                         if beside is not None:
                             return beside
                 p = pts[good[0]]
                 return (float(p[0]), float(p[1]))
+        # no spot in front is in the front lidar's sight (the chair faces a wall close up):
+        # beside or behind the chair, where a lidar sees the guide
+        rear = ctx.chair.transform_points(np.array([_REAR_LIDAR]))[0]
+        front = ctx.chair.transform_points(np.array([_FRONT_LIDAR]))[0]
+        near = self._near_spot(ctx, _NEAR, (front, rear))
+        if near is not None:
+            return near
         spot = pts[0]
         if not room[0]:
             spot = np.array(world.nearest_clear((spot[0], spot[1]), 0.3))
         return (float(spot[0]), float(spot[1]))
 
-    def _beside_spot(
-        self, ctx: SimContext, room_id: int, lidar: np.ndarray
+    def _near_spot(
+        self,
+        ctx: SimContext,
+        candidates: np.ndarray,
+        lidars: tuple[np.ndarray, ...],
+        room_id: int | None = None,
     ) -> tuple[float, float] | None:
-        """A spot beside the chair (``_BESIDE``: 1.1-1.3 m, 69-92° to either
-        side) in the guide's room ``room_id`` or a door, with room to stand (0.3 m to
-        walls), off the chair (the body radius + 0.1 m from its footprint) and in sight of
-        the front lidar at ``lidar`` (map frame, m), for when every spot in front lies in
+        """The first of ``candidates`` ((distance m, bearing rad) rows, robot frame) with
+        room to stand (0.3 m to walls), off the chair (the body radius + 0.1 m from its
+        footprint), in sight of one of ``lidars`` (map frame, m) and, when ``room_id`` is
+        given, in that room or a door; None if none. The chair locks on a person this close
+        at any bearing (``[tracking] lock_near_distance`` 1.5 m).
+
+        Two uses (:meth:`_front_spot`): beside the chair (``_BESIDE``: 1.1-1.3 m, 69-92° to
+        either side; the front lidar; the guide's room) when every spot in front lies in
         another room past the chair (the chair just inside a door, facing the wall beside
-        it: the office tour's copy room, seventh pass). The chair locks on a person this
-        close at any bearing (``[tracking] lock_near_distance`` 1.5 m). None if none."""
+        it: the office tour's copy room, seventh pass); and beside or behind it (``_NEAR``;
+        either lidar; any room) when no spot in front is in the front lidar's sight at all
+        (the chair in a room's corner, its front 0.3 m from a wall: the guide announced from
+        the next room, behind that wall, and was never seen; office tour, eleventh pass)."""
         xy = np.column_stack(
-            [_BESIDE[:, 0] * np.cos(_BESIDE[:, 1]), _BESIDE[:, 0] * np.sin(_BESIDE[:, 1])]
+            [
+                candidates[:, 0] * np.cos(candidates[:, 1]),
+                candidates[:, 0] * np.sin(candidates[:, 1]),
+            ]
         )
         pts = ctx.chair.transform_points(xy)
         world = ctx.world
         ok = world.clearance(pts) >= 0.3
-        ids = world.room_ids(pts)
-        ok &= (ids == room_id) | (ids == 0)
+        if room_id is not None:
+            ids = world.room_ids(pts)
+            ok &= (ids == room_id) | (ids == 0)
         k = _FRONT_SAMPLES[None, :, None]
-        line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
-        ok &= (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
-        for i in np.flatnonzero(ok):
+        seen = np.zeros(len(pts), bool)
+        for lidar in lidars:
+            line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
+            seen |= (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
+        for i in np.flatnonzero(ok & seen):
             x, y = float(pts[i, 0]), float(pts[i, 1])
             if ctx.chair_gap(x, y)[0] >= self.body_radius + 0.1:
                 return (x, y)

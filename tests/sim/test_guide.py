@@ -383,6 +383,42 @@ def test_guide_outside_a_door_the_chair_stands_in_picks_a_spot_beside_it():
     assert float(np.hypot(guide.x - spot[0], guide.y - spot[1])) < 0.4
 
 
+def test_guide_stands_beside_or_behind_a_chair_whose_front_faces_a_wall_close_up():
+    """The office tour (eleventh pass): the chair in a room's corner, its front lidar 0.3 m
+    from the wall it faces, so no spot in front is in its sight; the guide walked round to
+    the next room, announced from behind that wall and was never seen ("I can't see you",
+    for good). It stands beside or behind the chair instead, in a lidar's sight and within
+    the lock's near distance (1.5 m), and gets there."""
+    from tourguide.sim.floorplan import FloorPlan
+
+    plan = FloorPlan(20, 10, name="corner")
+    plan.room("kitchen", (0, 0, 10, 10))
+    plan.room("lounge", (10, 0, 20, 10))
+    plan.door((10, 2), vertical=True, width=1.4)
+    world = plan.to_world(start=(3.0, 5.0, 0.0))
+    rng = np.random.default_rng(1)
+    guide = make_guide("g", Pose2D(6.0, 6.0, 0.0), [], GuideSettings(), rng)
+    chair = Pose2D(8.95, 9.0, 0.48)  # the kitchen's north-east corner just ahead
+    body = SimBody(world, rng, SimSettings(), agents=[guide], pose=chair)
+    ctx = SimContext(world, chair, body._fp_radius, body.agents, rng, body._fp_rect)
+    spot = np.array(guide._front_spot(ctx))
+    assert world.room_ids(spot[None])[0] == world.room_ids(np.array([[8.95, 9.0]]))[0]
+    assert float(np.hypot(*(spot - [chair.x, chair.y]))) < 1.5
+    lidars = chair.transform_points(np.array([[0.75, 0.0], [-0.05, 0.0]]))
+    seen = [
+        (world.clearance(lidar + np.linspace(0, 1, 50)[:, None] * (spot - lidar)) > 0.05).all()
+        for lidar in lidars
+    ]
+    assert any(seen)  # no wall between a lidar and the guide
+    guide.phase = "approach"
+    for _ in range(40 * 15):
+        body.read()
+        if guide.phase != "approach":
+            break
+    assert guide.phase == "announce"
+    assert float(np.hypot(guide.x - spot[0], guide.y - spot[1])) < 0.4
+
+
 def test_a_random_turn_back_does_not_replace_a_make_way_step(two_rooms):
     """A guide stepping aside for the chair finishes that step before doing anything at
     random: a turn back drawn on the way used to overwrite the make-way spot (and, the
