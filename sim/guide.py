@@ -534,8 +534,8 @@ class Guide(Agent):
         pts = ctx.chair.transform_points(xy)
         world = ctx.world
         room = world.clearance(pts) >= 0.3
+        lidar = ctx.chair.transform_points(np.array([_FRONT_LIDAR]))[0]
         if room.any():
-            lidar = ctx.chair.transform_points(np.array([_FRONT_LIDAR]))[0]
             k = _FRONT_SAMPLES[None, :, None]
             line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
             seen = (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
@@ -559,8 +559,7 @@ class Guide(Agent):
         # no spot in front is in the front lidar's sight (the chair faces a wall close up):
         # beside or behind the chair, where a lidar sees the guide
         rear = ctx.chair.transform_points(np.array([_REAR_LIDAR]))[0]
-        front = ctx.chair.transform_points(np.array([_FRONT_LIDAR]))[0]
-        near = self._near_spot(ctx, _NEAR, (front, rear))
+        near = self._near_spot(ctx, _NEAR, (lidar, rear))
         if near is not None:
             return near
         spot = pts[0]

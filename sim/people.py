@@ -358,9 +358,8 @@ class Agent:
     def _discs_gap(self, x: float, y: float, heading: float, ctx: SimContext) -> float:
         """The smallest distance (m) from the edge of any of ``_RIGID``'s discs, placed at
         (x, y) facing ``heading`` (map frame), to the chair's footprint (< 0: inside it)."""
-        c, s = math.cos(heading), math.sin(heading)
         return min(
-            ctx.chair_gap(x + c * u - s * v, y + s * u + c * v)[0] - r for u, v, r in self._RIGID
+            ctx.chair_gap(cx, cy)[0] - r for cx, cy, r in _placed(self._RIGID, x, y, heading)
         )
 
     def _keep_discs_off_chair(
@@ -371,7 +370,7 @@ class Agent:
         then the step without the turn; else no step and no turn. ``_keep_off_chair`` keeps
         the body circle off the chair, but a wheelchair's castors reach beyond its body
         radius and swing with every turn: the office tour's other wheelchair pressed one
-        into the chair's side and both stood for good (tenth pass, follow-up)."""
+        into the chair's side and both stood for good (docs/tracking.md, eleventh pass)."""
         gap0 = self._discs_gap(px, py, self.heading, ctx)
         for x, y, h in ((nx, ny, heading), (nx, ny, self.heading)):
             gap = self._discs_gap(x, y, h, ctx)
@@ -533,5 +532,13 @@ class OtherWheelchair(Walker):
     _RIGID = _DISCS  # the castors reach 0.68 m from the centre, beyond body_radius
 
     def circle_list(self) -> list[tuple[float, float, float]]:
-        c, s = math.cos(self.heading), math.sin(self.heading)
-        return [(self.x + c * u - s * v, self.y + s * u + c * v, r) for u, v, r in self._DISCS]
+        return _placed(self._DISCS, self.x, self.y, self.heading)
+
+
+def _placed(
+    discs: tuple[tuple[float, float, float], ...], x: float, y: float, heading: float
+) -> list[tuple[float, float, float]]:
+    """``discs`` (forward, left, radius; m, body frame) as (cx, cy, r) map-frame circles of a
+    body at (x, y) facing ``heading`` (rad)."""
+    c, s = math.cos(heading), math.sin(heading)
+    return [(x + c * u - s * v, y + s * u + c * v, r) for u, v, r in discs]
