@@ -371,10 +371,17 @@ class Agent:
         the body circle off the chair, but a wheelchair's castors reach beyond its body
         radius and swing with every turn: the office tour's other wheelchair pressed one
         into the chair's side and both stood for good (docs/tracking.md, eleventh pass)."""
-        gap0 = self._discs_gap(px, py, self.heading, ctx)
+        reach = max(math.hypot(u, v) + r for u, v, r in self._RIGID)
+        if ctx.chair_gap(nx, ny)[0] >= reach + self.DISC_KEEP:
+            return nx, ny, heading  # no disc can come that near (most steps: far off)
+        gap0 = None
         for x, y, h in ((nx, ny, heading), (nx, ny, self.heading)):
             gap = self._discs_gap(x, y, h, ctx)
-            if gap >= self.DISC_KEEP or gap >= gap0:
+            if gap >= self.DISC_KEEP:
+                return x, y, h
+            if gap0 is None:
+                gap0 = self._discs_gap(px, py, self.heading, ctx)
+            if gap >= gap0:
                 return x, y, h
         return px, py, self.heading
 
@@ -528,11 +535,12 @@ class OtherWheelchair(Walker):
     body_radius: float = 0.6
     walk_speed: float = 0.6
 
-    _DISCS = ((0.55, 0.3, 0.05), (0.55, -0.3, 0.05), (-0.3, 0.3, 0.17), (-0.3, -0.3, 0.17))
-    _RIGID = _DISCS  # the castors reach 0.68 m from the centre, beyond body_radius
+    #: the wheels and castors the lidars see (the castors reach 0.68 m from the centre,
+    #: beyond ``body_radius``; each step and turn keeps them off the chair)
+    _RIGID = ((0.55, 0.3, 0.05), (0.55, -0.3, 0.05), (-0.3, 0.3, 0.17), (-0.3, -0.3, 0.17))
 
     def circle_list(self) -> list[tuple[float, float, float]]:
-        return _placed(self._DISCS, self.x, self.y, self.heading)
+        return _placed(self._RIGID, self.x, self.y, self.heading)
 
 
 def _placed(
