@@ -108,6 +108,7 @@ class DialogManager:
         self.min_confidence = float(dialog_cfg.get("min_confidence", 0.5))
         self.answer_timeout = float(dialog_cfg.get("answer_timeout_s", 10.0))
         self.notice_interval = float(dialog_cfg.get("notice_interval_s", 20.0))
+        self.hidden_notice_interval = float(dialog_cfg.get("hidden_notice_interval_s", 5.0))
         self.bundle_dir = Path(dialog_cfg.get("bundle_dir", "runs/map"))
         self.mode = str(dialog_cfg.get("start_mode", "tour"))
         self.state = "waiting" if self.mode == "tour" else "idle"
@@ -242,6 +243,7 @@ class DialogManager:
             return
         notice = {
             EventKind.GUIDE_TOO_FAR: replies.SLOW_DOWN,
+            EventKind.GUIDE_HIDDEN: replies.STAY_IN_VIEW if self.mode == "tour" else None,
             EventKind.NO_PATH: replies.NO_PATH if self.mode == "tour" else None,
             EventKind.COLLISION_STOP: replies.COLLISION_STOP,
             EventKind.SCAN_TIMEOUT: replies.SCAN_TIMEOUT,
@@ -249,7 +251,10 @@ class DialogManager:
         if notice is None:
             return
         last = self._notice_times.get(kind)
-        if last is not None and self.now - last < self.notice_interval:
+        interval = (
+            self.hidden_notice_interval if kind == EventKind.GUIDE_HIDDEN else self.notice_interval
+        )
+        if last is not None and self.now - last < interval:
             return
         self._notice_times[kind] = self.now
         self.say(notice)

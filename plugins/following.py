@@ -61,8 +61,12 @@ Per control cycle:
    stopping distance plus ``escape_distance``, at most that long (:meth:`Follower._held`;
    docs/tracking.md, "Backing-out hold until clear").
 10. *Events*: GUIDE_TOO_FAR ("please slow down") when the guide is beyond 5 m, NO_PATH when no
-   bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT. Each event is
-   raised once when its condition begins (and again only after it has cleared).
+   bucket within 90° of the guide has free space, COLLISION_STOP, SCAN_TIMEOUT, and (our
+   extension, ``hidden_prompt_s`` > 0) GUIDE_HIDDEN ("please stay in view") once the guide's
+   estimate has gone unseen for ``hidden_prompt_s`` s: a guide who walked on round a door
+   jamb is asked to come back into the lidars' view before the hidden-guide limit ends the
+   track (docs/tracking.md, "Twelfth pass"). Each event is raised once when its condition
+   begins (and again only after it has cleared).
 """
 
 from __future__ import annotations
@@ -150,6 +154,7 @@ class FollowingParams:
     unseen_standoff: float = 1.0
     look_after_s: float = 0.0
     look_standoff: float = 0.3
+    hidden_prompt_s: float = 0.0
 
     @staticmethod
     def from_config(config: dict[str, Any] | None) -> FollowingParams:
@@ -602,6 +607,8 @@ class Follower:
                 )
             self._backing_until = None
         self._raise(EventKind.GUIDE_TOO_FAR, d > p.too_far, t, "Please slow down", events)
+        hidden = p.hidden_prompt_s > 0 and guide.unseen_s >= p.hidden_prompt_s
+        self._raise(EventKind.GUIDE_HIDDEN, hidden, t, "Please stay in view", events)
         target = self._target_bearing(frame, guide) if look is None else bearing
         # the guide's ground speed away from the chair (m/s; the tracker's velocity is
         # odometry compensated)

@@ -335,6 +335,7 @@ class EventKind(StrEnum):
     GUIDE_NOT_FOUND = "guide_not_found"
     GUIDE_LOST = "guide_lost"
     GUIDE_TOO_FAR = "guide_too_far"
+    GUIDE_HIDDEN = "guide_hidden"
     NO_PATH = "no_path"
     COLLISION_STOP = "collision_stop"
     SCAN_TIMEOUT = "scan_timeout"

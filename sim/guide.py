@@ -63,6 +63,7 @@ _CANT_SEE = r"(can ?not|can't|cannot|don't|do not) see you"
 # keyword patterns in ``Guide.hear`` catch paraphrases
 _ACK_LINES = (replies.I_SEE_YOU, replies.YES_I_SEE_YOU)
 _FRONT_LINES = (replies.STAND_IN_FRONT, replies.NO_I_DONT_SEE_YOU, replies.GUIDE_LOST)
+_VIEW_LINES = (replies.STAY_IN_VIEW,)
 
 
 def _norm(text: str) -> str:
@@ -89,6 +90,9 @@ MAKE_WAY_WAIT_S = 3.0
 #: walking is given up and the guide walks on to its stop: other people may stand on or
 #: across it (the office tour jammed for good at t = 1106 s, seventh pass).
 DETOUR_TIMEOUT_S = 8.0
+#: Asked to stay in view ("Please stay in view.", the chair's GUIDE_HIDDEN notice), the guide
+#: walks back toward the chair until one of its lidars sees it, for at most this long (s).
+SEEK_VIEW_TIMEOUT_S = 15.0
 #: A make-way spot keeps this gap (m, between body circles) to every other person, and the
 #: straight walk to it passes no one closer than ``MAKE_WAY_PASS_GAP`` (m).
 MAKE_WAY_PEOPLE_GAP = 0.3
@@ -126,6 +130,19 @@ _NEAR = np.vstack([_BESIDE, _BEHIND])
 _FRONT_LIDAR = (0.75, 0.0)
 _REAR_LIDAR = (-0.05, 0.0)
 _FRONT_SAMPLES = np.linspace(0.1, 1.0, 10)
+
+
+def _in_sight(world, pts: np.ndarray, lidars: tuple[np.ndarray, ...]) -> np.ndarray:
+    """Whether each of ``pts`` (N×2, map frame, m; spots 1-2 m from the chair) is in sight
+    of one of ``lidars`` (map frame, m): ten samples of the straight line from the lidar to
+    the point, from a tenth of the way on, keep 0.12 m (about a leg's radius) from the
+    walls and furniture. Other people are not considered."""
+    k = _FRONT_SAMPLES[None, :, None]
+    seen = np.zeros(len(pts), bool)
+    for lidar in lidars:
+        line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
+        seen |= (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
+    return seen
 
 
 def speech_duration(text: str) -> float:
@@ -474,6 +491,12 @@ class Guide(Agent):
     _failed_ways: list[tuple[float, float, float]] = field(default_factory=list)
     #: detours given up after ``DETOUR_TIMEOUT_S`` (for logs and tests)
     detour_give_ups: int = 0
+    #: when the chair last asked the guide to stay in view (s; None: no request pending)
+    _view_asked_at: float | None = None
+    #: where the guide walks to be seen when asked (map frame, m; ``_seek_view``)
+    _view_goal: tuple[float, float] = (0.0, 0.0)
+    #: times the guide walked back into the chair's view when asked (for logs and tests)
+    view_seeks: int = 0
 
     # ------------------------------------------------------------------ speech
     def chair_said(self, text: str, start: float, end: float) -> None:
@@ -512,6 +535,8 @@ class Guide(Agent):
             _CANT_SEE + r"|stand in front|lost you|where are you", low
         ):
             self._need_front = True
+        elif _matches(low, _VIEW_LINES) or re.search(r"\b(in|into) (my )?view\b", low):
+            self._view_asked_at = t
 
     def _answer(self, question: str, ctx: SimContext) -> str:
         for model in self.answers:
@@ -536,10 +561,7 @@ class Guide(Agent):
         room = world.clearance(pts) >= 0.3
         lidar = ctx.chair.transform_points(np.array([_FRONT_LIDAR]))[0]
         if room.any():
-            k = _FRONT_SAMPLES[None, :, None]
-            line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
-            seen = (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
-            good = np.flatnonzero(room & seen)
+            good = np.flatnonzero(room & _in_sight(world, pts, (lidar,)))
             if len(good):
                 # candidates are in order of preference; those in the room the guide stands
                 # in come first: a spot beyond a door the chair itself blocks (the chair at
@@ -599,12 +621,7 @@ class Guide(Agent):
         if room_id is not None:
             ids = world.room_ids(pts)
             ok &= (ids == room_id) | (ids == 0)
-        k = _FRONT_SAMPLES[None, :, None]
-        seen = np.zeros(len(pts), bool)
-        for lidar in lidars:
-            line = lidar[None, None, :] + k * (pts[:, None, :] - lidar[None, None, :])
-            seen |= (world.clearance(line.reshape(-1, 2)) >= 0.12).reshape(len(pts), -1).all(1)
-        for i in np.flatnonzero(ok & seen):
+        for i in np.flatnonzero(ok & _in_sight(world, pts, lidars)):
             x, y = float(pts[i, 0]), float(pts[i, 1])
             if ctx.chair_gap(x, y)[0] >= self.body_radius + 0.1:
                 return (x, y)
@@ -766,6 +783,7 @@ class Guide(Agent):
         s = self.settings
         if self._need_front:  # the chair lost the guide: start again in front of it
             self._need_front = False
+            self._view_asked_at = None
             self._path = None
             self._drop_detour()
             self.phase = "approach"
@@ -775,6 +793,8 @@ class Guide(Agent):
             self.say(line.text, t)
             self.activity = "speaking"
             self.speed = 0.0
+            return
+        if self._view_asked_at is not None and self._seek_view(t, dt, ctx):
             return
         if self._stop_index >= len(self.stops):
             self.phase = "finish"
@@ -855,6 +875,54 @@ class Guide(Agent):
                 self._face(ctx.chair.x, ctx.chair.y)
             else:
                 self.activity = "waiting"
+
+    def _seek_view(self, t: float, dt: float, ctx: SimContext) -> bool:
+        """The chair asked the guide to stay in view (it has not seen the guide for a while:
+        the guide walked on round a door jamb, behind the wall). The guide walks back to
+        where it would stand to be seen (:meth:`_front_spot`, chosen when the walk starts
+        and again if the chair moved on before the guide got there) and stops as soon as one of the chair's lidars sees it (:meth:`_seen_by_chair`) or
+        it gets there; then it waits until the chair is within ``resume_distance``, as for a
+        chair that fell behind. A guide already in sight just waits; after
+        ``SEEK_VIEW_TIMEOUT_S`` s the guide gives up and leads on. True when this step was
+        the seek's (the guide walked)."""
+        s = self.settings
+        seen = self._seen_by_chair(ctx)
+        walking = self.activity == "seeking view"
+        arrived = False
+        if walking and not seen and t - self._view_asked_at <= SEEK_VIEW_TIMEOUT_S:
+            arrived = self._walk_path(self._view_goal, dt, ctx, s.speed)
+            if arrived:
+                # the chair moved on meanwhile (the spot may now be under it): pick again
+                goal = self._front_spot(ctx)
+                if math.hypot(goal[0] - self.x, goal[1] - self.y) > 0.3:
+                    self._view_goal, self._path, arrived = goal, None, False
+            if not arrived:
+                return True
+        if seen or arrived or t - self._view_asked_at > SEEK_VIEW_TIMEOUT_S:
+            self._view_asked_at = None
+            if walking:
+                self._path = None
+                self.speed = 0.0
+            if (seen or arrived) and self._waiting_since is None:
+                if self.chair_distance(ctx) > s.resume_distance:
+                    self._waiting_since = t
+                    self.wait_count += 1
+            return walking
+        self.view_seeks += 1
+        self._path = None
+        self._drop_detour()
+        self.activity = "seeking view"
+        self._view_goal = self._front_spot(ctx)
+        self._walk_path(self._view_goal, dt, ctx, s.speed)
+        return True
+
+    def _seen_by_chair(self, ctx: SimContext) -> bool:
+        """Whether a straight line from one of the chair's lidars to the guide keeps 0.15 m
+        from every wall and piece of furniture, so that both legs (0.1 m either side of the
+        line) are in sight; other people are not considered."""
+        lidars = ctx.chair.transform_points(np.array([_FRONT_LIDAR, _REAR_LIDAR]))
+        here = np.array([self.x, self.y])
+        return any(ctx.world.segment_clear(lidar, here, 0.15) for lidar in lidars)
 
     def _set_detour(self, spot: tuple[float, float]) -> None:
         """Walk to ``spot`` (map frame, m) before going on; its ``DETOUR_TIMEOUT_S`` clock

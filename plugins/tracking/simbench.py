@@ -195,15 +195,16 @@ def tour_metrics(run) -> dict[str, float]:
             moving += 1
     out["collisions_while_moving"] = float(moving)
     session = run.session
-    losses = 0
-    stops = 0
+    losses = stops = prompts = 0
     if session is not None:
         losses = sum(e.kind == EventKind.GUIDE_LOST for e in session.events)
         stops = sum(e.kind == EventKind.COLLISION_STOP for e in session.events)
+        prompts = sum(e.kind == EventKind.GUIDE_HIDDEN for e in session.events)
     km = body.distance_travelled / 1000.0
     out["guide_losses"] = float(losses)
     out["guide_losses_per_km"] = losses / km if km > 0 else float("nan")
     out["collision_stops"] = float(stops)
+    out["guide_hidden_prompts"] = float(prompts)  # "Please stay in view." (hidden_prompt_s)
     total, alone = guide_alone_time(run)
     out["tour_time_ratio"] = total / alone if alone > 1e-6 else float("nan")
     # the follower's frame times are the raw sums of dt (5.800000000000015), the ground

@@ -201,6 +201,20 @@ def test_guide_too_far_event(follower):
     assert not step(follower, guide_at(5.6, 0), t=0.025).events
 
 
+def test_guide_hidden_event_asks_once_per_unseen_spell():
+    """``hidden_prompt_s``: GUIDE_HIDDEN once the guide's estimate has gone unseen that long,
+    once per spell (again only after the guide was seen); never with the option off."""
+    f = Follower(FollowingParams(goal="guide", hidden_prompt_s=2.0), Footprint())
+    kinds = []
+    for k, unseen in enumerate((0.0, 1.0, 1.9, 2.0, 2.5, 3.0, 0.0, 2.1)):
+        g = replace(guide_at(2.5, 0, t=0.025 * k), unseen_s=unseen)
+        out = step(f, g, t=0.025 * k)
+        kinds.append(EventKind.GUIDE_HIDDEN in [e.kind for e in out.events])
+    assert kinds == [False, False, False, True, False, False, False, True]
+    off = Follower(FollowingParams(goal="guide"), Footprint())
+    assert not step(off, replace(guide_at(2.5, 0), unseen_s=5.0)).events
+
+
 def test_no_path_event():
     f = Follower(FollowingParams(expansion="radius"), Footprint())
     box = np.concatenate(

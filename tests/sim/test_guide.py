@@ -458,3 +458,52 @@ def test_a_guide_followed_closely_does_not_make_way():
         body.pose = Pose2D(guide.x - 2.0 * math.cos(h), guide.y - 2.0 * math.sin(h), h)
     assert guide.phase == "done"  # walked the whole route
     assert guide.make_way_count == 0
+
+
+def _lidars_see(world, body, xy):
+    lidars = body.pose.transform_points(np.array([[0.75, 0.0], [-0.05, 0.0]]))
+    return any(
+        (
+            world.clearance(lidar + np.linspace(0, 1, 50)[:, None] * (np.asarray(xy) - lidar)) > 0.1
+        ).all()
+        for lidar in lidars
+    )
+
+
+def test_a_guide_asked_to_stay_in_view_walks_back_into_sight_and_waits(two_rooms):
+    """The door hairpin (twelfth pass): the guide went through the door and on behind the
+    wall, out of both lidars' sight. Asked "Please stay in view." (the chair's GUIDE_HIDDEN
+    notice), it walks back toward the chair until a lidar sees it, then waits there for the
+    chair (4 m away) instead of leading on out of sight."""
+    stops = [TourStop(two_rooms.rooms["lounge"].goal, "lounge", [Line("this is the lounge")])]
+    body, guide = make(two_rooms, stops)
+    body.pose = Pose2D(6.0, 5.0, 0.0)
+    guide.phase = "lead"
+    guide.x, guide.y = 11.5, 7.5  # in the lounge, behind the wall north of the door
+    assert not _lidars_see(two_rooms, body, (guide.x, guide.y))
+    guide.hear("Please stay in view.", 0.0)
+    seen_at = None
+    for k in range(40 * 15):
+        body.read()
+        if seen_at is None and _lidars_see(two_rooms, body, (guide.x, guide.y)):
+            seen_at = (k, guide.x, guide.y)
+    assert guide.view_seeks == 1
+    assert seen_at is not None and seen_at[0] < 40 * 6  # in sight within 6 s
+    assert _lidars_see(two_rooms, body, (guide.x, guide.y))  # and stayed in sight
+    assert guide.activity == "waiting" and guide._stop_index == 0
+    assert math.hypot(guide.x - seen_at[1], guide.y - seen_at[2]) < 0.3
+
+
+def test_a_guide_in_sight_asked_to_stay_in_view_just_waits(two_rooms):
+    """Already in the lidars' sight (something else hid it), the guide does not walk back:
+    it stops and waits for the chair to come within ``resume_distance``."""
+    stops = [TourStop(two_rooms.rooms["lounge"].goal, "lounge", [Line("this is the lounge")])]
+    body, guide = make(two_rooms, stops)
+    guide.phase = "lead"
+    guide.x, guide.y = 6.8, 5.0  # 3.8 m straight ahead of the chair, in plain view
+    guide.hear("Please stay in view.", 0.0)
+    for _ in range(40 * 3):
+        body.read()
+    assert guide.view_seeks == 0
+    assert guide.activity == "waiting"
+    assert math.hypot(guide.x - 6.8, guide.y - 5.0) < 0.1
