@@ -105,8 +105,8 @@ def tourguide_following_command(
 
     Called only while the dialog is in the following state. Zones: personal (< 1 m: stop),
     intermediate (1-2 m: rotate to face), followable (> 2 m: follow to a 2 m standoff), with
-    the safety checks. Return the command (m/s, rad/s) and events (GUIDE_TOO_FAR, NO_PATH,
-    COLLISION_STOP). firstresult.
+    the safety checks. Return the command (m/s, rad/s) and events (GUIDE_TOO_FAR, GUIDE_HIDDEN,
+    NO_PATH, COLLISION_STOP). firstresult.
     """
 
 
