@@ -880,11 +880,12 @@ class Guide(Agent):
         """The chair asked the guide to stay in view (it has not seen the guide for a while:
         the guide walked on round a door jamb, behind the wall). The guide walks back to
         where it would stand to be seen (:meth:`_front_spot`, chosen when the walk starts
-        and again if the chair moved on before the guide got there) and stops as soon as one of the chair's lidars sees it (:meth:`_seen_by_chair`) or
-        it gets there; then it waits until the chair is within ``resume_distance``, as for a
-        chair that fell behind. A guide already in sight just waits; after
-        ``SEEK_VIEW_TIMEOUT_S`` s the guide gives up and leads on. True when this step was
-        the seek's (the guide walked)."""
+        and again if the chair moved on before the guide got there) and stops as soon as
+        one of the chair's lidars sees it (:meth:`_seen_by_chair`) or it gets there; then it
+        waits while the chair is farther than ``resume_distance``, as for a chair that fell
+        behind. A guide already in sight does not walk; after ``SEEK_VIEW_TIMEOUT_S`` s the
+        guide gives up and leads on. True when this step was the seek's (the guide walked).
+        """
         s = self.settings
         seen = self._seen_by_chair(ctx)
         walking = self.activity == "seeking view"
@@ -919,7 +920,9 @@ class Guide(Agent):
     def _seen_by_chair(self, ctx: SimContext) -> bool:
         """Whether a straight line from one of the chair's lidars to the guide keeps 0.15 m
         from every wall and piece of furniture, so that both legs (0.1 m either side of the
-        line) are in sight; other people are not considered."""
+        line) are in sight; other people are not considered. Sampled along the whole line
+        (``World.segment_clear``), not like :func:`_in_sight`'s ten samples for spots 1-2 m
+        away: the guide may be several metres off, behind a wall thinner than the gaps."""
         lidars = ctx.chair.transform_points(np.array([_FRONT_LIDAR, _REAR_LIDAR]))
         here = np.array([self.x, self.y])
         return any(ctx.world.segment_clear(lidar, here, 0.15) for lidar in lidars)
