@@ -108,7 +108,10 @@ class DialogManager:
         self.min_confidence = float(dialog_cfg.get("min_confidence", 0.5))
         self.answer_timeout = float(dialog_cfg.get("answer_timeout_s", 10.0))
         self.notice_interval = float(dialog_cfg.get("notice_interval_s", 20.0))
-        self.hidden_notice_interval = float(dialog_cfg.get("hidden_notice_interval_s", 5.0))
+        # notices whose kind repeats on its own interval (s) instead of notice_interval
+        self._notice_intervals = {
+            EventKind.GUIDE_HIDDEN: float(dialog_cfg.get("hidden_notice_interval_s", 5.0))
+        }
         self.bundle_dir = Path(dialog_cfg.get("bundle_dir", "runs/map"))
         self.mode = str(dialog_cfg.get("start_mode", "tour"))
         self.state = "waiting" if self.mode == "tour" else "idle"
@@ -251,9 +254,7 @@ class DialogManager:
         if notice is None:
             return
         last = self._notice_times.get(kind)
-        interval = (
-            self.hidden_notice_interval if kind == EventKind.GUIDE_HIDDEN else self.notice_interval
-        )
+        interval = self._notice_intervals.get(kind, self.notice_interval)
         if last is not None and self.now - last < interval:
             return
         self._notice_times[kind] = self.now
